@@ -1,0 +1,104 @@
+"""``dlcc solve | show | plot``: a thin layer over the Python API.
+
+Exit codes: 0 solved and converged; 1 a valid task that is infeasible or did not converge (with
+the diagnosis); 2 bad input (the message names the problem and the fix, no traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .errors import DlccError
+
+EXIT_OK, EXIT_INFEASIBLE, EXIT_INPUT = 0, 1, 2
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="dlcc", description="Dynamic load carrying capacity of mobile manipulators.")
+    sub = p.add_subparsers(dest="command", required=True)
+    s = sub.add_parser("solve", help="largest payload and its trajectory for a task")
+    s.add_argument("model", help="robot model: .urdf or .xacro with a mobile base joint")
+    s.add_argument("task", help="task YAML file")
+    s.add_argument("--out", default="dlcc_out", help="output folder (default: dlcc_out)")
+    s.add_argument("--knots", type=int, default=None, help="override the task's number of knots m")
+    s.add_argument("--quiet", action="store_true", help="no progress lines")
+    s.add_argument("--no-plots", action="store_true", help="do not write the PNG figures")
+    s.add_argument("--no-html", action="store_true", help="do not write the Meshcat HTML page")
+    s.add_argument("--show", action="store_true", help="play the result in Meshcat afterwards")
+    s.add_argument("--open", action="store_true", help="with --show: open a browser")
+    v = sub.add_parser("show", help="play a result in Meshcat (or write a self-contained HTML page)")
+    v.add_argument("dir", help="folder written by dlcc solve")
+    v.add_argument("--html", default=None, help="write a self-contained HTML file instead of serving")
+    v.add_argument("--open", action="store_true", help="open a browser on the served page")
+    g = sub.add_parser("plot", help="write the PNG figures of a result")
+    g.add_argument("dir", help="folder written by dlcc solve")
+    return p
+
+
+def _solve(args) -> int:
+    from .solve import solve
+
+    if args.knots is not None and args.knots < 2:
+        raise _usage(f"--knots must be at least 2, found {args.knots}.")
+    log = None if args.quiet else sys.stdout
+    result = solve(args.model, args.task, log=log, knots=args.knots)
+    out = result.save(Path(args.out))
+    if result.trajectory:
+        if not args.no_plots:
+            from .viz.plots import write_plots
+
+            write_plots(out)
+        if not args.no_html:
+            from .viz.meshcat_view import write_html
+
+            write_html(out, out / "scene.html")
+    print(f"wrote {out}/", file=sys.stdout)
+    if args.show and result.trajectory:
+        from .viz.meshcat_view import serve
+
+        serve(out, open_browser=args.open)
+    return EXIT_OK if result.converged else EXIT_INFEASIBLE
+
+
+class _UsageError(DlccError):
+    pass
+
+
+def _usage(msg):
+    return _UsageError(msg)
+
+
+def main(argv=None) -> int:
+    """Entry point of the ``dlcc`` console script; returns the exit code."""
+    args = _parser().parse_args(argv)
+    try:
+        if args.command == "solve":
+            return _solve(args)
+        if args.command == "plot":
+            from .viz.plots import write_plots
+
+            for path in write_plots(Path(args.dir)):
+                print(f"wrote {path}")
+            return EXIT_OK
+        if args.command == "show":
+            from .viz.meshcat_view import serve, write_html
+
+            if args.html:
+                path = write_html(Path(args.dir), Path(args.html))
+                print(f"wrote {path}")
+            else:
+                serve(Path(args.dir), open_browser=args.open)
+            return EXIT_OK
+    except DlccError as exc:
+        print(f"dlcc: error: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except KeyboardInterrupt:
+        print("dlcc: interrupted", file=sys.stderr)
+        return 130
+    return EXIT_INPUT
+
+
+if __name__ == "__main__":
+    sys.exit(main())

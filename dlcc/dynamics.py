@@ -1,0 +1,107 @@
+"""Forward and inverse dynamics with a point-mass payload, and their linearization (eq 11-19).
+
+The state of the LP is ``X = (q_p, qd_p)`` of the planned joints (eq 12). Prescribed joints follow
+their profile, so the planned accelerations solve the planned rows of the equation of motion
+(eq 10) with the prescribed accelerations given::
+
+    M_pp qdd_p = tau_p - rnea(q, qd, [0, qdd_r])_p          (eq 11 restricted to planned joints)
+
+The payload ``m_L`` is a point mass at the payload frame's origin, added to the inertia of the
+frame's parent joint, so every Pinocchio algorithm sees it exactly.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from .robot import Robot
+
+LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+class Dynamics:
+    """Dynamics of a :class:`Robot` carrying a payload; loops over knots call Pinocchio only."""
+
+    def __init__(self, robot: Robot):
+        self.robot = robot
+        self.model = robot.model.copy()
+        self.data = self.model.createData()
+        frame = self.model.frames[robot.payload_frame_id]
+        self.payload_joint = frame.parentJoint
+        self.payload_lever = frame.placement.translation.copy()
+        self.bare_inertia = self.model.inertias[self.payload_joint].copy()
+        self.gravity = self.model.gravity.linear.copy()
+        self.vp, self.vr = robot.vp, robot.vr
+        self.mass = 0.0
+
+    def set_payload(self, m: float) -> None:
+        """Carry a payload of ``m`` kg (m may be 0 or, for finite differences, slightly negative)."""
+        if m != self.mass:
+            point = pin.Inertia(float(m), self.payload_lever, np.zeros((3, 3)))
+            self.model.inertias[self.payload_joint] = self.bare_inertia + point
+            self.mass = float(m)
+
+    def _full_acceleration(self, a_p, a_r):
+        a = np.zeros(self.model.nv)
+        a[self.vp] = a_p
+        a[self.vr] = a_r
+        return a
+
+    def payload_torque(self, q, v, a) -> np.ndarray:
+        """Generalized force of a unit payload, ``J_L^T (a_L - g)`` with a_L its classical acceleration."""
+        model, data = self.model, self.data
+        pin.forwardKinematics(model, data, q, v, a)
+        pin.updateFramePlacements(model, data)
+        J = pin.computeFrameJacobian(model, data, q, self.robot.payload_frame_id, LWA)[:3]
+        acc = pin.getFrameClassicalAcceleration(model, data, self.robot.payload_frame_id, LWA).linear
+        return J.T @ (acc - self.gravity)
+
+    def accelerations(self, Q, V, tau_p, A_r, m) -> np.ndarray:
+        """Planned accelerations ``f(X, tau, m_L)`` of eq 11 at each knot, shape (N, n)."""
+        self.set_payload(m)
+        out = np.empty((len(Q), len(self.vp)))
+        zero = np.zeros(len(self.vp))
+        for k in range(len(Q)):
+            M = pin.crba(self.model, self.data, Q[k])
+            bias = pin.rnea(self.model, self.data, Q[k], V[k], self._full_acceleration(zero, A_r[k]))
+            out[k] = np.linalg.solve(M[np.ix_(self.vp, self.vp)], tau_p[k] - bias[self.vp])
+        return out
+
+    def linearize(self, Q, V, tau_p, A_r, m):
+        """``f`` and its Jacobians at each knot, from Pinocchio's analytic RNEA derivatives.
+
+        Differentiating ``rnea(q, qd, qdd)_p = tau_p`` at fixed prescribed motion gives
+        ``df/dx = -M_pp^-1 d rnea_p/dx`` for x in (q_p, qd_p), ``df/dtau = M_pp^-1`` and
+        ``df/dm_L = -M_pp^-1 (J_L^T (a_L - g))_p`` (the blocks of eq 15-17 divided by h).
+
+        Returns:
+            f (N, n), df_dq (N, n, n), df_dv (N, n, n), df_dtau (N, n, n), df_dm (N, n).
+        """
+        f = self.accelerations(Q, V, tau_p, A_r, m)
+        N, n = f.shape
+        dq, dv, dtau = np.empty((N, n, n)), np.empty((N, n, n)), np.empty((N, n, n))
+        dm = np.empty((N, n))
+        vp = self.vp
+        for k in range(N):
+            a = self._full_acceleration(f[k], A_r[k])
+            dtau_dq, dtau_dv, M = pin.computeRNEADerivatives(self.model, self.data, Q[k], V[k], a)
+            M = np.triu(M) + np.triu(M, 1).T  # Pinocchio may fill only the upper triangle
+            Minv = np.linalg.inv(M[np.ix_(vp, vp)])
+            dq[k] = -Minv @ dtau_dq[np.ix_(vp, vp)]
+            dv[k] = -Minv @ dtau_dv[np.ix_(vp, vp)]
+            dtau[k] = Minv
+            dm[k] = -Minv @ self.payload_torque(Q[k], V[k], a)[vp]
+        return f, dq, dv, dtau, dm
+
+    def inverse_dynamics(self, Q, V, A, m) -> np.ndarray:
+        """Joint torques of all moving joints along a motion, shape (N, nv)."""
+        self.set_payload(m)
+        return np.array([pin.rnea(self.model, self.data, Q[k], V[k], A[k]) for k in range(len(Q))])
+
+    def static_torques(self, q):
+        """Torque to hold configuration ``q`` at rest: ``tau = g0 + m_L * gL``; returns (g0, gL)."""
+        self.set_payload(0.0)
+        zero = np.zeros(self.model.nv)
+        g0 = pin.rnea(self.model, self.data, q, zero, zero)
+        return g0, self.payload_torque(q, zero, zero)

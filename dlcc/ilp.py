@@ -1,0 +1,202 @@
+"""Iterative Linear Programming (section 5-6) with a trust region and accept/reject.
+
+Each iteration linearizes the discretized dynamics about the current trajectory (eq 14-19),
+solves one sparse LP for a step, and judges the step on the true nonlinear merit
+
+    phi = -m_L + W * |X(m) - X_f|_1 + w_d * sum |defects|
+
+(eq 46 plus an exact penalty on the dynamics defects). The ratio of actual to predicted
+decrease accepts or rejects the step and grows or shrinks the trust region; the paper takes
+every LP step in full, which diverges on the PUMA (DESIGN.md). Termination is eq 47-49 on a
+trajectory whose defects vanish.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from .kinematics import joint_values
+from .lp import solve_lp
+from .problem import Problem
+from .trajectory import Trajectory
+from .transcription import Euler, Layout, StepBounds, build_lp
+
+RADIUS_MAX, RADIUS_MIN = 1.0, 1e-6
+ACCEPT, SHRINK, GROW = 1e-4, 0.25, 0.75
+
+
+@dataclass
+class IterationRecord:
+    """The figures of one ILP iteration (one line of progress, one row of ``iterations``)."""
+
+    iteration: int
+    payload_kg: float
+    end_error: float
+    max_defect: float
+    trajectory_change: float
+    payload_change: float
+    radius: float
+    ratio: float
+    accepted: bool
+    lp_status: str
+    lp_time_s: float
+    linearize_time_s: float
+    build_time_s: float
+
+
+@dataclass
+class ILPOutcome:
+    """What the iteration ends with."""
+
+    trajectory: Trajectory
+    converged: bool
+    reason: str
+    iterations: list[IterationRecord] = field(default_factory=list)
+    lp_size: tuple = (0, 0)
+    lp_nnz: int = 0
+
+
+HEADER = (" iter  payload[kg]   end err    defect     change   radius    ratio  step     LP status   LP[s]")
+
+
+def _line(r: IterationRecord) -> str:
+    return (f"{r.iteration:5d}  {r.payload_kg:11.5f}  {r.end_error:8.2e}  {r.max_defect:8.2e}  "
+            f"{r.trajectory_change:8.2e}  {r.radius:7.1e}  {r.ratio:7.3f}  "
+            f"{'accept' if r.accepted else 'reject'}  {r.lp_status:>12s}  {r.lp_time_s:6.3f}")
+
+
+class ILP:
+    """The iteration on one :class:`Problem`; :meth:`run` from an initial trajectory."""
+
+    def __init__(self, problem: Problem):
+        self.problem = problem
+        robot, task = problem.robot, problem.task
+        self.robot, self.task = robot, task
+        self.model = robot.model
+        self.n, self.m = robot.n, problem.m
+        self.layout = Layout(self.n, self.m)
+        A_r = np.zeros((self.m + 1, len(robot.vr)))
+        A_r[:] = problem.profile_a
+        self.transcription = Euler(problem.dynamics, problem.h, A_r)
+        self.K1, self.K2 = robot.K1(robot.planned), robot.K2(robot.planned)
+        limited = [i for i, n in enumerate(robot.planned) if n in robot.limits]
+        self.limited = np.array(limited, dtype=int)
+        self.lower = np.array([robot.limits[robot.planned[i]][0] for i in limited])
+        self.upper = np.array([robot.limits[robot.planned[i]][1] for i in limited])
+        self.scale = self._scales()
+
+    def _scales(self) -> np.ndarray:
+        """Trust-region scale of every step variable: joint travel, its rate, K1, the capacity."""
+        p = self.problem
+        travel = np.abs(pin.difference(self.model, p.q_start, p.q_goal)[self.robot.vp])
+        sq = np.maximum(travel, 0.1)
+        sv = 2.0 * sq / self.task.time
+        sX = np.tile(np.r_[sq, sv], self.m + 1)
+        stau = np.tile(self.K1, self.m)
+        sm = max(p.payload_bound, 1.0)
+        return np.r_[sX, stau, sm]
+
+    def end_error(self, traj: Trajectory) -> np.ndarray:
+        """``X(m) - X_f`` of the planned joints (positions in the tangent space, then velocities)."""
+        dq = pin.difference(self.model, self.problem.q_goal, traj.Q[-1])[self.robot.vp]
+        return np.r_[dq, traj.V[-1, self.robot.vp]]
+
+    def merit(self, traj: Trajectory, defects: np.ndarray) -> float:
+        return (-traj.mass + self.task.end_weight * np.abs(self.end_error(traj)).sum()
+                + self.task.defect_weight * np.abs(defects).sum())
+
+    def bounds(self, traj: Trajectory) -> StepBounds:
+        q = np.stack([joint_values(self.robot, traj.Q, self.robot.planned[i]) for i in self.limited], 1) \
+            if len(self.limited) else np.zeros((self.m + 1, 0))
+        return StepBounds(K1=self.K1, K2=self.K2, limited=self.limited, lower=self.lower,
+                          upper=self.upper, position=q, velocity=traj.V[:, self.robot.vp],
+                          end_error=self.end_error(traj), capacity=self.problem.payload_bound,
+                          scale=self.scale, end_weight=self.task.end_weight,
+                          defect_weight=self.task.defect_weight)
+
+    def run(self, initial: Trajectory, log=sys.stdout) -> ILPOutcome:
+        """Iterate from ``initial`` until eq 47-49 hold, the trust region collapses, or the cap."""
+        tol, task = self.task.tolerances, self.task
+        traj = initial
+        t0 = time.perf_counter()
+        lin = self.transcription.linearize(traj)
+        t_lin = time.perf_counter() - t0
+        phi = self.merit(traj, lin[0])
+        radius = task.initial_radius
+        out = ILPOutcome(traj, False, "iteration cap reached")
+        if log:
+            print(HEADER, file=log, flush=True)
+        for it in range(1, task.max_iterations + 1):
+            t1 = time.perf_counter()
+            bounds = self.bounds(traj)
+            lp = build_lp(self.layout, traj, lin, bounds, radius)
+            t_build = time.perf_counter() - t1
+            out.lp_size, out.lp_nnz = lp.shape, lp.nnz
+            sol = solve_lp(lp)
+            if not sol.ok:
+                rec = IterationRecord(it, traj.mass, np.abs(bounds.end_error).max(), np.abs(lin[0]).max(),
+                                      0.0, 0.0, radius, float("nan"), False, sol.status, sol.solve_time,
+                                      t_lin, t_build)
+                out.iterations.append(rec)
+                if log:
+                    print(_line(rec), file=log, flush=True)
+                radius *= SHRINK
+                t_lin = 0.0
+                if radius < RADIUS_MIN:
+                    out.reason = f"the LP solver reported {sol.status} even for tiny steps"
+                    break
+                continue
+            dq, dv, dtau, dm, e, nu = self.layout.unpack(sol.x)
+            predicted = phi - (sol.objective - traj.mass)
+            candidate = traj.retract(self.model, self.robot.vp, dq, dv, dtau, dm)
+            defects = self.transcription.defects(candidate)
+            phi_new = self.merit(candidate, defects)
+            actual = phi - phi_new
+            scale = 1e-12 * max(1.0, abs(phi))
+            ratio = actual / predicted if predicted > scale else (1.0 if actual >= -scale else 0.0)
+            accepted = ratio > ACCEPT
+            change = float(max(np.abs(dq).max(initial=0), np.abs(dv).max(initial=0)))
+            step_ratio = np.abs(np.r_[np.c_[dq, dv][1:].ravel(), dtau.ravel(), dm]) / (self.scale[self.layout.nx:] * radius)
+            at_boundary = step_ratio.max(initial=0) > 0.99
+            end_err = float(np.abs(self.end_error(candidate if accepted else traj)).max())
+            max_def = float(np.abs(defects if accepted else lin[0]).max())
+            rec = IterationRecord(it, candidate.mass if accepted else traj.mass, end_err, max_def, change,
+                                  abs(dm), radius, float(ratio), bool(accepted), sol.status, sol.solve_time,
+                                  t_lin, t_build)
+            out.iterations.append(rec)
+            if log:
+                print(_line(rec), file=log, flush=True)
+            if ratio < SHRINK:
+                radius *= SHRINK
+            elif ratio > GROW and at_boundary:
+                radius = min(2.0 * radius, RADIUS_MAX)
+            t_lin = 0.0
+            if accepted:
+                traj, phi = candidate, phi_new
+                feasible = max_def <= tol.defect and end_err <= tol.eps1
+                small = change <= tol.eps2 and abs(dm) <= tol.eps3          # eq 48-49
+                if feasible and (small or predicted <= 1e-9 * max(1.0, abs(phi))):
+                    out.converged, out.reason = True, "eq 47-49 hold and the dynamics are met"
+                    break
+                t2 = time.perf_counter()
+                lin = self.transcription.linearize(traj)
+                t_lin = time.perf_counter() - t2
+            if radius < RADIUS_MIN:
+                feasible = np.abs(lin[0]).max() <= tol.defect and np.abs(self.end_error(traj)).max() <= tol.eps1
+                out.converged = bool(feasible)
+                out.reason = ("the trust region shrank below 1e-6 of the variable scales: no step improves "
+                              "the merit, so the trajectory is stationary"
+                              if feasible else
+                              "the trust region collapsed before the dynamics could be met")
+                break
+        out.trajectory = traj
+        return out
+
+
+def record_dict(r: IterationRecord) -> dict:
+    return asdict(r)

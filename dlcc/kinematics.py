@@ -1,0 +1,144 @@
+"""Augmented Jacobian (eq 5), inverse kinematics of the endpoints, singularities (eq 7, 52)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from .errors import InputError
+from .robot import Robot
+from .task import AXES, Endpoint
+
+LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+SINGULAR_RATIO = 1e-6  # smallest / largest singular value of J_a below which an endpoint is refused
+
+
+def set_joint(robot: Robot, q: np.ndarray, name: str, value: float) -> None:
+    """Write one joint's value (angle or distance) into a configuration, in place."""
+    j = robot.model.joints[robot.joint_id(name)]
+    if j.nq == 1:
+        q[j.idx_q] = value
+    elif j.nq == 2 and j.nv == 1:  # continuous joint: (cos, sin)
+        q[j.idx_q:j.idx_q + 2] = np.cos(value), np.sin(value)
+    else:
+        raise InputError(f'joint "{name}" has {j.nq} coordinates; a single value cannot set it.')
+
+
+def joint_values(robot: Robot, Q: np.ndarray, name: str) -> np.ndarray:
+    """One scalar joint's values along configurations ``Q`` (..., nq); angles for continuous joints."""
+    j = robot.model.joints[robot.joint_id(name)]
+    if j.nq == 1:
+        return Q[..., j.idx_q]
+    return np.arctan2(Q[..., j.idx_q + 1], Q[..., j.idx_q])
+
+
+def payload_position(robot: Robot, q: np.ndarray) -> np.ndarray:
+    """World position [m] of the payload frame at configuration ``q``."""
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, q)
+    return data.oMf[robot.payload_frame_id].translation.copy()
+
+
+def augmented_jacobian(robot: Robot, q: np.ndarray, axes) -> np.ndarray:
+    """``J_a = (J; J_z)`` of eq 5 over all moving joints, columns in velocity order.
+
+    ``J`` is the payload frame's linear Jacobian on ``axes``; ``J_z`` holds one selector row per
+    prescribed joint (the redundancy variable of eq 6 is the joint itself, e.g. eq 50).
+    """
+    model, data = robot.model, robot.model.createData()
+    J = pin.computeFrameJacobian(model, data, q, robot.payload_frame_id, LWA)[:3]
+    rows = [J[[AXES.index(a) for a in axes]]]
+    Jz = np.zeros((len(robot.vr), model.nv))
+    Jz[np.arange(len(robot.vr)), robot.vr] = 1.0
+    rows.append(Jz)
+    return np.vstack(rows)
+
+
+def check_singularity(robot: Robot, q: np.ndarray, axes, where: str) -> float:
+    """Return ``det(J_a)`` at ``q``; refuse a (near-)singular endpoint, naming the lost motion."""
+    Ja = augmented_jacobian(robot, q, axes)
+    names = [robot.model.names[i] for i in range(1, robot.model.njoints)]
+    if Ja.shape[0] != Ja.shape[1]:
+        raise InputError(
+            f"the augmented Jacobian at the {where} is {Ja.shape[0]}x{Ja.shape[1]}: {len(axes)} task "
+            f"axes plus {len(robot.prescribed)} prescribed joint(s) must equal the {Ja.shape[1]} moving "
+            "joints; prescribe or lock joints, or constrain more axes.")
+    U, s, Vt = np.linalg.svd(Ja)
+    if s[-1] <= SINGULAR_RATIO * s[0]:
+        null = Vt[-1]
+        big = np.argsort(-np.abs(null))
+        moving = ", ".join(f"{names[i]} {null[i]:+.2f}" for i in big if abs(null[i]) > 0.05)
+        raise InputError(
+            f"the {where} pose is singular: det(J_a) = {np.linalg.det(Ja):.3g} (eq 7), smallest singular "
+            f"value {s[-1]:.2e}. The joint motion ({moving}) does not move the payload frame along "
+            f"{'/'.join(axes)} nor the prescribed joints. Move the {where} point or choose another "
+            "branch with 'guess'.")
+    return float(np.linalg.det(Ja))
+
+
+def solve_endpoint(robot: Robot, end: Endpoint, prescribed: dict[str, float], where: str) -> np.ndarray:
+    """Configuration of a rest endpoint: prescribed joints set, planned joints by IK through J_a.
+
+    Args:
+        end: The endpoint; Cartesian ``position`` or planned ``joints``.
+        prescribed: ``name: value`` of the prescribed joints at this endpoint.
+        where: "start" or "goal", for messages.
+    """
+    model = robot.model
+    q = pin.neutral(model)
+    for n, (lo, hi) in robot.limits.items():
+        set_joint(robot, q, n, 0.5 * (lo + hi) if not lo <= 0 <= hi else 0.0)
+    unknown = [n for n in {**end.joints, **end.guess} if n not in robot.planned]
+    if unknown:
+        raise InputError(f"{where}: {', '.join(unknown)} not planned joints; planned: {', '.join(robot.planned)}.")
+    for n, v in {**end.guess, **end.joints}.items():
+        set_joint(robot, q, n, v)
+    for n, v in prescribed.items():
+        set_joint(robot, q, n, v)
+    if end.position is None:
+        missing = [n for n in robot.planned if n not in end.joints]
+        if missing:
+            raise InputError(f"{where}.joints: give a value for every planned joint; missing {', '.join(missing)}.")
+        return q
+    axes = list(end.position)
+    if len(axes) != robot.n:
+        raise InputError(
+            f"{where}: {len(axes)} Cartesian axes ({', '.join(axes)}) for {robot.n} planned joints "
+            f"({', '.join(robot.planned)}); J_a must be square (eq 5-7). Prescribe a joint (a redundancy "
+            "variable, eq 6), lock one, or give joint values instead of a position.")
+    target = np.array([end.position[a] for a in axes])
+    rows = [AXES.index(a) for a in axes]
+    data = model.createData()
+    dq = np.zeros(model.nv)
+    for _ in range(200):
+        pin.framesForwardKinematics(model, data, q)
+        r = data.oMf[robot.payload_frame_id].translation[rows] - target
+        if np.linalg.norm(r) < 1e-12:
+            break
+        J = pin.computeFrameJacobian(model, data, q, robot.payload_frame_id, LWA)[rows][:, robot.vp]
+        step = -np.linalg.solve(J.T @ J + 1e-10 * np.eye(robot.n), J.T @ r)  # damped Newton on eq 9
+        dq[:] = 0.0
+        dq[robot.vp] = step * min(1.0, 0.5 / max(np.abs(step).max(), 1e-300))
+        q = pin.integrate(model, q, dq)
+    else:
+        raise InputError(
+            f"the {where} position {target.tolist()} m is not reachable with the prescribed joints at "
+            f"{prescribed}: the closest the payload frame came is {np.linalg.norm(r):.3g} m away. Move "
+            "the point, or give a 'guess' near the intended branch.")
+    for n, (lo, hi) in robot.limits.items():
+        value = float(joint_values(robot, q, n))
+        if not lo - 1e-9 <= value <= hi + 1e-9:
+            raise InputError(
+                f'the {where} position is reached only with joint "{n}" at {value:.4f}, outside its limits '
+                f"[{lo:.4f}, {hi:.4f}]. Give a 'guess' for another branch, move the point, or widen the limit.")
+    check_singularity(robot, q, axes, where)
+    return q
+
+
+def rest_to_rest(tau: np.ndarray, profile: str = "quintic"):
+    """Normalized rest-to-rest timing ``s(tau)`` and its derivatives for ``tau`` in [0, 1]."""
+    tau = np.clip(tau, 0.0, 1.0)
+    if profile == "cubic":
+        return 3 * tau**2 - 2 * tau**3, 6 * tau - 6 * tau**2, 6 - 12 * tau
+    return (10 * tau**3 - 15 * tau**4 + 6 * tau**5, 30 * tau**2 - 60 * tau**3 + 30 * tau**4,
+            60 * tau - 180 * tau**2 + 120 * tau**3)

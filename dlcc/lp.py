@@ -1,0 +1,106 @@
+"""A sparse LP in Clarabel's form and its solution.
+
+``min c'x  s.t.  A x + s = b,  s in {0}^n_eq x R+^n_ineq`` (equality rows first, as Clarabel's
+ZeroCone then NonnegativeCone). Rows are collected in blocks, then assembled once as CSC.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import clarabel
+import numpy as np
+import scipy.sparse as sp
+
+from .errors import SolverError
+
+
+class RowBlocks:
+    """Accumulates COO triplets and right-hand sides for one cone (equality or inequality)."""
+
+    def __init__(self):
+        self.rows, self.cols, self.vals, self.rhs = [], [], [], []
+        self.count = 0
+
+    def add(self, rows, cols, vals, rhs) -> None:
+        """Add a block whose row indices are local (0..len(rhs)-1)."""
+        rows, cols, vals = (np.asarray(a).ravel() for a in (rows, cols, vals))
+        self.rows.append(rows + self.count)
+        self.cols.append(cols.astype(np.int64))
+        self.vals.append(vals.astype(float))
+        rhs = np.asarray(rhs, dtype=float).ravel()
+        self.rhs.append(rhs)
+        self.count += len(rhs)
+
+    def add_identity(self, cols, sign, rhs) -> None:
+        """Add rows ``sign * x[cols] (+ s) = rhs``."""
+        cols = np.asarray(cols).ravel()
+        self.add(np.arange(len(cols)), cols, np.full(len(cols), float(sign)), rhs)
+
+    def arrays(self):
+        cat = lambda parts, dt: np.concatenate(parts).astype(dt) if parts else np.zeros(0, dt)
+        return cat(self.rows, np.int64), cat(self.cols, np.int64), cat(self.vals, float), cat(self.rhs, float)
+
+
+@dataclass
+class LP:
+    """A built LP: objective ``c``, constraint matrix ``A`` (CSC), ``b``, cone sizes."""
+
+    c: np.ndarray
+    A: sp.csc_matrix
+    b: np.ndarray
+    n_eq: int
+    n_ineq: int
+
+    @classmethod
+    def assemble(cls, c, eq: RowBlocks, ineq: RowBlocks) -> "LP":
+        r1, c1, v1, b1 = eq.arrays()
+        r2, c2, v2, b2 = ineq.arrays()
+        A = sp.csc_matrix((np.concatenate([v1, v2]), (np.concatenate([r1, r2 + eq.count]),
+                                                       np.concatenate([c1, c2]))),
+                          shape=(eq.count + ineq.count, len(c)))
+        return cls(np.asarray(c, float), A, np.concatenate([b1, b2]), eq.count, ineq.count)
+
+    @property
+    def shape(self):
+        return self.A.shape
+
+    @property
+    def nnz(self) -> int:
+        return int(self.A.nnz)
+
+
+@dataclass
+class LPSolution:
+    """Clarabel's answer: primal ``x``, objective value, status name and solve time [s]."""
+
+    x: np.ndarray
+    objective: float
+    status: str
+    solve_time: float
+
+    @property
+    def ok(self) -> bool:
+        return self.status in ("Solved", "AlmostSolved")
+
+
+def solve_lp(lp: LP, tol: float = 1e-9) -> LPSolution:
+    """Solve ``lp`` with Clarabel; solver failures are raised as :class:`SolverError`."""
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = tol
+    settings.max_iter = 400
+    n = lp.A.shape[1]
+    cones = [clarabel.ZeroConeT(lp.n_eq), clarabel.NonnegativeConeT(lp.n_ineq)]
+    P = sp.csc_matrix((n, n))
+    start = time.perf_counter()
+    try:
+        solver = clarabel.DefaultSolver(P, lp.c, lp.A, lp.b, cones, settings)
+        sol = solver.solve()
+    except BaseException as exc:  # a Rust panic surfaces as PanicException (BaseException)
+        if isinstance(exc, KeyboardInterrupt):
+            raise
+        raise SolverError(f"Clarabel failed while setting up or solving the LP: {exc}") from None
+    elapsed = time.perf_counter() - start
+    return LPSolution(np.asarray(sol.x), float(sol.obj_val), str(sol.status).split(".")[-1], elapsed)

@@ -1,0 +1,175 @@
+"""The fully resolved problem: endpoints in joint space, profiles at the knots, bounds, statics."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from .dynamics import Dynamics
+from .kinematics import joint_values, rest_to_rest, set_joint, solve_endpoint
+from .robot import Robot
+from .task import Task
+from .trajectory import Trajectory, bound_violation, payload_interval
+
+
+@dataclass
+class StaticCapacity:
+    """Largest payload held at rest at one pose, and the joint that decides it."""
+
+    kg: float
+    joint: str
+    needed: float        # torque [N*m or N] that joint needs with no payload
+    K1: float
+
+    @property
+    def feasible(self) -> bool:
+        return self.kg >= 0.0
+
+
+@dataclass
+class Problem:
+    """A task resolved on a robot: everything the ILP needs, in arrays.
+
+    Attributes:
+        q_start, q_goal: Configurations (nq,) at the two rest states.
+        t: Knot times (m+1,) [s]; h = T/m.
+        profile_q, profile_v, profile_a: Prescribed joints' values, rates and accelerations at
+            the knots, shape (m+1, n_prescribed).
+        capacity: Static capacity at the start and at the goal.
+    """
+
+    robot: Robot
+    task: Task
+    dynamics: Dynamics
+    q_start: np.ndarray
+    q_goal: np.ndarray
+    t: np.ndarray
+    profile_q: np.ndarray
+    profile_v: np.ndarray
+    profile_a: np.ndarray
+    capacity: dict[str, StaticCapacity] = field(default_factory=dict)
+
+    @property
+    def m(self) -> int:
+        return len(self.t) - 1
+
+    @property
+    def h(self) -> float:
+        return self.task.time / self.m
+
+    @property
+    def payload_bound(self) -> float:
+        """The final constraint of section 4: m_L at most the static capacity at both ends."""
+        return min(c.kg for c in self.capacity.values())
+
+    def describe(self) -> dict:
+        """The resolved problem as plain data (``result.json['problem']``), enough to re-solve it."""
+        r, task = self.robot, self.task
+        value = lambda q, n: float(joint_values(r, q, n))
+        return {
+            "model": r.model_path,
+            "xacro_args": task.xacro_args,
+            "payload_frame": r.payload_frame,
+            "time_s": task.time,
+            "knots": self.m,
+            "transcription": "euler",
+            "planned": r.planned,
+            "prescribed": {n: {"start": task.prescribed[n].start, "goal": task.prescribed[n].goal,
+                               "profile": task.prescribed[n].profile} for n in r.prescribed},
+            "locked": r.locked,
+            "q_start": {n: value(self.q_start, n) for n in r.planned + r.prescribed},
+            "q_goal": {n: value(self.q_goal, n) for n in r.planned + r.prescribed},
+            "actuators": {n: {"K1": a.K1, "K2": a.K2} for n, a in r.actuators.items()},
+            "limits": {n: list(v) for n, v in r.limits.items()},
+            "gravity": self.dynamics.gravity.tolist(),
+            "tolerances": vars(task.tolerances),
+            "weights": {"W": task.end_weight, "defect": task.defect_weight},
+        }
+
+
+def static_capacity(problem_or_dyn, q, names) -> StaticCapacity:
+    """Largest payload held at rest at ``q`` by the joints ``names`` (closed form)."""
+    dyn = problem_or_dyn
+    robot = dyn.robot
+    g0, gL = dyn.static_torques(q)
+    idx = [robot.v_index(n) for n in names]
+    K1 = robot.K1(names)
+    lo, hi = payload_interval(g0[idx][None], gL[idx][None], -K1[None], K1[None])
+    # the deciding joint: the one with the least margin at the capacity (or at no payload)
+    at = hi if lo <= hi else 0.0
+    margin = K1 - np.abs(g0[idx] + at * gL[idx])
+    k = int(np.argmin(margin))
+    kg = hi if lo <= hi else -1.0
+    return StaticCapacity(float(kg), names[k], float(g0[idx][k]), float(K1[k]))
+
+
+def resolve(robot: Robot, task: Task) -> Problem:
+    """Endpoints by IK, prescribed profiles at the knots, static capacities."""
+    dyn = Dynamics(robot)
+    starts = {n: task.prescribed[n].start for n in robot.prescribed}
+    goals = {n: task.prescribed[n].goal for n in robot.prescribed}
+    q_start = solve_endpoint(robot, task.start, starts, "start")
+    q_goal = solve_endpoint(robot, task.goal, goals, "goal")
+    t = np.linspace(0.0, task.time, task.knots + 1)
+    shape = (len(t), len(robot.prescribed))
+    pq, pv, pa = np.zeros(shape), np.zeros(shape), np.zeros(shape)
+    for k, n in enumerate(robot.prescribed):
+        spec = task.prescribed[n]
+        s, sd, sdd = rest_to_rest(t / task.time, spec.profile)
+        delta = spec.goal - spec.start
+        pq[:, k] = spec.start + delta * s
+        pv[:, k] = delta * sd / task.time
+        pa[:, k] = delta * sdd / task.time**2
+    problem = Problem(robot, task, dyn, q_start, q_goal, t, pq, pv, pa)
+    problem.capacity = {"start": static_capacity(dyn, q_start, robot.planned),
+                        "goal": static_capacity(dyn, q_goal, robot.planned)}
+    return problem
+
+
+@dataclass
+class InitialGuess:
+    """The rest-to-rest joint-space guess, and the payload it allows (the paper's initial value)."""
+
+    trajectory: Trajectory
+    payload: float                  # largest payload the guess carries within the bounds (0 if none)
+    violation: dict | None          # worst excess of the bounds with no payload, if any
+    accelerations: np.ndarray       # (m+1, nv) of the guess
+
+
+def quintic_guess(problem: Problem) -> InitialGuess:
+    """Quintic rest-to-rest motion in joint space between the endpoints (prescribed on profile).
+
+    Its torques come from inverse dynamics; the largest payload the motion allows follows in
+    closed form because the torque is affine in m_L (eq 10). The torques handed to the ILP are
+    clipped into the torque-speed bounds: the virtual control absorbs what that breaks.
+    """
+    robot, dyn, T = problem.robot, problem.dynamics, problem.task.time
+    model = robot.model
+    s, sd, sdd = rest_to_rest(problem.t / T, "quintic")
+    delta = pin.difference(model, problem.q_start, problem.q_goal)
+    Q = np.array([pin.interpolate(model, problem.q_start, problem.q_goal, si) for si in s])
+    V = np.outer(sd / T, delta)
+    A = np.outer(sdd / T**2, delta)
+    for k, n in enumerate(robot.prescribed):
+        for j in range(len(Q)):
+            set_joint(robot, Q[j], n, problem.profile_q[j, k])
+        V[:, robot.vr[k]] = problem.profile_v[:, k]
+        A[:, robot.vr[k]] = problem.profile_a[:, k]
+    vp = robot.vp
+    tau0 = dyn.inverse_dynamics(Q, V, A, 0.0)[:, vp]
+    tauL = np.array([dyn.payload_torque(Q[j], V[j], A[j]) for j in range(len(Q))])[:, vp]
+    K1, K2 = robot.K1(robot.planned), robot.K2(robot.planned)
+    lower, upper = -K1 - K2 * V[:, vp], K1 - K2 * V[:, vp]
+    lo, hi = payload_interval(tau0, tauL, lower, upper)
+    hi = min(hi, problem.payload_bound)
+    payload, violation = (hi, None) if lo <= hi else (0.0, None)
+    excess, k, i = bound_violation(tau0, lower, upper)
+    if lo > hi and excess > 0:
+        violation = {"joint": robot.planned[i], "time_s": float(problem.t[k]), "excess": excess,
+                     "torque": float(tau0[k, i]),
+                     "bound": float(upper[k, i] if tau0[k, i] > upper[k, i] else lower[k, i])}
+    tau = tau0 + payload * tauL
+    tau = np.clip(tau, lower, upper)[:-1]
+    return InitialGuess(Trajectory(Q, V, tau, payload), payload, violation, A)

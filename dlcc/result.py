@@ -1,0 +1,135 @@
+"""The result of a solve: figures, trajectories, and their files (result.json, CSV)."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .errors import InputError
+
+RESULT_FILE, TRAJECTORY_FILE, INITIAL_FILE = "result.json", "trajectory.csv", "initial_trajectory.csv"
+
+
+@dataclass
+class Result:
+    """What ``dlcc.solve`` returns and ``dlcc solve`` writes.
+
+    Attributes:
+        payload_kg: The largest payload found (0 when infeasible).
+        status: "converged", "infeasible" or "not_converged".
+        message: One paragraph: what was found, or the diagnosis.
+        trajectory: Optimal trajectory table, column name -> values at the knots.
+        initial_trajectory: The initial guess in the same columns.
+    """
+
+    payload_kg: float
+    initial_payload_kg: float
+    initial_violation: dict | None
+    static_capacity_kg: dict
+    converged: bool
+    status: str
+    message: str
+    iterations: list
+    wall_time_s: float
+    problem: dict
+    lp: dict = field(default_factory=dict)
+    diagnosis: dict | None = None
+    trajectory: dict = field(default_factory=dict)
+    initial_trajectory: dict = field(default_factory=dict)
+    verification: dict | None = None
+
+    @property
+    def exit_code(self) -> int:
+        return 0 if self.converged else 1
+
+    def summary(self) -> dict:
+        """Everything but the trajectory tables (the content of result.json)."""
+        keys = ("payload_kg", "initial_payload_kg", "initial_violation", "static_capacity_kg",
+                "converged", "status", "message", "diagnosis", "iterations", "wall_time_s", "lp",
+                "problem", "verification")
+        return {k: getattr(self, k) for k in keys}
+
+    def save(self, out_dir) -> Path:
+        """Write result.json and the trajectory CSVs into ``out_dir``, each file atomically."""
+        out = Path(out_dir)
+        if out.exists() and not out.is_dir():
+            raise InputError(f'output path "{out}" exists and is not a folder; pass a folder for --out.')
+        out.mkdir(parents=True, exist_ok=True)
+        write_atomic(out / RESULT_FILE, json.dumps(_plain(self.summary()), indent=2) + "\n")
+        if self.trajectory:
+            write_atomic(out / TRAJECTORY_FILE, table_csv(self.trajectory))
+        if self.initial_trajectory:
+            write_atomic(out / INITIAL_FILE, table_csv(self.initial_trajectory))
+        return out
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file and ``os.replace``."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    try:
+        with os.fdopen(fd, "w", newline="") as f:
+            f.write(text)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def table_csv(table: dict) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    names = list(table)
+    w.writerow(names)
+    w.writerows(np.column_stack([np.asarray(table[n], float) for n in names]).tolist())
+    return buf.getvalue()
+
+
+def read_table(path) -> dict:
+    """A trajectory CSV as column name -> array."""
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    data = np.array(rows[1:], dtype=float)
+    return {name: data[:, k] for k, name in enumerate(rows[0])}
+
+
+def load_result(out_dir) -> Result:
+    """Read a folder written by :meth:`Result.save`."""
+    out = Path(out_dir)
+    path = out / RESULT_FILE
+    if not path.is_file():
+        raise InputError(f'"{out}" holds no {RESULT_FILE}; pass a folder written by "dlcc solve --out".')
+    try:
+        data = json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise InputError(f'"{path}" is not valid JSON ({exc}); re-run "dlcc solve" to write it again.') from None
+    traj = read_table(out / TRAJECTORY_FILE) if (out / TRAJECTORY_FILE).is_file() else {}
+    init = read_table(out / INITIAL_FILE) if (out / INITIAL_FILE).is_file() else {}
+    fields = {k: data.get(k) for k in Result.__dataclass_fields__ if k not in ("trajectory", "initial_trajectory")}
+    fields["lp"] = fields["lp"] or {}
+    return Result(**fields, trajectory=traj, initial_trajectory=init)
+
+
+def _plain(x):
+    """JSON-ready copy: numpy scalars and arrays to Python, NaN/inf to None."""
+    if isinstance(x, dict):
+        return {str(k): _plain(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_plain(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _plain(x.tolist())
+    if isinstance(x, (np.floating, float)):
+        return float(x) if np.isfinite(x) else None
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, np.bool_):
+        return bool(x)
+    return x

@@ -1,0 +1,187 @@
+"""xacro/URDF -> Pinocchio model, joint roles, payload frame and actuator constants."""
+
+from __future__ import annotations
+
+import os
+import xml.dom.minidom
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from .errors import InputError
+
+#: Joint types whose configuration is a plain scalar (so a box limit is linear in it).
+SCALAR_JOINTS = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned",
+                 "JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned")
+
+
+def render_urdf(path: str | os.PathLike, xacro_args: dict | None = None) -> str:
+    """Return the URDF text of ``path``, running xacro first when the file is a xacro.
+
+    Args:
+        path: A ``.urdf`` or ``.xacro`` (``.urdf.xacro``) file.
+        xacro_args: ``name: value`` mappings for xacro ``<xacro:arg>`` (ignored for plain URDF).
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f'model file "{path}" does not exist; pass the path of a .urdf or .xacro file.')
+    if path.suffix == ".xacro":
+        import xacro  # imported here: it is slow to import and only xacro files need it
+
+        mappings = {str(k): str(v) for k, v in (xacro_args or {}).items()}
+        try:
+            doc = xacro.process_file(str(path), mappings=mappings)
+        except Exception as exc:  # xacro raises many kinds; all are the user's file
+            raise InputError(f'xacro could not process "{path}": {exc}. Fix the xacro file or the '
+                             f'xacro_args of the task ({mappings or "none given"}).') from None
+        return doc.toxml()
+    text = path.read_text()
+    try:
+        xml.dom.minidom.parseString(text)
+    except Exception as exc:
+        raise InputError(f'"{path}" is not well-formed XML ({exc}); fix the URDF file.') from None
+    return text
+
+
+@dataclass
+class Actuator:
+    """DC-motor torque-speed line of one joint (eq 36-37): ``|tau + K2*qd| <= K1``."""
+
+    K1: float
+    K2: float
+
+
+@dataclass
+class Robot:
+    """A Pinocchio model reduced to its moving (planned and prescribed) joints.
+
+    Attributes:
+        model: Reduced model; locked joints are welded at their values.
+        planned: Names of the joints the LP plans, in model order.
+        prescribed: Names of the joints that follow a given profile, in model order.
+        locked: ``name: value`` of the joints welded in place.
+        payload_frame: Frame whose origin carries the point-mass payload.
+        actuators: ``name: Actuator`` for every moving joint.
+        limits: ``name: (lower, upper)`` for every scalar moving joint with finite limits.
+        urdf: The URDF text the model was built from (for viewers).
+        model_path: The file the URDF came from.
+    """
+
+    model: pin.Model
+    planned: list[str]
+    prescribed: list[str]
+    locked: dict[str, float]
+    payload_frame: str
+    actuators: dict[str, Actuator]
+    limits: dict[str, tuple[float, float]]
+    urdf: str
+    model_path: str
+    payload_frame_id: int = field(init=False)
+    vp: np.ndarray = field(init=False)
+    vr: np.ndarray = field(init=False)
+
+    def __post_init__(self):
+        self.payload_frame_id = self.model.getFrameId(self.payload_frame)
+        self.vp = np.array([self.v_index(n) for n in self.planned], dtype=int)
+        self.vr = np.array([self.v_index(n) for n in self.prescribed], dtype=int)
+
+    def joint_id(self, name: str) -> int:
+        return self.model.getJointId(name)
+
+    def v_index(self, name: str) -> int:
+        return self.model.joints[self.joint_id(name)].idx_v
+
+    def q_index(self, name: str) -> int:
+        return self.model.joints[self.joint_id(name)].idx_q
+
+    def is_scalar(self, name: str) -> bool:
+        return self.model.joints[self.joint_id(name)].shortname() in SCALAR_JOINTS
+
+    @property
+    def n(self) -> int:
+        """Number of planned joints."""
+        return len(self.planned)
+
+    def K1(self, names) -> np.ndarray:
+        return np.array([self.actuators[n].K1 for n in names])
+
+    def K2(self, names) -> np.ndarray:
+        return np.array([self.actuators[n].K2 for n in names])
+
+
+def moving_joints(model: pin.Model) -> list[str]:
+    """Names of the joints with at least one degree of freedom, in model order."""
+    return [model.names[i] for i in range(1, model.njoints) if model.joints[i].nv > 0]
+
+
+def load_robot(model_path, task) -> Robot:
+    """Build the :class:`Robot` a task asks for from a URDF/xacro file.
+
+    Args:
+        model_path: Path of the ``.urdf`` or ``.xacro`` file.
+        task: A validated :class:`dlcc.task.Task`.
+    """
+    urdf = render_urdf(model_path, task.xacro_args)
+    try:
+        full = pin.buildModelFromXML(urdf)
+    except Exception as exc:
+        raise InputError(f'Pinocchio could not build a model from "{model_path}": {exc}. '
+                         "Fix the URDF (every joint needs a parent and a child link).") from None
+    names = moving_joints(full)
+    if not names:
+        raise InputError(f'"{model_path}" has no moving joint; a mobile manipulator needs at least '
+                         "its base joint and one arm joint.")
+    roles = {**{n: "planned" for n in task.planned}, **{n: "prescribed" for n in task.prescribed},
+             **{n: "locked" for n in task.locked}}
+    unknown = [n for n in roles if n not in names]
+    if unknown:
+        raise InputError(f"joint(s) {', '.join(repr(u) for u in unknown)} named in the task are not "
+                         f"moving joints of the model; moving joints: {', '.join(names)}.")
+    if not full.existFrame(task.payload_frame):
+        frames = ", ".join(f.name for f in full.frames if f.name != "universe")
+        raise InputError(f'payload frame "{task.payload_frame}" not in model; frames: {frames}.')
+
+    # Unlisted joints are welded at their neutral value (or the task's locked value).
+    locked = {n: float(task.locked.get(n, 0.0)) for n in names if roles.get(n, "locked") == "locked"}
+    q_ref = pin.neutral(full)
+    lock_ids = []
+    for n, value in locked.items():
+        j = full.joints[full.getJointId(n)]
+        if j.nq != 1:
+            raise InputError(f'joint "{n}" has {j.nq} configuration coordinates and cannot be locked at '
+                             "a single value; make it planned instead.")
+        q_ref[j.idx_q] = value
+        lock_ids.append(full.getJointId(n))
+    model = pin.buildReducedModel(full, lock_ids, q_ref) if lock_ids else full
+
+    order = moving_joints(model)
+    planned = [n for n in order if roles.get(n) == "planned"]
+    prescribed = [n for n in order if roles.get(n) == "prescribed"]
+
+    actuators, limits = {}, {}
+    for n in planned + prescribed:
+        jid = model.getJointId(n)
+        j = model.joints[jid]
+        if j.nv != 1 and n in prescribed:
+            raise InputError(f'prescribed joint "{n}" must have one degree of freedom.')
+        effort = float(model.effortLimit[j.idx_v]) if j.nv == 1 else np.inf
+        speed = float(model.velocityLimit[j.idx_v]) if j.nv == 1 else np.inf
+        if n in task.actuators:
+            actuators[n] = Actuator(*task.actuators[n])
+        elif np.isfinite(effort) and effort > 0:
+            # No constants given: the URDF's effort as stall torque, its velocity as no-load speed.
+            K2 = effort / speed if np.isfinite(speed) and speed > 0 else 0.0
+            actuators[n] = Actuator(effort, K2)
+        elif n in planned:
+            raise InputError(f'planned joint "{n}" has no actuator constants: give K1 and K2 under '
+                             "actuators in the task, or an effort limit in the URDF.")
+        if j.shortname() in SCALAR_JOINTS:
+            lo, hi = float(model.lowerPositionLimit[j.idx_q]), float(model.upperPositionLimit[j.idx_q])
+            lo, hi = task.limits.get(n, (lo, hi))
+            if np.isfinite(lo) and np.isfinite(hi) and hi > lo:
+                limits[n] = (float(lo), float(hi))
+    return Robot(model=model, planned=planned, prescribed=prescribed, locked=locked,
+                 payload_frame=task.payload_frame, actuators=actuators, limits=limits,
+                 urdf=urdf, model_path=str(model_path))

@@ -1,0 +1,276 @@
+"""The task file: a YAML description of what to carry where, validated with clear errors.
+
+A task names the payload frame, the role of each joint, the start and goal of the end
+effector, the motion time and knots, the actuator constants, and the ILP's tolerances.
+See ``tasks/puma_paper.yaml`` for a commented example of every field.
+"""
+
+from __future__ import annotations
+
+import ast
+import math
+import operator
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from .errors import InputError
+
+AXES = ("x", "y", "z")
+PROFILES = ("quintic", "cubic")
+TOP_KEYS = {"description", "xacro_args", "payload_frame", "time", "knots", "joints", "start", "goal",
+            "actuators", "limits", "tolerances", "weights", "max_iterations", "trust_region",
+            "initial_guess"}
+
+
+@dataclass
+class Endpoint:
+    """A rest state: a Cartesian position of the payload frame, or joint values.
+
+    Attributes:
+        position: ``axis: value`` [m] for the axes the task constrains (None for joint-space).
+        joints: ``name: value`` of planned joints when given in joint space (else empty).
+        guess: ``name: value`` of planned joints to start the IK from (picks the branch).
+    """
+
+    position: dict[str, float] | None
+    joints: dict[str, float]
+    guess: dict[str, float]
+
+
+@dataclass
+class Prescribed:
+    """A joint that follows a rest-to-rest profile from ``start`` to ``goal`` (eq 6, eq 50)."""
+
+    start: float
+    goal: float
+    profile: str = "quintic"
+
+
+@dataclass
+class Tolerances:
+    """Termination tolerances of eq 47-49 and of the dynamics defects."""
+
+    eps1: float = 1e-4   # eq 47: final position [m, rad] / velocity error
+    eps2: float = 1e-3   # eq 48: largest change of the state trajectory
+    eps3: float = 1e-3   # eq 49: change of the payload [kg]
+    defect: float = 1e-6  # largest residual of the discretized dynamics
+
+
+@dataclass
+class Task:
+    """A validated task; see the module docstring."""
+
+    payload_frame: str
+    time: float
+    knots: int
+    planned: list[str]
+    prescribed: dict[str, Prescribed]
+    locked: dict[str, float]
+    start: Endpoint
+    goal: Endpoint
+    actuators: dict[str, tuple[float, float]] = field(default_factory=dict)
+    limits: dict[str, tuple[float, float]] = field(default_factory=dict)
+    xacro_args: dict[str, str] = field(default_factory=dict)
+    tolerances: Tolerances = field(default_factory=Tolerances)
+    end_weight: float = 1e4          # W of eq 46, per unit of end-state error
+    defect_weight: float = 1e4       # penalty on dynamics defects in the merit
+    max_iterations: int = 100
+    initial_radius: float = 0.25
+    initial_guess: str = "joint_quintic"
+    description: str = ""
+    source: str = ""
+
+
+_OPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
+        ast.Div: operator.truediv, ast.Pow: operator.pow, ast.USub: operator.neg, ast.UAdd: operator.pos}
+
+
+def number(value, where: str) -> float:
+    """A float from a YAML scalar: a number or an arithmetic expression in ``pi`` ("2*pi/5 - pi")."""
+    if isinstance(value, bool):
+        raise InputError(f"{where}: expected a number, found {value!r}.")
+    if isinstance(value, (int, float)):
+        x = float(value)
+    elif isinstance(value, str):
+        x = _eval(value, where)
+    else:
+        raise InputError(f"{where}: expected a number, found {value!r}.")
+    if not math.isfinite(x):
+        raise InputError(f"{where}: expected a finite number, found {value!r}; give a real value.")
+    return x
+
+
+def _eval(text: str, where: str) -> float:
+    def ev(node):
+        if isinstance(node, ast.Expression):
+            return ev(node.body)
+        if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)):
+            return float(node.value)
+        if isinstance(node, ast.Name) and node.id == "pi":
+            return math.pi
+        if isinstance(node, ast.BinOp) and type(node.op) in _OPS:
+            return _OPS[type(node.op)](ev(node.left), ev(node.right))
+        if isinstance(node, ast.UnaryOp) and type(node.op) in _OPS:
+            return _OPS[type(node.op)](ev(node.operand))
+        raise ValueError
+    try:
+        return ev(ast.parse(text.strip(), mode="eval"))
+    except (SyntaxError, ValueError, ZeroDivisionError):
+        raise InputError(f"{where}: {text!r} is not a number; write a number or an expression in pi "
+                         'such as "2*pi/5 - pi".') from None
+
+
+def _mapping(value, where: str) -> dict:
+    if value is None:
+        return {}
+    if not isinstance(value, dict):
+        raise InputError(f"{where}: expected a mapping (name: value), found {type(value).__name__}.")
+    return value
+
+
+def _names(value, where: str) -> list[str]:
+    if value is None:
+        return []
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise InputError(f"{where}: expected a list of joint names, found {value!r}.")
+    return list(value)
+
+
+def _endpoint(raw, where: str) -> Endpoint:
+    raw = _mapping(raw, where)
+    extra = set(raw) - {"position", "joints", "guess"}
+    if extra:
+        raise InputError(f"{where}: unknown key(s) {sorted(extra)}; allowed: position, joints, guess.")
+    if ("position" in raw) == ("joints" in raw):
+        raise InputError(f"{where}: give exactly one of 'position' (Cartesian [x, y, z] of the payload "
+                         "frame, or a mapping of some axes) or 'joints' (planned joint values).")
+    position = None
+    if "position" in raw:
+        p = raw["position"]
+        if isinstance(p, list):
+            if len(p) != 3:
+                raise InputError(f"{where}.position: expected [x, y, z], found {len(p)} values.")
+            p = dict(zip(AXES, p))
+        p = _mapping(p, f"{where}.position")
+        bad = set(p) - set(AXES)
+        if bad or not p:
+            raise InputError(f"{where}.position: axes must be among x, y, z; found {sorted(p)}.")
+        position = {a: number(p[a], f"{where}.position.{a}") for a in AXES if a in p}
+    joints = {k: number(v, f"{where}.joints.{k}") for k, v in _mapping(raw.get("joints"), where).items()}
+    guess = {k: number(v, f"{where}.guess.{k}") for k, v in _mapping(raw.get("guess"), where).items()}
+    return Endpoint(position, joints, guess)
+
+
+def parse_task(raw, source: str = "<task>") -> Task:
+    """Validate a task given as a mapping (parsed YAML) and return a :class:`Task`."""
+    if not isinstance(raw, dict):
+        raise InputError(f"{source}: a task file must be a YAML mapping, found {type(raw).__name__}.")
+    extra = set(raw) - TOP_KEYS
+    if extra:
+        raise InputError(f"{source}: unknown key(s) {sorted(extra)}; allowed keys: {sorted(TOP_KEYS)}.")
+    for key in ("payload_frame", "time", "knots", "joints", "start", "goal"):
+        if key not in raw:
+            raise InputError(f"{source}: missing required key '{key}'; see tasks/puma_paper.yaml for an "
+                             "example of every field.")
+    if not isinstance(raw["payload_frame"], str):
+        raise InputError(f"{source}: payload_frame must be a frame name, found {raw['payload_frame']!r}.")
+    T = number(raw["time"], "time")
+    if T <= 0:
+        raise InputError(f"time: the motion time must be positive, found {T} s.")
+    knots = raw["knots"]
+    if isinstance(knots, bool) or not isinstance(knots, int) or knots < 2:
+        raise InputError(f"knots: expected a whole number of at least 2, found {knots!r}.")
+
+    joints = _mapping(raw["joints"], "joints")
+    bad = set(joints) - {"planned", "prescribed", "locked"}
+    if bad:
+        raise InputError(f"joints: unknown key(s) {sorted(bad)}; allowed: planned, prescribed, locked.")
+    planned = _names(joints.get("planned"), "joints.planned")
+    if not planned:
+        raise InputError("joints.planned: list at least one joint for the LP to plan.")
+    prescribed = {}
+    for name, spec in _mapping(joints.get("prescribed"), "joints.prescribed").items():
+        spec = _mapping(spec, f"joints.prescribed.{name}")
+        if "start" not in spec or "goal" not in spec:
+            raise InputError(f"joints.prescribed.{name}: give 'start' and 'goal' values of the profile.")
+        profile = spec.get("profile", "quintic")
+        if profile not in PROFILES:
+            raise InputError(f"joints.prescribed.{name}.profile: {profile!r} is not one of {PROFILES}.")
+        prescribed[name] = Prescribed(number(spec["start"], f"joints.prescribed.{name}.start"),
+                                      number(spec["goal"], f"joints.prescribed.{name}.goal"), profile)
+    locked = {k: number(v, f"joints.locked.{k}")
+              for k, v in _mapping(joints.get("locked"), "joints.locked").items()}
+    seen: dict[str, str] = {}
+    for role, names in (("planned", planned), ("prescribed", prescribed), ("locked", locked)):
+        for n in names:
+            if n in seen:
+                raise InputError(f'joint "{n}" is both {seen[n]} and {role}; give each joint one role.')
+            seen[n] = role
+
+    actuators = {}
+    for name, spec in _mapping(raw.get("actuators"), "actuators").items():
+        spec = _mapping(spec, f"actuators.{name}")
+        if "K1" not in spec:
+            raise InputError(f"actuators.{name}: give K1 (stall torque [N*m] or force [N]) and K2.")
+        K1, K2 = number(spec["K1"], f"actuators.{name}.K1"), number(spec.get("K2", 0.0), f"actuators.{name}.K2")
+        if K1 <= 0 or K2 < 0:
+            raise InputError(f"actuators.{name}: need K1 > 0 and K2 >= 0, found K1={K1}, K2={K2}.")
+        actuators[name] = (K1, K2)
+    limits = {}
+    for name, spec in _mapping(raw.get("limits"), "limits").items():
+        if not isinstance(spec, list) or len(spec) != 2:
+            raise InputError(f"limits.{name}: expected [lower, upper], found {spec!r}.")
+        lo, hi = number(spec[0], f"limits.{name}[0]"), number(spec[1], f"limits.{name}[1]")
+        if hi <= lo:
+            raise InputError(f"limits.{name}: upper {hi} must exceed lower {lo}.")
+        limits[name] = (lo, hi)
+
+    tol_raw = _mapping(raw.get("tolerances"), "tolerances")
+    bad = set(tol_raw) - {"eps1", "eps2", "eps3", "defect"}
+    if bad:
+        raise InputError(f"tolerances: unknown key(s) {sorted(bad)}; allowed: eps1, eps2, eps3, defect.")
+    tol = Tolerances(**{k: number(v, f"tolerances.{k}") for k, v in tol_raw.items()})
+    if min(vars(tol).values()) <= 0:
+        raise InputError(f"tolerances: every tolerance must be positive, found {vars(tol)}.")
+
+    weights = _mapping(raw.get("weights"), "weights")
+    bad = set(weights) - {"W", "defect"}
+    if bad:
+        raise InputError(f"weights: unknown key(s) {sorted(bad)}; allowed: W (eq 46), defect.")
+    W = number(weights.get("W", 1e4), "weights.W")
+    Wd = number(weights.get("defect", 1e4), "weights.defect")
+    if W <= 0 or Wd <= 0:
+        raise InputError("weights: W and defect must be positive.")
+    iters = raw.get("max_iterations", 100)
+    if isinstance(iters, bool) or not isinstance(iters, int) or iters < 1:
+        raise InputError(f"max_iterations: expected a whole number of at least 1, found {iters!r}.")
+    radius = number(raw.get("trust_region", 0.25), "trust_region")
+    if radius <= 0:
+        raise InputError("trust_region: the initial trust-region radius must be positive.")
+    guess = raw.get("initial_guess", "joint_quintic")
+    if guess not in ("joint_quintic",):
+        raise InputError(f"initial_guess: {guess!r} is not known; use joint_quintic.")
+    xargs = {str(k): str(v) for k, v in _mapping(raw.get("xacro_args"), "xacro_args").items()}
+    return Task(payload_frame=raw["payload_frame"], time=T, knots=knots, planned=planned,
+                prescribed=prescribed, locked=locked, start=_endpoint(raw["start"], "start"),
+                goal=_endpoint(raw["goal"], "goal"), actuators=actuators, limits=limits,
+                xacro_args=xargs, tolerances=tol, end_weight=W, defect_weight=Wd, max_iterations=iters,
+                initial_radius=radius, initial_guess=guess,
+                description=str(raw.get("description", "")), source=source)
+
+
+def load_task(path) -> Task:
+    """Read and validate a task YAML file."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f'task file "{path}" does not exist; pass the path of a task YAML file.')
+    try:
+        raw = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        raise InputError(f'task file "{path}" is not valid YAML{at}: '
+                         f'{getattr(exc, "problem", exc)}. Fix the syntax (indentation, colons).') from None
+    return parse_task(raw, str(path))

@@ -1,0 +1,238 @@
+"""The discretized dynamics (explicit Euler, eq 13) and the sparse LP of one ILP iteration.
+
+The paper eliminates the states (eq 20-45). Here they stay LP variables, tied by the banded
+linearized defect rows of eq 14, so the LP's nonzeros grow linearly with the knots. Every
+variable is a step from the current iterate:
+
+    z = [dX_0 .. dX_m | dtau_0 .. dtau_{m-1} | dm_L | e | nu+ | nu-]
+
+with ``dX_j = (dq_j, dqd_j)`` of the planned joints, ``e`` the end-state slack of eq 32-33 and
+``nu+ - nu-`` a virtual control on each defect row: it keeps the LP feasible from an infeasible
+iterate and is penalized in the objective, so it vanishes once the dynamics can be met.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from .dynamics import Dynamics
+from .lp import LP, RowBlocks
+from .trajectory import Trajectory
+
+
+@dataclass
+class Layout:
+    """Offsets of each kind of variable in the LP vector."""
+
+    n: int   # planned joints
+    m: int   # intervals (the paper's m); knots 0..m
+
+    @property
+    def nx(self):
+        return 2 * self.n
+
+    @property
+    def X(self):
+        return 0
+
+    @property
+    def tau(self):
+        return (self.m + 1) * self.nx
+
+    @property
+    def mass(self):
+        return self.tau + self.m * self.n
+
+    @property
+    def e(self):
+        return self.mass + 1
+
+    @property
+    def nu_pos(self):
+        return self.e + self.nx
+
+    @property
+    def nu_neg(self):
+        return self.nu_pos + self.m * self.nx
+
+    @property
+    def size(self):
+        return self.nu_neg + self.m * self.nx
+
+    def unpack(self, x):
+        """Split an LP vector into (dq, dv, dtau, dm, e, nu) with knot-major shapes."""
+        n, m, nx = self.n, self.m, self.nx
+        dX = x[: self.tau].reshape(m + 1, nx)
+        dtau = x[self.tau: self.mass].reshape(m, n)
+        nu = (x[self.nu_pos: self.nu_neg] - x[self.nu_neg:]).reshape(m, nx)
+        return dX[:, :n], dX[:, n:], dtau, float(x[self.mass]), x[self.e: self.nu_pos], nu
+
+
+def _planned_is_vector(model: pin.Model, vp) -> bool:
+    """True when every planned joint's integrate/difference Jacobians are identities."""
+    for j in model.joints[1:]:
+        if j.idx_v in vp and not (j.nq == j.nv or (j.nq == 2 and j.nv == 1)):
+            return False
+    return True
+
+
+class Euler:
+    """Explicit Euler transcription of eq 13: ``X(j+1) = X(j) + h F(X(j), tau(j), m_L)``."""
+
+    name = "euler"
+
+    def __init__(self, dyn: Dynamics, h: float, A_r: np.ndarray):
+        self.dyn, self.h, self.A_r = dyn, h, A_r
+        self.model, self.vp = dyn.model, dyn.vp
+
+    def _position_defects(self, traj: Trajectory) -> np.ndarray:
+        Q, V, h = traj.Q, traj.V, self.h
+        if self.model.nq == self.model.nv:  # configuration and tangent indices coincide
+            return (Q[1:] - Q[:-1] - h * V[:-1])[:, self.vp]
+        out = np.array([pin.difference(self.model, pin.integrate(self.model, Q[j], h * V[j]), Q[j + 1])
+                        for j in range(len(Q) - 1)])
+        return out[:, self.vp]
+
+    def defects(self, traj: Trajectory) -> np.ndarray:
+        """Nonlinear defects of eq 13 at each interval, shape (m, 2n): positions then velocities."""
+        f = self.dyn.accelerations(traj.Q[:-1], traj.V[:-1], traj.tau, self.A_r[:-1], traj.mass)
+        dvel = traj.V[1:, self.vp] - traj.V[:-1, self.vp] - self.h * f
+        return np.hstack([self._position_defects(traj), dvel])
+
+    def linearize(self, traj: Trajectory):
+        """Defects and their Jacobians (eq 14-19) about ``traj``.
+
+        Returns:
+            d (m, 2n); C0 (m, 2n, 2n) on dX_j; C1 (m, 2n, 2n) on dX_{j+1}; Cu (m, 2n, n) on dtau_j;
+            Cm (m, 2n) on dm_L.
+        """
+        h, n = self.h, len(self.vp)
+        Q, V = traj.Q, traj.V
+        f, fq, fv, ftau, fm = self.dyn.linearize(Q[:-1], V[:-1], traj.tau, self.A_r[:-1], traj.mass)
+        m = len(f)
+        I = np.broadcast_to(np.eye(n), (m, n, n))
+        if _planned_is_vector(self.model, self.vp):
+            Pq0, Pv0, Pq1 = -I, -h * I, I
+        else:
+            Pq0, Pv0, Pq1 = np.empty((m, n, n)), np.empty((m, n, n)), np.empty((m, n, n))
+            ix = np.ix_(self.vp, self.vp)
+            for j in range(m):
+                a = pin.integrate(self.model, Q[j], h * V[j])
+                dd0 = pin.dDifference(self.model, a, Q[j + 1], pin.ArgumentPosition.ARG0)
+                Pq1[j] = pin.dDifference(self.model, a, Q[j + 1], pin.ArgumentPosition.ARG1)[ix]
+                Pq0[j] = (dd0 @ pin.dIntegrate(self.model, Q[j], h * V[j], pin.ArgumentPosition.ARG0))[ix]
+                Pv0[j] = h * (dd0 @ pin.dIntegrate(self.model, Q[j], h * V[j], pin.ArgumentPosition.ARG1))[ix]
+        C0 = np.zeros((m, 2 * n, 2 * n))
+        C1 = np.zeros((m, 2 * n, 2 * n))
+        C0[:, :n, :n], C0[:, :n, n:], C1[:, :n, :n] = Pq0, Pv0, Pq1
+        C0[:, n:, :n] = -h * fq
+        C0[:, n:, n:] = -I - h * fv
+        C1[:, n:, n:] = I
+        Cu = np.zeros((m, 2 * n, n))
+        Cu[:, n:] = -h * ftau
+        Cm = np.zeros((m, 2 * n))
+        Cm[:, n:] = -h * fm
+        dvel = V[1:, self.vp] - V[:-1, self.vp] - h * f
+        d = np.hstack([self._position_defects(traj), dvel])
+        return d, C0, C1, Cu, Cm
+
+
+def _block_triplets(blocks, row0, col0):
+    """COO triplets of a stack of dense blocks ``blocks[j]`` placed at (row0[j], col0[j])."""
+    k, r, c = blocks.shape
+    rows = np.broadcast_to(row0[:, None, None] + np.arange(r)[None, :, None], blocks.shape)
+    cols = np.broadcast_to(col0[:, None, None] + np.arange(c)[None, None, :], blocks.shape)
+    keep = blocks != 0
+    return rows[keep], cols[keep], blocks[keep]
+
+
+@dataclass
+class StepBounds:
+    """What the LP of one iteration needs besides the linearization."""
+
+    K1: np.ndarray            # (n,) stall torques of the planned joints
+    K2: np.ndarray            # (n,) torque-speed slopes
+    limited: np.ndarray       # indices (into planned) of joints with position limits
+    lower: np.ndarray         # their lower limits (tangent coordinate = scalar value)
+    upper: np.ndarray
+    position: np.ndarray      # (m+1, n_limited) current values of the limited joints
+    velocity: np.ndarray      # (m+1, n) current planned velocities
+    end_error: np.ndarray     # (2n,) X(m) - X_f of the current iterate
+    capacity: float           # static capacity: m_L upper bound
+    scale: np.ndarray         # (size of dX, dtau, dm) trust-region scale per variable
+    end_weight: float         # W of eq 46
+    defect_weight: float
+
+
+def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: float) -> LP:
+    """The sparse LP of one iteration (eq 28-46 in step form, states kept as variables)."""
+    n, m, nx = layout.n, layout.m, layout.nx
+    d, C0, C1, Cu, Cm = lin
+    eq, ineq = RowBlocks(), RowBlocks()
+
+    # eq 28: the start state is fixed.
+    eq.add_identity(layout.X + np.arange(nx), 1.0, np.zeros(nx))
+
+    # eq 14: linearized dynamics, one block row per interval, with the virtual control.
+    j = np.arange(m)
+    row0 = j * nx
+    parts = [_block_triplets(C0, row0, layout.X + j * nx),
+             _block_triplets(C1, row0, layout.X + (j + 1) * nx),
+             _block_triplets(Cu, row0, layout.tau + j * n),
+             _block_triplets(Cm[:, :, None], row0, np.full(m, layout.mass))]
+    diag = np.arange(m * nx)
+    rows = np.concatenate([p[0] for p in parts] + [diag, diag])
+    cols = np.concatenate([p[1] for p in parts] + [layout.nu_pos + diag, layout.nu_neg + diag])
+    vals = np.concatenate([p[2] for p in parts] + [-np.ones(m * nx), np.ones(m * nx)])
+    eq.add(rows, cols, vals, -d.ravel())
+
+    # eq 32-33: |X(m) - X_f| <= e.
+    xm = layout.X + m * nx + np.arange(nx)
+    ev = layout.e + np.arange(nx)
+    r = np.arange(nx)
+    ineq.add(np.r_[r, r], np.r_[xm, ev], np.r_[np.ones(nx), -np.ones(nx)], -bounds.end_error)
+    ineq.add(np.r_[r, r], np.r_[xm, ev], np.r_[-np.ones(nx), -np.ones(nx)], bounds.end_error)
+
+    # eq 36-37, exact in the velocity variables: -K1 <= tau + K2*qd <= K1 at knots 0..m-1.
+    jj, ii = np.meshgrid(np.arange(m), np.arange(n), indexing="ij")
+    tcol = layout.tau + jj * n + ii
+    vcol = layout.X + jj * nx + n + ii
+    rr = np.arange(m * n)
+    K2 = np.broadcast_to(bounds.K2, (m, n)).ravel()
+    K1 = np.broadcast_to(bounds.K1, (m, n)).ravel()
+    current = (traj.tau + bounds.K2 * bounds.velocity[:-1]).ravel()
+    ineq.add(np.r_[rr, rr], np.r_[tcol.ravel(), vcol.ravel()], np.r_[np.ones(m * n), K2],
+             K1 - current)
+    ineq.add(np.r_[rr, rr], np.r_[tcol.ravel(), vcol.ravel()], np.r_[-np.ones(m * n), -K2],
+             K1 + current)
+
+    # eq 29: joint limits at knots 1..m.
+    if len(bounds.limited):
+        jj, ll = np.meshgrid(np.arange(1, m + 1), np.arange(len(bounds.limited)), indexing="ij")
+        qcol = (layout.X + jj * nx + bounds.limited[ll]).ravel()
+        pos = bounds.position[1:]
+        ineq.add_identity(qcol, 1.0, (bounds.upper - pos).ravel())
+        ineq.add_identity(qcol, -1.0, (pos - bounds.lower).ravel())
+
+    # The final constraint of section 4: 0 <= m_L <= static capacity at both end points.
+    ineq.add_identity([layout.mass], 1.0, [bounds.capacity - traj.mass])
+    ineq.add_identity([layout.mass], -1.0, [traj.mass])
+
+    # Slacks and virtual controls are nonnegative.
+    ineq.add_identity(np.arange(layout.e, layout.size), -1.0, np.zeros(layout.size - layout.e))
+
+    # Trust region on the step (the start state is already fixed).
+    tr = np.arange(nx, layout.e)
+    ineq.add_identity(tr, 1.0, radius * bounds.scale[nx:])
+    ineq.add_identity(tr, -1.0, radius * bounds.scale[nx:])
+
+    # eq 46: maximize m_L, penalize end-state slack and virtual control.
+    c = np.zeros(layout.size)
+    c[layout.mass] = -1.0
+    c[layout.e: layout.nu_pos] = bounds.end_weight
+    c[layout.nu_pos:] = bounds.defect_weight
+    return LP.assemble(c, eq, ineq)
+
