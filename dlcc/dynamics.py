@@ -53,7 +53,7 @@ class Dynamics:
         model, data = self.model, self.data
         pin.forwardKinematics(model, data, q, v, a)
         pin.updateFramePlacements(model, data)
-        J = pin.computeFrameJacobian(model, data, q, self.robot.payload_frame_id, LWA)[:3]
+        J = pin.computeFrameJacobian(model, data, q, self.robot.payload_frame_id, LWA).reshape(6, -1)[:3]
         acc = pin.getFrameClassicalAcceleration(model, data, self.robot.payload_frame_id, LWA).linear
         return J.T @ (acc - self.gravity)
 

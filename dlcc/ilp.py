@@ -27,7 +27,7 @@ from .trajectory import Trajectory
 from .transcription import Euler, Layout, StepBounds, build_lp
 
 RADIUS_MAX, RADIUS_MIN = 1.0, 1e-6
-ACCEPT, SHRINK, GROW = 1e-4, 0.25, 0.75
+ACCEPT, SHRINK, GROW = 1e-4, 0.1, 0.5
 
 
 @dataclass
@@ -98,7 +98,8 @@ class ILP:
         sv = 2.0 * sq / self.task.time
         sX = np.tile(np.r_[sq, sv], self.m + 1)
         stau = np.tile(self.K1, self.m)
-        sm = max(p.payload_bound, 1.0)
+        bound = p.payload_bound
+        sm = max(bound if np.isfinite(bound) else 0.0, 1.0)
         return np.r_[sX, stau, sm]
 
     def end_error(self, traj: Trajectory) -> np.ndarray:
@@ -109,6 +110,10 @@ class ILP:
     def merit(self, traj: Trajectory, defects: np.ndarray) -> float:
         return (-traj.mass + self.task.end_weight * np.abs(self.end_error(traj)).sum()
                 + self.task.defect_weight * np.abs(defects).sum())
+
+    def _feasible(self, traj: Trajectory, defects: np.ndarray) -> bool:
+        tol = self.task.tolerances
+        return bool(np.abs(defects).max() <= tol.defect and np.abs(self.end_error(traj)).max() <= tol.eps1)
 
     def bounds(self, traj: Trajectory) -> StepBounds:
         q = np.stack([joint_values(self.robot, traj.Q, self.robot.planned[i]) for i in self.limited], 1) \
@@ -180,18 +185,22 @@ class ILP:
                 traj, phi = candidate, phi_new
                 feasible = max_def <= tol.defect and end_err <= tol.eps1
                 small = change <= tol.eps2 and abs(dm) <= tol.eps3          # eq 48-49
-                if feasible and (small or predicted <= 1e-9 * max(1.0, abs(phi))):
+                if feasible and small and not at_boundary:
                     out.converged, out.reason = True, "eq 47-49 hold and the dynamics are met"
                     break
                 t2 = time.perf_counter()
                 lin = self.transcription.linearize(traj)
                 t_lin = time.perf_counter() - t2
+            elif predicted <= 1e-3 * tol.eps3 and self._feasible(traj, lin[0]):
+                out.converged = True
+                out.reason = (f"stationary: no step within the trust region improves the payload by more "
+                              f"than {1e-3 * tol.eps3:g} kg, and the dynamics are met")
+                break
             if radius < RADIUS_MIN:
-                feasible = np.abs(lin[0]).max() <= tol.defect and np.abs(self.end_error(traj)).max() <= tol.eps1
-                out.converged = bool(feasible)
+                out.converged = self._feasible(traj, lin[0])
                 out.reason = ("the trust region shrank below 1e-6 of the variable scales: no step improves "
                               "the merit, so the trajectory is stationary"
-                              if feasible else
+                              if out.converged else
                               "the trust region collapsed before the dynamics could be met")
                 break
         out.trajectory = traj

@@ -46,7 +46,7 @@ def augmented_jacobian(robot: Robot, q: np.ndarray, axes) -> np.ndarray:
     prescribed joint (the redundancy variable of eq 6 is the joint itself, e.g. eq 50).
     """
     model, data = robot.model, robot.model.createData()
-    J = pin.computeFrameJacobian(model, data, q, robot.payload_frame_id, LWA)[:3]
+    J = pin.computeFrameJacobian(model, data, q, robot.payload_frame_id, LWA).reshape(6, -1)[:3]
     rows = [J[[AXES.index(a) for a in axes]]]
     Jz = np.zeros((len(robot.vr), model.nv))
     Jz[np.arange(len(robot.vr)), robot.vr] = 1.0
@@ -115,7 +115,7 @@ def solve_endpoint(robot: Robot, end: Endpoint, prescribed: dict[str, float], wh
         r = data.oMf[robot.payload_frame_id].translation[rows] - target
         if np.linalg.norm(r) < 1e-12:
             break
-        J = pin.computeFrameJacobian(model, data, q, robot.payload_frame_id, LWA)[rows][:, robot.vp]
+        J = pin.computeFrameJacobian(model, data, q, robot.payload_frame_id, LWA).reshape(6, -1)[rows][:, robot.vp]
         step = -np.linalg.solve(J.T @ J + 1e-10 * np.eye(robot.n), J.T @ r)  # damped Newton on eq 9
         dq[:] = 0.0
         dq[robot.vp] = step * min(1.0, 0.5 / max(np.abs(step).max(), 1e-300))

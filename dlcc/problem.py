@@ -89,16 +89,15 @@ class Problem:
         }
 
 
-def static_capacity(problem_or_dyn, q, names) -> StaticCapacity:
-    """Largest payload held at rest at ``q`` by the joints ``names`` (closed form)."""
-    dyn = problem_or_dyn
+def static_capacity(dyn: Dynamics, q, names) -> StaticCapacity:
+    """Largest payload held at rest at ``q`` by the joints ``names`` (closed form; inf if unloaded)."""
     robot = dyn.robot
     g0, gL = dyn.static_torques(q)
     idx = [robot.v_index(n) for n in names]
     K1 = robot.K1(names)
     lo, hi = payload_interval(g0[idx][None], gL[idx][None], -K1[None], K1[None])
     # the deciding joint: the one with the least margin at the capacity (or at no payload)
-    at = hi if lo <= hi else 0.0
+    at = hi if lo <= hi and np.isfinite(hi) else 0.0
     margin = K1 - np.abs(g0[idx] + at * gL[idx])
     k = int(np.argmin(margin))
     kg = hi if lo <= hi else -1.0

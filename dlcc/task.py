@@ -75,7 +75,7 @@ class Task:
     xacro_args: dict[str, str] = field(default_factory=dict)
     tolerances: Tolerances = field(default_factory=Tolerances)
     end_weight: float = 1e4          # W of eq 46, per unit of end-state error
-    defect_weight: float = 1e4       # penalty on dynamics defects in the merit
+    defect_weight: float = 1e2       # penalty on dynamics defects in the merit
     max_iterations: int = 100
     initial_radius: float = 0.25
     initial_guess: str = "joint_quintic"
@@ -240,7 +240,7 @@ def parse_task(raw, source: str = "<task>") -> Task:
     if bad:
         raise InputError(f"weights: unknown key(s) {sorted(bad)}; allowed: W (eq 46), defect.")
     W = number(weights.get("W", 1e4), "weights.W")
-    Wd = number(weights.get("defect", 1e4), "weights.defect")
+    Wd = number(weights.get("defect", 1e2), "weights.defect")
     if W <= 0 or Wd <= 0:
         raise InputError("weights: W and defect must be positive.")
     iters = raw.get("max_iterations", 100)

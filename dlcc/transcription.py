@@ -218,7 +218,8 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
         ineq.add_identity(qcol, -1.0, (pos - bounds.lower).ravel())
 
     # The final constraint of section 4: 0 <= m_L <= static capacity at both end points.
-    ineq.add_identity([layout.mass], 1.0, [bounds.capacity - traj.mass])
+    if np.isfinite(bounds.capacity):  # a joint that gravity does not load bounds nothing
+        ineq.add_identity([layout.mass], 1.0, [bounds.capacity - traj.mass])
     ineq.add_identity([layout.mass], -1.0, [traj.mass])
 
     # Slacks and virtual controls are nonnegative.

@@ -1,0 +1,110 @@
+"""The robot behind a result folder: its model file, URDF text, joint types and mesh files."""
+
+from __future__ import annotations
+
+import os
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+from ..errors import InputError
+from ..result import Result
+from ..robot import render_urdf
+
+PRISMATIC, REVOLUTE, CONTINUOUS = "prismatic", "revolute", "continuous"
+
+
+def require_trajectory(result: Result, out_dir: Path, what: str) -> None:
+    """Raise :class:`InputError` when the result holds no trajectory to show.
+
+    Args:
+        result: The loaded result.
+        out_dir: Its folder (named in the message).
+        what: What was asked for, e.g. "plot" or "animate".
+    """
+    if result.trajectory:
+        return
+    raise InputError(
+        f'the result in "{out_dir}" has no trajectory to {what} (status: {result.status}). '
+        f"{result.message} Change the task as the diagnosis in result.json suggests and run "
+        '"dlcc solve" again.')
+
+
+def model_file(result: Result, out_dir: Path) -> Path:
+    """The model file a result was solved with.
+
+    The path in result.json is as it was given to ``dlcc solve``, so a relative path is tried
+    against the current folder and then against the result folder.
+    """
+    given = Path(result.problem.get("model", ""))
+    for candidate in (given, Path(out_dir) / given):
+        if candidate.is_file():
+            return candidate.resolve()
+    raise InputError(
+        f'the model "{given}" named in "{Path(out_dir) / "result.json"}" was not found, neither '
+        f'relative to the current folder "{Path.cwd()}" nor to "{out_dir}". Run from the folder '
+        '"dlcc solve" ran in, or pass an absolute model path to "dlcc solve".')
+
+
+def result_urdf(result: Result, out_dir: Path) -> tuple[str, Path]:
+    """The URDF text of a result's robot (xacro expanded) and the folder of its model file."""
+    path = model_file(result, out_dir)
+    return render_urdf(path, result.problem.get("xacro_args") or {}), path.parent
+
+
+def joint_types(urdf: str) -> dict[str, str]:
+    """``joint name: URDF type`` ("prismatic", "revolute", "continuous", "fixed", ...)."""
+    return {j.get("name"): j.get("type") for j in ET.fromstring(urdf).iter("joint")}
+
+
+def guess_joint_types(names) -> dict[str, str]:
+    """Joint types from names alone, for when the model file is not at hand."""
+    return {n: PRISMATIC if n.startswith("track") else REVOLUTE for n in names}
+
+
+def package_dirs(model_dir: Path) -> list[Path]:
+    """Folders that may hold ROS packages: the model's ancestors and ROS_PACKAGE_PATH."""
+    env = [Path(p) for p in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep) if p]
+    return [model_dir, *model_dir.parents, *env]
+
+
+def resolve_mesh(filename: str, model_dir: Path) -> Path | None:
+    """Local file of a URDF mesh reference, or None when no candidate exists.
+
+    Args:
+        filename: ``package://pkg/rel``, ``file:///abs``, an absolute or a relative path.
+        model_dir: Folder of the model file; relative paths are relative to it.
+    """
+    if filename.startswith("file://"):
+        filename = filename[len("file://"):]
+    if filename.startswith("package://"):
+        pkg, _, rel = filename[len("package://"):].partition("/")
+        roots = package_dirs(model_dir)
+        # A package is either a folder named pkg inside a root, or a root that is itself pkg.
+        candidates = [r / pkg / rel for r in roots] + [r / rel for r in roots if r.name == pkg]
+    else:
+        p = Path(filename)
+        candidates = [p if p.is_absolute() else model_dir / p]
+    return next((c.resolve() for c in candidates if c.is_file()), None)
+
+
+def absolute_meshes(urdf: str, model_dir: Path) -> tuple[str, list[str]]:
+    """The URDF with every visual mesh filename made an absolute path.
+
+    Returns:
+        The rewritten URDF text and the references that were not found (their visuals are
+        dropped, so the rest of the robot can still be drawn).
+    """
+    root = ET.fromstring(urdf)
+    missing = []
+    for link in root.iter("link"):
+        for visual in list(link.findall("visual")):
+            mesh = visual.find("geometry/mesh")
+            if mesh is None:
+                continue
+            path = resolve_mesh(mesh.get("filename", ""), model_dir)
+            if path is None:
+                missing.append(mesh.get("filename", ""))
+                link.remove(visual)
+            else:
+                mesh.set("filename", str(path))
+    return ET.tostring(root, encoding="unicode"), missing

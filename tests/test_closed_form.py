@@ -1,0 +1,43 @@
+"""Small problems with known answers: a cart pushed by a bounded force, a pendulum at rest."""
+
+import numpy as np
+import pytest
+
+from dlcc import solve
+
+from conftest import MODELS, write_task
+
+G = 9.81
+
+
+def cart_task(force, distance, T, knots):
+    return {"payload_frame": "deck", "time": T, "knots": knots,
+            "joints": {"planned": ["rail"]},
+            "start": {"joints": {"rail": 0.0}}, "goal": {"joints": {"rail": distance}},
+            "actuators": {"rail": {"K1": force, "K2": 0.0}}}
+
+
+@pytest.mark.parametrize("force,distance,T", [(20.0, 1.0, 2.0), (35.0, 1.5, 1.6)])
+def test_cart_carries_bang_bang_payload(tmp_path, force, distance, T):
+    """A cart of mass M moved d in T by |F| <= F carries F*T^2/(4d) - M (within 1%)."""
+    M = 10.0
+    result = solve(MODELS / "cart.urdf", write_task(tmp_path, cart_task(force, distance, T, 100)), log=None)
+    expected = force * T**2 / (4 * distance) - M
+    assert result.converged
+    assert result.payload_kg == pytest.approx(expected, rel=0.01)
+    tau = result.trajectory["tau_rail"][:-1]
+    assert np.abs(tau).max() <= force * (1 + 1e-6)           # the bound holds
+    assert np.mean(np.abs(tau) > 0.99 * force) > 0.9         # and is used: bang-bang
+
+
+def test_pendulum_held_at_rest_reaches_static_capacity(tmp_path):
+    """A horizontal pendulum held still carries (K1 - m g l_c) / (g L), its static capacity."""
+    K1, m_rod, lc, L = 20.0, 2.0, 0.25, 0.5
+    task = {"payload_frame": "tip", "time": 1.0, "knots": 20, "joints": {"planned": ["pivot"]},
+            "start": {"joints": {"pivot": np.pi / 2}}, "goal": {"joints": {"pivot": np.pi / 2}},
+            "actuators": {"pivot": {"K1": K1, "K2": 0.5}}}
+    result = solve(MODELS / "pendulum.urdf", write_task(tmp_path, task), log=None)
+    expected = (K1 - m_rod * G * lc) / (G * L)
+    assert result.converged
+    assert result.static_capacity_kg["start"] == pytest.approx(expected, rel=1e-9)
+    assert result.payload_kg == pytest.approx(expected, rel=1e-6)

@@ -1,0 +1,89 @@
+"""Linearization of the discrete dynamics (eq 14-19) against finite differences."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from dlcc.dynamics import Dynamics
+from dlcc.ilp import ILP
+from dlcc.problem import quintic_guess, resolve
+from dlcc.robot import load_robot
+from dlcc.task import load_task
+from dlcc.trajectory import Trajectory
+
+from conftest import PUMA, TASKS
+
+
+@pytest.fixture(scope="module")
+def setup():
+    task = load_task(TASKS / "puma_shoulder_origin.yaml")
+    task.knots = 8
+    problem = resolve(load_robot(PUMA, task), task)
+    guess = quintic_guess(problem).trajectory
+    rng = np.random.default_rng(11)
+    # Move off the rest-to-rest guess so that velocities, torques and payload are all generic.
+    V = guess.V.copy()
+    V[:, problem.robot.vp] += rng.normal(scale=0.3, size=(len(V), problem.robot.n))
+    traj = Trajectory(guess.Q, V, guess.tau + rng.normal(scale=2.0, size=guess.tau.shape), 1.7)
+    return problem, ILP(problem), traj
+
+
+def test_payload_torque_matches_rnea_difference(setup):
+    """J_L^T (a_L - g) equals rnea(m+1) - rnea(m): the payload enters eq 10 exactly affinely."""
+    problem, _, traj = setup
+    dyn = Dynamics(problem.robot)
+    rng = np.random.default_rng(2)
+    for k in range(3):
+        q, v, a = traj.Q[k + 2], rng.normal(size=dyn.model.nv), rng.normal(size=dyn.model.nv)
+        dyn.set_payload(2.0)
+        t2 = pin.rnea(dyn.model, dyn.data, q, v, a).copy()
+        dyn.set_payload(3.0)
+        t3 = pin.rnea(dyn.model, dyn.data, q, v, a).copy()
+        assert np.allclose(t3 - t2, dyn.payload_torque(q, v, a), atol=1e-10)
+
+
+@pytest.mark.parametrize("kind", ["q", "v", "tau", "mass"])
+def test_linearization_matches_finite_differences(setup, kind):
+    """Each block of eq 14 (G, H, B of eq 15-17) matches central differences of the Euler defects."""
+    problem, ilp, traj = setup
+    tr, model, vp, n = ilp.transcription, problem.robot.model, problem.robot.vp, problem.robot.n
+    d0, C0, C1, Cu, Cm = tr.linearize(traj)
+    m = len(d0)
+    eps = 1e-6
+    rng = np.random.default_rng(5)
+    for j in (0, m // 2, m - 1):
+        for i in range(n):
+            dq, dv = np.zeros((m + 1, n)), np.zeros((m + 1, n))
+            dtau, dm = np.zeros((m, n)), 0.0
+            if kind == "q":
+                dq[j, i] = eps
+                expect = C0[j][:, i]
+            elif kind == "v":
+                dv[j, i] = eps
+                expect = C0[j][:, n + i]
+            elif kind == "tau":
+                dtau[j, i] = eps
+                expect = Cu[j][:, i]
+            else:
+                dm = eps
+                expect = Cm[j]
+            plus = tr.defects(traj.retract(model, vp, dq, dv, dtau, dm))[j]
+            minus = tr.defects(traj.retract(model, vp, -dq, -dv, -dtau, -dm))[j]
+            numeric = (plus - minus) / (2 * eps)
+            assert np.allclose(numeric, expect, atol=1e-6, rtol=1e-5), (kind, j, i)
+            if kind == "mass":
+                break
+
+
+def test_next_knot_block_matches_finite_differences(setup):
+    """The dX_{j+1} block of the defect rows matches differences in the next state."""
+    problem, ilp, traj = setup
+    tr, model, vp, n = ilp.transcription, problem.robot.model, problem.robot.vp, problem.robot.n
+    d0, C0, C1, Cu, Cm = tr.linearize(traj)
+    m, eps = len(d0), 1e-6
+    for i in range(2 * n):
+        dX = np.zeros((m + 1, 2 * n))
+        dX[3, i] = eps
+        plus = tr.defects(traj.retract(model, vp, dX[:, :n], dX[:, n:], np.zeros((m, n)), 0.0))[2]
+        minus = tr.defects(traj.retract(model, vp, -dX[:, :n], -dX[:, n:], np.zeros((m, n)), 0.0))[2]
+        assert np.allclose((plus - minus) / (2 * eps), C1[2][:, i], atol=1e-6)
