@@ -27,7 +27,8 @@ from .trajectory import Trajectory
 from .transcription import Euler, Layout, StepBounds, build_lp
 
 RADIUS_MAX, RADIUS_MIN = 1.0, 1e-6
-ACCEPT, SHRINK, GROW = 1e-4, 0.1, 0.5
+ACCEPT, POOR, GOOD = 1e-4, 0.1, 0.5      # ratio thresholds: accept a step, shrink, grow
+REJECT_FACTOR, POOR_FACTOR, GROW_FACTOR = 0.3, 0.5, 2.0
 
 
 @dataclass
@@ -111,6 +112,13 @@ class ILP:
         return (-traj.mass + self.task.end_weight * np.abs(self.end_error(traj)).sum()
                 + self.task.defect_weight * np.abs(defects).sum())
 
+    def _try(self, traj: Trajectory, x: np.ndarray):
+        """The trajectory an LP solution leads to, its defects and merit."""
+        dq, dv, dtau, dm, _, _ = self.layout.unpack(x)
+        candidate = traj.retract(self.model, self.robot.vp, dq, dv, dtau, dm)
+        defects = self.transcription.defects(candidate)
+        return x, candidate, defects, self.merit(candidate, defects)
+
     def _feasible(self, traj: Trajectory, defects: np.ndarray) -> bool:
         tol = self.task.tolerances
         return bool(np.abs(defects).max() <= tol.defect and np.abs(self.end_error(traj)).max() <= tol.eps1)
@@ -150,17 +158,26 @@ class ILP:
                 out.iterations.append(rec)
                 if log:
                     print(_line(rec), file=log, flush=True)
-                radius *= SHRINK
+                radius *= REJECT_FACTOR
                 t_lin = 0.0
                 if radius < RADIUS_MIN:
                     out.reason = f"the LP solver reported {sol.status} even for tiny steps"
                     break
                 continue
-            dq, dv, dtau, dm, e, nu = self.layout.unpack(sol.x)
             predicted = phi - (sol.objective - traj.mass)
-            candidate = traj.retract(self.model, self.robot.vp, dq, dv, dtau, dm)
-            defects = self.transcription.defects(candidate)
-            phi_new = self.merit(candidate, defects)
+            x, candidate, defects, phi_new = self._try(traj, sol.x)
+            if phi - phi_new < GOOD * predicted:
+                # Second-order correction: the same LP with the defects the step really leaves
+                # (minus their linear part) pulls the step back onto the dynamics.
+                linear_part = lp.A[self.layout.nx: self.layout.nx + self.m * self.layout.nx, : self.layout.e] \
+                    @ sol.x[: self.layout.e]
+                soc_lin = (defects.ravel() - linear_part,) + tuple(lin[1:])
+                soc = solve_lp(build_lp(self.layout, traj, soc_lin, bounds, radius))
+                if soc.ok:
+                    trial = self._try(traj, soc.x)
+                    if trial[3] < phi_new:
+                        x, candidate, defects, phi_new = trial
+            dq, dv, dtau, dm, e, nu = self.layout.unpack(x)
             actual = phi - phi_new
             scale = 1e-12 * max(1.0, abs(phi))
             ratio = actual / predicted if predicted > scale else (1.0 if actual >= -scale else 0.0)
@@ -176,10 +193,12 @@ class ILP:
             out.iterations.append(rec)
             if log:
                 print(_line(rec), file=log, flush=True)
-            if ratio < SHRINK:
-                radius *= SHRINK
-            elif ratio > GROW and at_boundary:
-                radius = min(2.0 * radius, RADIUS_MAX)
+            if not accepted:
+                radius *= REJECT_FACTOR
+            elif ratio < POOR:
+                radius *= POOR_FACTOR
+            elif ratio > GOOD and at_boundary:
+                radius = min(GROW_FACTOR * radius, RADIUS_MAX)
             t_lin = 0.0
             if accepted:
                 traj, phi = candidate, phi_new

@@ -76,7 +76,7 @@ class Task:
     tolerances: Tolerances = field(default_factory=Tolerances)
     end_weight: float = 1e4          # W of eq 46, per unit of end-state error
     defect_weight: float = 1e2       # penalty on dynamics defects in the merit
-    max_iterations: int = 100
+    max_iterations: int = 300
     initial_radius: float = 0.25
     initial_guess: str = "joint_quintic"
     description: str = ""
@@ -243,7 +243,7 @@ def parse_task(raw, source: str = "<task>") -> Task:
     Wd = number(weights.get("defect", 1e2), "weights.defect")
     if W <= 0 or Wd <= 0:
         raise InputError("weights: W and defect must be positive.")
-    iters = raw.get("max_iterations", 100)
+    iters = raw.get("max_iterations", 300)
     if isinstance(iters, bool) or not isinstance(iters, int) or iters < 1:
         raise InputError(f"max_iterations: expected a whole number of at least 1, found {iters!r}.")
     radius = number(raw.get("trust_region", 0.25), "trust_region")

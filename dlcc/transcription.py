@@ -187,7 +187,7 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
     rows = np.concatenate([p[0] for p in parts] + [diag, diag])
     cols = np.concatenate([p[1] for p in parts] + [layout.nu_pos + diag, layout.nu_neg + diag])
     vals = np.concatenate([p[2] for p in parts] + [-np.ones(m * nx), np.ones(m * nx)])
-    eq.add(rows, cols, vals, -d.ravel())
+    eq.add(rows, cols, vals, -np.ravel(d))
 
     # eq 32-33: |X(m) - X_f| <= e.
     xm = layout.X + m * nx + np.arange(nx)

@@ -125,7 +125,8 @@ def joints_figure(result: Result, kinds: dict[str, str]) -> Figure:
         row[1].set_ylabel(f"{n} rate [{vel_unit}]")
         for ax in row:
             ax.grid(alpha=0.3)
-            ax.legend(loc="best", fontsize="small")
+    for ax in axes[0]:
+        ax.legend(loc="best", fontsize="small")
     axes[0, 0].set_title("Joint positions")
     axes[0, 1].set_title("Joint velocities")
     for ax in axes[-1]:
@@ -137,7 +138,7 @@ def joints_figure(result: Result, kinds: dict[str, str]) -> Figure:
 def paths_figure(result: Result) -> Figure:
     """Load and base paths, top view (x-y) and side view (x-z), initial and optimal (fig 5)."""
     opt, ini = result.trajectory, result.initial_trajectory
-    fig = Figure(figsize=(11, 4.8))
+    fig = Figure(figsize=(11, 4.2))
     top, side = fig.subplots(1, 2)
     for ax, (a, b) in ((top, "xy"), (side, "xz")):
         for table, style, tag in ((ini, INITIAL, "initial"), (opt, OPTIMAL, "optimal")):
@@ -168,9 +169,9 @@ def torque_figure(result: Result, joint: str, kinds: dict[str, str]) -> Figure:
     unit = torque_unit(kinds[joint])
     fig = Figure(figsize=(7, 4))
     ax = fig.subplots()
-    ax.stairs(upper[:-1], t, color="tab:red", lw=1.2, ls="--", label="upper bound K1 - K2*qd")
-    ax.stairs(lower[:-1], t, color="tab:purple", lw=1.2, ls="--", label="lower bound -K1 - K2*qd")
-    ax.stairs(tau[:-1], t, color="tab:blue", lw=1.8, label="torque (optimal)")
+    ax.stairs(upper[:-1], t, baseline=None, color="tab:red", lw=1.2, ls="--", label="upper bound K1 - K2*qd")
+    ax.stairs(lower[:-1], t, baseline=None, color="tab:purple", lw=1.2, ls="--", label="lower bound -K1 - K2*qd")
+    ax.stairs(tau[:-1], t, baseline=None, color="tab:blue", lw=1.8, label="torque (optimal)")
     K = result.problem.get("actuators", {}).get(joint)
     title = f"Torque of joint {joint}"
     if K:

@@ -1,0 +1,311 @@
+"""Meshcat view of a result: the robot, its payload and paths, and the optimal motion.
+
+:func:`write_html` writes a self-contained page (the viewer's JavaScript and the scene are
+inlined, so it opens offline from disk); :func:`serve` plays the same scene from a local Meshcat
+server. Both draw through :func:`draw`, so they show the same thing.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import time
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import coal
+import meshcat
+import meshcat.geometry as mg
+import meshcat.transformations as mtf
+import numpy as np
+import pinocchio as pin
+from meshcat.animation import Animation
+
+from ..errors import InputError
+from ..result import Result, load_result, write_atomic
+from .model import absolute_meshes, require_trajectory, result_urdf
+
+FPS = 30.0  # animation frame rate [1/s]
+PAYLOAD_DENSITY = 7850.0  # [kg/m^3]: the payload is drawn as a steel ball of its mass
+PAYLOAD_MIN_RADIUS = 0.025  # [m]: a light or zero payload still shows
+ROOT = "dlcc"
+COLORS = {"payload": 0xD7301F, "load_optimal": 0x1A9850, "load_initial": 0x5A5A5A,
+          "base": 0x7B3294, "target": 0x202020}
+BACKGROUND = ([0.97, 0.97, 0.98], [0.72, 0.76, 0.82])  # top, bottom (RGB in [0, 1])
+CAMERA_DIRECTION = np.array([0.25, -1.0, 0.45])  # from the scene's centre, world frame
+CAMERA_FOV_DEG = 75.0  # Meshcat's default camera (vertical field of view)
+MESH_LOADERS = {".obj": mg.ObjMeshGeometry.from_file, ".dae": mg.DaeMeshGeometry.from_file,
+                ".stl": mg.StlMeshGeometry.from_file}
+# three.js cylinders run along y, URDF cylinders along z.
+CYLINDER_TO_Z = mtf.rotation_matrix(np.pi / 2, [1, 0, 0])
+
+
+@dataclass
+class Visual:
+    """One visual element of the robot.
+
+    Attributes:
+        name: Meshcat node under ``dlcc/robot``.
+        index: Index of its pinocchio geometry object.
+        obj: The Meshcat mesh (geometry and material).
+        local: Fixed transform from the geometry frame to the mesh (axis, scale).
+        radius: Radius of a sphere about the geometry frame's origin that holds it [m].
+    """
+
+    name: str
+    index: int
+    obj: mg.Mesh
+    local: np.ndarray
+    radius: float
+
+
+@dataclass
+class Scene:
+    """A result with the kinematic and visual model of its robot."""
+
+    result: Result
+    model: pin.Model
+    geometry: pin.GeometryModel
+    visuals: list[Visual]
+    q_ref: np.ndarray
+    payload_frame: int
+
+    @property
+    def duration(self) -> float:
+        """Motion time T [s]."""
+        return float(self.result.trajectory["time"][-1])
+
+
+def load_scene(out_dir: Path) -> Scene:
+    """Read a result folder and build the robot of its model file.
+
+    Raises:
+        InputError: No result, no trajectory, or the model file cannot be found or built.
+    """
+    out = Path(out_dir)
+    result = load_result(out)
+    require_trajectory(result, out, "animate")
+    urdf, model_dir = result_urdf(result, out)
+    urdf, missing = absolute_meshes(urdf, model_dir)
+    if missing:
+        warnings.warn(f"mesh file(s) {', '.join(missing)} not found from \"{model_dir}\" (relative paths, its "
+                      "parent folders as package roots and ROS_PACKAGE_PATH); those visuals are left out.",
+                      stacklevel=2)
+    try:
+        model = pin.buildModelFromXML(urdf)
+        geometry = pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.VISUAL)
+    except Exception as exc:  # pinocchio raises RuntimeError/ValueError for any bad file
+        raise InputError(f"the robot of the result could not be built for viewing: {exc}. Check the model "
+                         "file and its mesh files.") from None
+    frame = result.problem.get("payload_frame", "")
+    if not model.existFrame(frame):
+        raise InputError(f'payload frame "{frame}" of result.json is not in the model; was the model file '
+                         "changed after the solve?")
+    q_ref = pin.neutral(model)
+    for name, value in (result.problem.get("locked") or {}).items():
+        j = model.joints[model.getJointId(name)]
+        if j.nq == 1:
+            q_ref[j.idx_q] = value
+    visuals = [v for i, g in enumerate(geometry.geometryObjects) if (v := _visual(i, g)) is not None]
+    return Scene(result, model, geometry, visuals, q_ref, model.getFrameId(frame))
+
+
+def _visual(index: int, g: pin.GeometryObject) -> Visual | None:
+    """The Meshcat mesh of one pinocchio geometry object, None (with a warning) if not drawable."""
+    shape, local = g.geometry, np.eye(4)
+    if isinstance(shape, coal.Box):
+        geometry = mg.Box(2 * shape.halfSide)
+    elif isinstance(shape, coal.Cylinder):
+        geometry, local = mg.Cylinder(2 * shape.halfLength, shape.radius), CYLINDER_TO_Z
+    elif isinstance(shape, coal.Sphere):
+        geometry = mg.Sphere(shape.radius)
+    elif Path(g.meshPath).suffix.lower() in MESH_LOADERS and Path(g.meshPath).is_file():
+        geometry = MESH_LOADERS[Path(g.meshPath).suffix.lower()](g.meshPath)
+        local = np.diag([*g.meshScale, 1.0])
+    else:
+        warnings.warn(f'visual "{g.name}" ({type(shape).__name__}, "{g.meshPath}") has a shape Meshcat does not '
+                      "draw (boxes, cylinders, spheres and .obj/.dae/.stl meshes); it is left out.", stacklevel=3)
+        return None
+    rgba = np.clip(np.asarray(g.meshColor, float), 0, 1)
+    color = int(round(rgba[0] * 255)) << 16 | int(round(rgba[1] * 255)) << 8 | int(round(rgba[2] * 255))
+    material = mg.MeshPhongMaterial(color=color, opacity=float(rgba[3]))
+    shape.computeLocalAABB()
+    radius = (np.linalg.norm(shape.aabb_center) + shape.aabb_radius) * max(np.max(np.abs(g.meshScale)), 1e-9)
+    return Visual(g.name.replace("/", "_"), index, mg.Mesh(geometry, material), local, float(radius))
+
+
+def payload_radius(mass_kg: float) -> float:
+    """Radius [m] of a steel ball of the payload's mass, at least :data:`PAYLOAD_MIN_RADIUS`."""
+    r = (3.0 * max(mass_kg, 0.0) / (4.0 * np.pi * PAYLOAD_DENSITY)) ** (1.0 / 3.0)
+    return max(r, PAYLOAD_MIN_RADIUS)
+
+
+def frame_times(duration: float, fps: float = FPS) -> tuple[np.ndarray, float]:
+    """Animation frame times [s] over [0, T] and the frame rate [1/s] that ends exactly at T."""
+    n = max(int(round(duration * fps)), 1)
+    return np.linspace(0.0, duration, n + 1), n / duration if duration > 0 else fps
+
+
+def configurations(scene: Scene, times: np.ndarray) -> np.ndarray:
+    """Robot configurations (len(times), nq) along the optimal trajectory, linear between knots."""
+    table, model = scene.result.trajectory, scene.model
+    times = np.atleast_1d(np.asarray(times, float))
+    Q = np.tile(scene.q_ref, (len(times), 1))
+    for name in (c[2:] for c in table if c.startswith("q_")):
+        if not model.existJointName(name):
+            continue
+        j = model.joints[model.getJointId(name)]
+        if j.nq == 1:
+            Q[:, j.idx_q] = np.interp(times, table["time"], table[f"q_{name}"])
+        elif j.nq == 2:
+            # Continuous joints store (cos, sin); the angle is unwrapped so it interpolates the short way.
+            angle = np.interp(times, table["time"], np.unwrap(table[f"q_{name}"]))
+            Q[:, j.idx_q], Q[:, j.idx_q + 1] = np.cos(angle), np.sin(angle)
+    return Q
+
+
+def placements(scene: Scene, q: np.ndarray) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """World transforms (4x4) of the visuals at configuration ``q``, and the payload position [m]."""
+    data, gdata = scene.model.createData(), scene.geometry.createData()
+    pin.framesForwardKinematics(scene.model, data, q)
+    pin.updateGeometryPlacements(scene.model, data, scene.geometry, gdata)
+    poses = {v.name: gdata.oMg[v.index].homogeneous for v in scene.visuals}
+    return poses, data.oMf[scene.payload_frame].translation.copy()
+
+
+def _bounds(scene: Scene, frames: list) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper corner [m] of everything drawn over the motion."""
+    r = np.array([v.radius for v in scene.visuals] or [0.0])
+    centres = np.array([[pose[v.name][:3, 3] for v in scene.visuals] for pose, _ in frames]).reshape(-1, len(r), 3)
+    paths = [np.column_stack([t[f"{p}_{a}"] for a in "xyz"]) for t in (scene.result.trajectory,
+             scene.result.initial_trajectory) if "payload_x" in t for p in ("payload", "base")]
+    points = np.vstack([*paths, np.zeros((0, 3))])
+    lower = np.minimum((centres - r[:, None]).min(axis=(0, 1)), points.min(axis=0, initial=np.inf))
+    upper = np.maximum((centres + r[:, None]).max(axis=(0, 1)), points.max(axis=0, initial=-np.inf))
+    return lower, upper
+
+
+def _path_line(table: dict, prefix: str, color: int) -> mg.Line:
+    points = np.vstack([table[f"{prefix}_{a}"] for a in "xyz"]).astype(np.float32)
+    return mg.Line(mg.PointsGeometry(points), mg.LineBasicMaterial(color=color))
+
+
+def draw(vis: meshcat.Visualizer, scene: Scene, at_time: float | None = None) -> None:
+    """Load the scene into ``vis``: robot, payload ball, paths, camera and the motion.
+
+    Args:
+        vis: A Meshcat visualizer (its root path).
+        scene: From :func:`load_scene`.
+        at_time: None to animate the optimal motion (autoplay, T seconds at :data:`FPS`); a time
+            [s] in [0, T] to show the pose at that time instead, with no animation.
+    """
+    T = scene.duration
+    if at_time is not None and not (np.isfinite(at_time) and -1e-9 <= at_time <= T + 1e-9):
+        raise InputError(f"at_time must lie in the motion's time span [0, {T:g}] s, found {at_time}.")
+    times, fps = frame_times(T)
+    frames = [placements(scene, q) for q in configurations(scene, times)]
+    pose0, payload0 = placements(scene, configurations(scene, [at_time or 0.0])[0])
+    lower, upper = _bounds(scene, frames)
+    centre = (lower + upper) / 2
+
+    # The orbit controls turn about the world origin, so the scene is shifted to put its centre there.
+    root = vis[ROOT]
+    root.set_transform(mtf.translation_matrix(-centre))
+    vis["/Axes"].set_transform(mtf.translation_matrix(-centre))
+    vis["/Grid"].set_transform(mtf.translation_matrix([-centre[0], -centre[1], lower[2] - centre[2]]))
+    vis["/Background"].set_property("top_color", BACKGROUND[0])
+    vis["/Background"].set_property("bottom_color", BACKGROUND[1])
+    _place_camera(vis, upper - lower)
+
+    for v in scene.visuals:
+        root["robot"][v.name]["shape"].set_object(v.obj)
+        root["robot"][v.name]["shape"].set_transform(v.local)
+        root["robot"][v.name].set_transform(pose0[v.name])
+    r = payload_radius(scene.result.payload_kg)
+    root["payload"].set_object(mg.Sphere(r), mg.MeshPhongMaterial(color=COLORS["payload"]))
+    root["payload"].set_transform(mtf.translation_matrix(payload0))
+
+    opt, ini = scene.result.trajectory, scene.result.initial_trajectory
+    root["paths"]["load_optimal"].set_object(_path_line(opt, "payload", COLORS["load_optimal"]))
+    if "payload_x" in ini:
+        root["paths"]["load_initial"].set_object(_path_line(ini, "payload", COLORS["load_initial"]))
+    root["paths"]["base"].set_object(_path_line(opt, "base", COLORS["base"]))
+    for name, k in (("start", 0), ("goal", -1)):
+        root["targets"][name].set_object(mg.Sphere(0.4 * PAYLOAD_MIN_RADIUS), mg.MeshPhongMaterial(color=COLORS["target"]))
+        root["targets"][name].set_transform(mtf.translation_matrix([opt[f"payload_{a}"][k] for a in "xyz"]))
+
+    if at_time is not None:
+        return
+    anim = Animation(default_framerate=fps)
+    for k, (poses, payload) in enumerate(frames):
+        with anim.at_frame(vis, k) as frame:
+            for v in scene.visuals:
+                frame[f"{ROOT}/robot/{v.name}"].set_transform(poses[v.name])
+            frame[f"{ROOT}/payload"].set_transform(mtf.translation_matrix(payload))
+    vis.set_animation(anim, play=True, repetitions=1)
+
+
+def _place_camera(vis: meshcat.Visualizer, size: np.ndarray) -> None:
+    """Put the default camera where it frames a scene of extent ``size`` [m] about the origin."""
+    half = np.linalg.norm(size) / 2
+    distance = 0.9 * half / np.tan(np.radians(CAMERA_FOV_DEG) / 2) + 0.3
+    x, y, z = distance * CAMERA_DIRECTION / np.linalg.norm(CAMERA_DIRECTION)
+    # The camera sits in a y-up frame turned +90 deg about x from the world's z-up frame.
+    vis["/Cameras/default/rotated/<object>"].set_property("position", [float(x), float(z), float(-y)])
+
+
+@contextlib.contextmanager
+def _visualizer():
+    """A Meshcat visualizer on its own local server, stopped on exit."""
+    with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints its URL; callers decide what to print
+        vis = meshcat.Visualizer()
+    try:
+        yield vis
+    finally:
+        vis.window.zmq_socket.close(linger=0)
+        proc = vis.window.server_proc
+        proc.kill()
+        proc.wait()
+
+
+def write_html(out_dir: Path, html_path: Path, at_time: float | None = None) -> Path:
+    """Write a self-contained HTML page of the result that plays offline in a browser.
+
+    Args:
+        out_dir: Folder written by ``dlcc solve``.
+        html_path: The page to write.
+        at_time: None to animate the motion; a time [s] to show that pose, still.
+
+    Returns:
+        ``html_path``.
+    """
+    scene = load_scene(out_dir)
+    with _visualizer() as vis:
+        draw(vis, scene, at_time)
+        html = vis.static_html()
+    html_path = Path(html_path)
+    html_path.parent.mkdir(parents=True, exist_ok=True)
+    write_atomic(html_path, html)
+    return html_path
+
+
+def serve(out_dir: Path, open_browser: bool = False) -> None:
+    """Play the result from a local Meshcat server until Ctrl-C.
+
+    Args:
+        out_dir: Folder written by ``dlcc solve``.
+        open_browser: Open the page in the default browser.
+    """
+    scene = load_scene(out_dir)
+    with _visualizer() as vis:
+        draw(vis, scene)
+        print(f"Meshcat: {vis.url()} (payload {scene.result.payload_kg:.4f} kg, {scene.duration:g} s); "
+              "press Ctrl-C to stop", flush=True)
+        if open_browser:
+            vis.open()
+        try:
+            while True:
+                time.sleep(1.0)
+        except KeyboardInterrupt:
+            print("Meshcat server stopped", flush=True)

@@ -1,0 +1,77 @@
+"""Bad input: one clear paragraph on stderr, exit code 2, no traceback, no output written."""
+
+import pytest
+import yaml
+
+from dlcc.cli import main
+
+from conftest import PUMA, TASKS, MODELS, write_task
+
+
+def base_task():
+    return yaml.safe_load((TASKS / "puma_shoulder_origin.yaml").read_text())
+
+
+def run(tmp_path, capsys, model, task):
+    out = tmp_path / "out"
+    code = main(["solve", str(model), str(task), "--out", str(out), "--quiet"])
+    err = capsys.readouterr().err
+    return code, err, out
+
+
+def edited(tmp_path, **changes):
+    task = base_task()
+    for key, value in changes.items():
+        task[key] = value
+    return write_task(tmp_path, task)
+
+
+CASES = {
+    "unknown joint": (lambda t: edited(t, joints={"planned": ["track", "wrist", "shoulder"]}), "wrist"),
+    "unknown frame": (lambda t: edited(t, payload_frame="gripper"), 'payload frame "gripper" not in model'),
+    "nan time": (lambda t: edited(t, time=float("nan")), "finite"),
+    "negative time": (lambda t: edited(t, time=-1.0), "positive"),
+    "bad knots": (lambda t: edited(t, knots=1), "knots"),
+    "unknown key": (lambda t: edited(t, speed=3), "unknown key"),
+    "bad expression": (lambda t: edited(t, time="2*pie"), "not a number"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_bad_task_is_refused(tmp_path, capsys, case):
+    """Each malformed task names its problem, exits 2 and writes nothing."""
+    make, needle = CASES[case]
+    code, err, out = run(tmp_path, capsys, PUMA, make(tmp_path))
+    assert code == 2
+    assert needle in err and "Traceback" not in err and err.startswith("dlcc: error:")
+    assert err.strip().count("\n") == 0  # one paragraph
+    assert not out.exists()
+
+
+def test_malformed_yaml(tmp_path, capsys):
+    """A YAML syntax error is reported with its line."""
+    path = tmp_path / "task.yaml"
+    path.write_text("time: 2.4\nknots: [50\n")
+    code, err, out = run(tmp_path, capsys, PUMA, path)
+    assert code == 2 and "not valid YAML at line" in err and not out.exists()
+
+
+def test_malformed_urdf(tmp_path, capsys):
+    """A broken URDF is refused as such."""
+    model = tmp_path / "broken.urdf"
+    model.write_text("<robot name='x'><link name='a'></robot>")
+    code, err, out = run(tmp_path, capsys, model, TASKS / "puma_shoulder_origin.yaml")
+    assert code == 2 and "not well-formed XML" in err and not out.exists()
+
+
+def test_missing_model_file(tmp_path, capsys):
+    code, err, out = run(tmp_path, capsys, tmp_path / "nope.urdf", TASKS / "puma_shoulder_origin.yaml")
+    assert code == 2 and "does not exist" in err and not out.exists()
+
+
+def test_cartesian_axes_must_match_planned_joints(tmp_path, capsys):
+    """A Cartesian goal for a 1-joint cart cannot make J_a square: say so and how to fix it."""
+    task = {"payload_frame": "deck", "time": 2.0, "knots": 10, "joints": {"planned": ["rail"]},
+            "start": {"joints": {"rail": 0.0}}, "goal": {"position": [1.0, 0.0, 0.1]}}
+    code, err, out = run(tmp_path, capsys, MODELS / "cart.urdf", write_task(tmp_path, task))
+    assert code == 2 and "J_a must be square" in err and not out.exists()

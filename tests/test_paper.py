@@ -1,0 +1,72 @@
+"""The paper's example end to end through the CLI: the feasible reading and the literal one."""
+
+import json
+
+import numpy as np
+import pytest
+
+from dlcc.cli import main
+from dlcc.result import load_result
+
+from conftest import PUMA, TASKS
+
+
+@pytest.fixture(scope="module")
+def feasible(tmp_path_factory):
+    out = tmp_path_factory.mktemp("feasible")
+    code = main(["solve", str(PUMA), str(TASKS / "puma_shoulder_origin.yaml"), "--out", str(out),
+                 "--quiet", "--no-plots", "--no-html"])
+    return code, out
+
+
+def test_feasible_reading_converges_to_the_goal_statics(feasible):
+    """z0 = 0: converges, above the initial payload, at most (here: at) the goal's static capacity."""
+    code, out = feasible
+    result = json.loads((out / "result.json").read_text())
+    assert code == 0 and result["converged"]
+    assert result["payload_kg"] > result["initial_payload_kg"]
+    assert result["static_capacity_kg"]["start"] == pytest.approx(18.0533, abs=1e-3)
+    assert result["static_capacity_kg"]["goal"] == pytest.approx(2.8635, abs=1e-3)
+    assert result["payload_kg"] <= result["static_capacity_kg"]["goal"] + 1e-9
+    assert result["payload_kg"] == pytest.approx(result["static_capacity_kg"]["goal"], rel=1e-6)
+    assert result["initial_violation"]["joint"] == "track"
+    assert result["initial_violation"]["excess"] == pytest.approx(7.2, abs=0.1)
+
+
+def test_result_holds_the_resolved_problem(feasible):
+    """result.json's problem is enough to re-solve: endpoints by joint, T, knots, K1/K2, limits."""
+    _, out = feasible
+    problem = json.loads((out / "result.json").read_text())["problem"]
+    assert problem["planned"] == ["track", "waist", "shoulder"]
+    assert problem["prescribed"]["elbow"]["start"] == pytest.approx(np.pi / 4 - np.pi)
+    assert np.degrees(problem["q_start"]["shoulder"]) == pytest.approx(29.1, abs=0.1)
+    assert np.degrees(problem["q_goal"]["shoulder"]) == pytest.approx(-5.3, abs=0.1)
+    assert problem["actuators"]["shoulder"] == {"K1": 30.0, "K2": 4.68}
+    assert problem["time_s"] == 2.4 and problem["knots"] == 50
+    assert problem["limits"]["track"] == [0.0, 2.0]
+
+
+def test_returned_trajectory_respects_bounds_and_reaches_goal(feasible):
+    """The CSV's torques lie within their torque-speed lines; the motion ends at rest at the goal."""
+    _, out = feasible
+    r = load_result(out)
+    t = r.trajectory
+    for joint in ("track", "waist", "shoulder"):
+        tau, lo, hi = (t[f"{k}_{joint}"][:-1] for k in ("tau", "tau_min", "tau_max"))
+        assert np.all(tau <= hi + 1e-6) and np.all(tau >= lo - 1e-6)
+        assert abs(t[f"qd_{joint}"][-1]) < 1e-4
+    assert np.allclose([t["payload_x"][-1], t["payload_y"][-1], t["payload_z"][-1]], [1.3, 0.4, 0.3], atol=1e-4)
+    assert np.allclose([t["payload_x"][0], t["payload_y"][0], t["payload_z"][0]], [0.5, 0.2, 0.3], atol=1e-9)
+    assert len(r.iterations) >= 2 and r.iterations[-1]["max_defect"] <= 1e-6
+
+
+def test_literal_reading_is_diagnosed(tmp_path, capsys):
+    """z0 = 0.4: exit 1 naming the shoulder, the goal, and the 10.58 N*m it lacks."""
+    code = main(["solve", str(PUMA), str(TASKS / "puma_paper.yaml"), "--out", str(tmp_path / "o")])
+    text = capsys.readouterr().out
+    assert code == 1
+    assert "shoulder" in text and "40.58 N*m" in text and "10.58 N*m" in text and "31.53" in text
+    result = json.loads((tmp_path / "o" / "result.json").read_text())
+    assert result["status"] == "infeasible" and not result["converged"]
+    assert result["diagnosis"]["joint"] == "shoulder" and result["diagnosis"]["where"] == "goal"
+    assert result["diagnosis"]["short_by"] == pytest.approx(10.58, abs=0.01)
