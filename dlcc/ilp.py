@@ -207,6 +207,11 @@ class ILP:
                 if feasible and small and not at_boundary:
                     out.converged, out.reason = True, "eq 47-49 hold and the dynamics are met"
                     break
+                if feasible and traj.mass >= self.problem.payload_bound - 1e-9:
+                    out.converged = True
+                    out.reason = ("the payload reached the static capacity of the end points (the final "
+                                  "constraint of section 4) and the dynamics are met")
+                    break
                 t2 = time.perf_counter()
                 lin = self.transcription.linearize(traj)
                 t_lin = time.perf_counter() - t2
