@@ -23,6 +23,8 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("task", help="task YAML file")
     s.add_argument("--out", default="dlcc_out", help="output folder (default: dlcc_out)")
     s.add_argument("--knots", type=int, default=None, help="override the task's number of knots m")
+    s.add_argument("--transcription", choices=["euler", "trapezoidal"], default=None,
+                   help="override the task's transcription of the dynamics")
     s.add_argument("--quiet", action="store_true", help="no progress lines")
     s.add_argument("--no-plots", action="store_true", help="do not write the PNG figures")
     s.add_argument("--no-html", action="store_true", help="do not write the Meshcat HTML page")
@@ -43,7 +45,7 @@ def _solve(args) -> int:
     if args.knots is not None and args.knots < 2:
         raise _usage(f"--knots must be at least 2, found {args.knots}.")
     log = None if args.quiet else sys.stdout
-    result = solve(args.model, args.task, log=log, knots=args.knots)
+    result = solve(args.model, args.task, log=log, knots=args.knots, transcription=args.transcription)
     out = result.save(Path(args.out))
     if result.trajectory:
         if not args.no_plots:

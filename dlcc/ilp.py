@@ -24,7 +24,9 @@ from .kinematics import joint_values
 from .lp import solve_lp
 from .problem import Problem
 from .trajectory import Trajectory
-from .transcription import Euler, Layout, StepBounds, build_lp
+from dataclasses import replace
+
+from .transcription import Layout, StepBounds, Transcription, build_lp
 
 RADIUS_MAX, RADIUS_MIN = 1.0, 1e-6
 ACCEPT, POOR, GOOD = 1e-4, 0.1, 0.5      # ratio thresholds: accept a step, shrink, grow
@@ -80,10 +82,8 @@ class ILP:
         self.robot, self.task = robot, task
         self.model = robot.model
         self.n, self.m = robot.n, problem.m
-        self.layout = Layout(self.n, self.m)
-        A_r = np.zeros((self.m + 1, len(robot.vr)))
-        A_r[:] = problem.profile_a
-        self.transcription = Euler(problem.dynamics, problem.h, A_r)
+        self.transcription = Transcription(task.transcription, problem.dynamics, problem.h, problem.profile_a)
+        self.layout = Layout(self.n, self.m, self.transcription.tau_knots)
         self.K1, self.K2 = robot.K1(robot.planned), robot.K2(robot.planned)
         limited = [i for i, n in enumerate(robot.planned) if n in robot.limits]
         self.limited = np.array(limited, dtype=int)
@@ -98,7 +98,7 @@ class ILP:
         sq = np.maximum(travel, 0.1)
         sv = 2.0 * sq / self.task.time
         sX = np.tile(np.r_[sq, sv], self.m + 1)
-        stau = np.tile(self.K1, self.m)
+        stau = np.tile(self.K1, self.layout.tau_knots)
         bound = p.payload_bound
         sm = max(bound if np.isfinite(bound) else 0.0, 1.0)
         return np.r_[sX, stau, sm]
@@ -135,7 +135,7 @@ class ILP:
     def run(self, initial: Trajectory, log=sys.stdout) -> ILPOutcome:
         """Iterate from ``initial`` until eq 47-49 hold, the trust region collapses, or the cap."""
         tol, task = self.task.tolerances, self.task
-        traj = initial
+        traj = replace(initial, tau=initial.tau[: self.layout.tau_knots])
         t0 = time.perf_counter()
         lin = self.transcription.linearize(traj)
         t_lin = time.perf_counter() - t0

@@ -74,7 +74,7 @@ class Problem:
             "payload_frame": r.payload_frame,
             "time_s": task.time,
             "knots": self.m,
-            "transcription": "euler",
+            "transcription": task.transcription,
             "planned": r.planned,
             "prescribed": {n: {"start": task.prescribed[n].start, "goal": task.prescribed[n].goal,
                                "profile": task.prescribed[n].profile} for n in r.prescribed},
@@ -170,5 +170,26 @@ def quintic_guess(problem: Problem) -> InitialGuess:
                      "torque": float(tau0[k, i]),
                      "bound": float(upper[k, i] if tau0[k, i] > upper[k, i] else lower[k, i])}
     tau = tau0 + payload * tauL
-    tau = np.clip(tau, lower, upper)[:-1]
+    tau = np.clip(tau, lower, upper)  # at every knot; Euler's ILP drops the last
     return InitialGuess(Trajectory(Q, V, tau, payload), payload, violation, A)
+
+
+def task_from_description(desc: dict) -> Task:
+    """The task a ``result.json['problem']`` describes, with joint-space endpoints (no IK needed)."""
+    from .task import parse_task
+
+    planned = desc["planned"]
+    raw = {
+        "xacro_args": desc.get("xacro_args") or {},
+        "payload_frame": desc["payload_frame"],
+        "time": desc["time_s"],
+        "knots": desc["knots"],
+        "joints": {"planned": planned, "prescribed": desc.get("prescribed") or {},
+                   "locked": desc.get("locked") or {}},
+        "start": {"joints": {n: desc["q_start"][n] for n in planned}},
+        "goal": {"joints": {n: desc["q_goal"][n] for n in planned}},
+        "actuators": desc.get("actuators") or {},
+        "limits": desc.get("limits") or {},
+        "transcription": desc.get("transcription", "euler"),
+    }
+    return parse_task(raw, "result.json problem")

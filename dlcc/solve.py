@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import sys
 import time
-from pathlib import Path
-
 import numpy as np
 import pinocchio as pin
 
@@ -18,7 +16,7 @@ from .task import Task, load_task
 from .trajectory import Trajectory
 
 
-def solve(model, task, log=sys.stdout, knots: int | None = None) -> Result:
+def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: str | None = None) -> Result:
     """Largest payload and its trajectory for ``task`` on the robot in ``model``.
 
     Args:
@@ -26,11 +24,14 @@ def solve(model, task, log=sys.stdout, knots: int | None = None) -> Result:
         task: Path of a task YAML file, or a :class:`dlcc.task.Task`.
         log: Stream for progress lines (None for silence).
         knots: Override the task's number of knots m.
+        transcription: Override the task's transcription ("euler" or "trapezoidal").
     """
     start = time.perf_counter()
     task = task if isinstance(task, Task) else load_task(task)
     if knots is not None:
         task.knots = int(knots)
+    if transcription is not None:
+        task.transcription = transcription
     robot = load_robot(model, task)
     problem = resolve(robot, task)
     say = (lambda *a: print(*a, file=log, flush=True)) if log else (lambda *a: None)
@@ -145,12 +146,13 @@ def _table(problem: Problem, Q, V, tau_full, mass) -> dict:
 def trajectory_table(problem: Problem, traj: Trajectory, ilp: ILP) -> dict:
     """Columns of trajectory.csv: time, joint positions, velocities, torques and bounds, paths."""
     robot, dyn = problem.robot, problem.dynamics
-    f = dyn.accelerations(traj.Q[:-1], traj.V[:-1], traj.tau, problem.profile_a[:-1], traj.mass)
+    K = len(traj.tau)
+    f = dyn.accelerations(traj.Q[:K], traj.V[:K], traj.tau, problem.profile_a[:K], traj.mass)
     A = np.zeros_like(traj.V)
-    A[:-1, robot.vp] = f
+    A[:K, robot.vp] = f
     A[:, robot.vr] = problem.profile_a
     tau = dyn.inverse_dynamics(traj.Q, traj.V, A, traj.mass)
-    tau[:-1, robot.vp] = traj.tau  # the LP's torques, held over each interval (eq 13)
+    tau[:K, robot.vp] = traj.tau  # the LP's torques (Euler: held over each interval, eq 13)
     return _table(problem, traj.Q, traj.V, tau, traj.mass)
 
 
@@ -161,8 +163,3 @@ def initial_table(problem: Problem, guess) -> dict:
     return _table(problem, traj.Q, traj.V, tau, guess.payload)
 
 
-def solve_to(model, task, out_dir, log=sys.stdout, knots=None) -> Result:
-    """Solve and write the result folder."""
-    result = solve(model, task, log=log, knots=knots)
-    result.save(Path(out_dir))
-    return result

@@ -21,7 +21,7 @@ AXES = ("x", "y", "z")
 PROFILES = ("quintic", "cubic")
 TOP_KEYS = {"description", "xacro_args", "payload_frame", "time", "knots", "joints", "start", "goal",
             "actuators", "limits", "tolerances", "weights", "max_iterations", "trust_region",
-            "initial_guess"}
+            "initial_guess", "transcription"}
 
 
 @dataclass
@@ -79,6 +79,7 @@ class Task:
     max_iterations: int = 300
     initial_radius: float = 0.25
     initial_guess: str = "joint_quintic"
+    transcription: str = "euler"
     description: str = ""
     source: str = ""
 
@@ -252,12 +253,15 @@ def parse_task(raw, source: str = "<task>") -> Task:
     guess = raw.get("initial_guess", "joint_quintic")
     if guess not in ("joint_quintic",):
         raise InputError(f"initial_guess: {guess!r} is not known; use joint_quintic.")
+    transcription = raw.get("transcription", "euler")
+    if transcription not in ("euler", "trapezoidal"):
+        raise InputError(f"transcription: {transcription!r} is not known; use euler or trapezoidal.")
     xargs = {str(k): str(v) for k, v in _mapping(raw.get("xacro_args"), "xacro_args").items()}
     return Task(payload_frame=raw["payload_frame"], time=T, knots=knots, planned=planned,
                 prescribed=prescribed, locked=locked, start=_endpoint(raw["start"], "start"),
                 goal=_endpoint(raw["goal"], "goal"), actuators=actuators, limits=limits,
                 xacro_args=xargs, tolerances=tol, end_weight=W, defect_weight=Wd, max_iterations=iters,
-                initial_radius=radius, initial_guess=guess,
+                initial_radius=radius, initial_guess=guess, transcription=transcription,
                 description=str(raw.get("description", "")), source=source)
 
 

@@ -1,10 +1,14 @@
-"""The discretized dynamics (explicit Euler, eq 13) and the sparse LP of one ILP iteration.
+"""The discretized dynamics and the sparse LP of one ILP iteration.
+
+Two one-step transcriptions share one form, ``X(j+1) = X(j) + h (w0 F_j + w1 F_{j+1})``:
+explicit Euler (w = 1, 0; the paper's eq 13, torques held over each interval) and the
+trapezoidal rule (w = 1/2, 1/2; torques at every knot, linear in between, second order).
 
 The paper eliminates the states (eq 20-45). Here they stay LP variables, tied by the banded
 linearized defect rows of eq 14, so the LP's nonzeros grow linearly with the knots. Every
 variable is a step from the current iterate:
 
-    z = [dX_0 .. dX_m | dtau_0 .. dtau_{m-1} | dm_L | e | nu+ | nu-]
+    z = [dX_0 .. dX_m | dtau_0 .. dtau_K | dm_L | e | nu+ | nu-]
 
 with ``dX_j = (dq_j, dqd_j)`` of the planned joints, ``e`` the end-state slack of eq 32-33 and
 ``nu+ - nu-`` a virtual control on each defect row: it keeps the LP feasible from an infeasible
@@ -22,13 +26,16 @@ from .dynamics import Dynamics
 from .lp import LP, RowBlocks
 from .trajectory import Trajectory
 
+TRANSCRIPTIONS = ("euler", "trapezoidal")
+
 
 @dataclass
 class Layout:
     """Offsets of each kind of variable in the LP vector."""
 
-    n: int   # planned joints
-    m: int   # intervals (the paper's m); knots 0..m
+    n: int          # planned joints
+    m: int          # intervals (the paper's m); knots 0..m
+    tau_knots: int  # knots that carry a torque: m (Euler) or m+1 (trapezoidal)
 
     @property
     def nx(self):
@@ -44,7 +51,7 @@ class Layout:
 
     @property
     def mass(self):
-        return self.tau + self.m * self.n
+        return self.tau + self.tau_knots * self.n
 
     @property
     def e(self):
@@ -66,7 +73,7 @@ class Layout:
         """Split an LP vector into (dq, dv, dtau, dm, e, nu) with knot-major shapes."""
         n, m, nx = self.n, self.m, self.nx
         dX = x[: self.tau].reshape(m + 1, nx)
-        dtau = x[self.tau: self.mass].reshape(m, n)
+        dtau = x[self.tau: self.mass].reshape(self.tau_knots, n)
         nu = (x[self.nu_pos: self.nu_neg] - x[self.nu_neg:]).reshape(m, nx)
         return dX[:, :n], dX[:, n:], dtau, float(x[self.mass]), x[self.e: self.nu_pos], nu
 
@@ -79,65 +86,96 @@ def _planned_is_vector(model: pin.Model, vp) -> bool:
     return True
 
 
-class Euler:
-    """Explicit Euler transcription of eq 13: ``X(j+1) = X(j) + h F(X(j), tau(j), m_L)``."""
+class Transcription:
+    """A one-step transcription ``X(j+1) = X(j) + h (w0 F(X_j, tau_j) + w1 F(X_{j+1}, tau_{j+1}))``.
 
-    name = "euler"
+    Args:
+        name: "euler" (eq 13) or "trapezoidal".
+        dyn: The payload dynamics.
+        h: Interval [s].
+        A_r: Prescribed joints' accelerations at the knots, shape (m+1, n_prescribed).
+    """
 
-    def __init__(self, dyn: Dynamics, h: float, A_r: np.ndarray):
+    def __init__(self, name: str, dyn: Dynamics, h: float, A_r: np.ndarray):
+        self.name = name
+        self.w0, self.w1 = (1.0, 0.0) if name == "euler" else (0.5, 0.5)
         self.dyn, self.h, self.A_r = dyn, h, A_r
         self.model, self.vp = dyn.model, dyn.vp
+        self.m = len(A_r) - 1
+        self.tau_knots = self.m if name == "euler" else self.m + 1
+
+    def _knots(self, traj: Trajectory):
+        K = self.tau_knots
+        return traj.Q[:K], traj.V[:K], traj.tau, self.A_r[:K], traj.mass
+
+    def _pad(self, a):
+        """Rows 0..m of a per-knot array (Euler has none at knot m: zeros, weighted by w1 = 0)."""
+        return a if len(a) == self.m + 1 else np.concatenate([a, np.zeros((1,) + a.shape[1:])])
+
+    def _mean_velocity(self, V):
+        return self.w0 * V[:-1] + self.w1 * V[1:]
 
     def _position_defects(self, traj: Trajectory) -> np.ndarray:
-        Q, V, h = traj.Q, traj.V, self.h
+        Q, h = traj.Q, self.h
+        step = h * self._mean_velocity(traj.V)
         if self.model.nq == self.model.nv:  # configuration and tangent indices coincide
-            return (Q[1:] - Q[:-1] - h * V[:-1])[:, self.vp]
-        out = np.array([pin.difference(self.model, pin.integrate(self.model, Q[j], h * V[j]), Q[j + 1])
-                        for j in range(len(Q) - 1)])
+            return (Q[1:] - Q[:-1] - step)[:, self.vp]
+        out = np.array([pin.difference(self.model, pin.integrate(self.model, Q[j], step[j]), Q[j + 1])
+                        for j in range(self.m)])
         return out[:, self.vp]
 
+    def _velocity_defects(self, traj: Trajectory, f) -> np.ndarray:
+        f = self._pad(f)
+        V = traj.V[:, self.vp]
+        return V[1:] - V[:-1] - self.h * (self.w0 * f[:-1] + self.w1 * f[1:])
+
     def defects(self, traj: Trajectory) -> np.ndarray:
-        """Nonlinear defects of eq 13 at each interval, shape (m, 2n): positions then velocities."""
-        f = self.dyn.accelerations(traj.Q[:-1], traj.V[:-1], traj.tau, self.A_r[:-1], traj.mass)
-        dvel = traj.V[1:, self.vp] - traj.V[:-1, self.vp] - self.h * f
-        return np.hstack([self._position_defects(traj), dvel])
+        """Nonlinear defects at each interval, shape (m, 2n): positions then velocities."""
+        f = self.dyn.accelerations(*self._knots(traj))
+        return np.hstack([self._position_defects(traj), self._velocity_defects(traj, f)])
 
     def linearize(self, traj: Trajectory):
         """Defects and their Jacobians (eq 14-19) about ``traj``.
 
         Returns:
-            d (m, 2n); C0 (m, 2n, 2n) on dX_j; C1 (m, 2n, 2n) on dX_{j+1}; Cu (m, 2n, n) on dtau_j;
-            Cm (m, 2n) on dm_L.
+            d (m, 2n); C0, C1 (m, 2n, 2n) on dX_j, dX_{j+1}; Cu0, Cu1 (m, 2n, n) on dtau_j,
+            dtau_{j+1} (Cu1 is None for Euler); Cm (m, 2n) on dm_L.
         """
-        h, n = self.h, len(self.vp)
+        h, n, m, w0, w1 = self.h, len(self.vp), self.m, self.w0, self.w1
         Q, V = traj.Q, traj.V
-        f, fq, fv, ftau, fm = self.dyn.linearize(Q[:-1], V[:-1], traj.tau, self.A_r[:-1], traj.mass)
-        m = len(f)
+        f, fq, fv, ftau, fm = self.dyn.linearize(*self._knots(traj))
+        fq, fv, ftau, fm = (self._pad(a) for a in (fq, fv, ftau, fm))
         I = np.broadcast_to(np.eye(n), (m, n, n))
         if _planned_is_vector(self.model, self.vp):
-            Pq0, Pv0, Pq1 = -I, -h * I, I
+            Pq0, Pv0, Pv1, Pq1 = -I, -h * w0 * I, -h * w1 * I, I
         else:
-            Pq0, Pv0, Pq1 = np.empty((m, n, n)), np.empty((m, n, n)), np.empty((m, n, n))
+            Pq0, Pv0, Pv1, Pq1 = (np.empty((m, n, n)) for _ in range(4))
             ix = np.ix_(self.vp, self.vp)
+            step = h * self._mean_velocity(V)
             for j in range(m):
-                a = pin.integrate(self.model, Q[j], h * V[j])
+                a = pin.integrate(self.model, Q[j], step[j])
                 dd0 = pin.dDifference(self.model, a, Q[j + 1], pin.ArgumentPosition.ARG0)
                 Pq1[j] = pin.dDifference(self.model, a, Q[j + 1], pin.ArgumentPosition.ARG1)[ix]
-                Pq0[j] = (dd0 @ pin.dIntegrate(self.model, Q[j], h * V[j], pin.ArgumentPosition.ARG0))[ix]
-                Pv0[j] = h * (dd0 @ pin.dIntegrate(self.model, Q[j], h * V[j], pin.ArgumentPosition.ARG1))[ix]
-        C0 = np.zeros((m, 2 * n, 2 * n))
-        C1 = np.zeros((m, 2 * n, 2 * n))
-        C0[:, :n, :n], C0[:, :n, n:], C1[:, :n, :n] = Pq0, Pv0, Pq1
-        C0[:, n:, :n] = -h * fq
-        C0[:, n:, n:] = -I - h * fv
-        C1[:, n:, n:] = I
-        Cu = np.zeros((m, 2 * n, n))
-        Cu[:, n:] = -h * ftau
+                Pq0[j] = (dd0 @ pin.dIntegrate(self.model, Q[j], step[j], pin.ArgumentPosition.ARG0))[ix]
+                dv = h * (dd0 @ pin.dIntegrate(self.model, Q[j], step[j], pin.ArgumentPosition.ARG1))[ix]
+                Pv0[j], Pv1[j] = w0 * dv, w1 * dv
+        C0, C1 = np.zeros((m, 2 * n, 2 * n)), np.zeros((m, 2 * n, 2 * n))
+        C0[:, :n, :n], C0[:, :n, n:] = Pq0, Pv0
+        C1[:, :n, :n], C1[:, :n, n:] = Pq1, Pv1
+        C0[:, n:, :n] = -h * w0 * fq[:-1]
+        C0[:, n:, n:] = -I - h * w0 * fv[:-1]
+        C1[:, n:, :n] = -h * w1 * fq[1:]
+        C1[:, n:, n:] = I - h * w1 * fv[1:]
+        Cu0 = np.zeros((m, 2 * n, n))
+        Cu0[:, n:] = -h * w0 * ftau[:-1]
+        Cu1 = None
+        if w1:
+            Cu1 = np.zeros((m, 2 * n, n))
+            Cu1[:, n:] = -h * w1 * ftau[1:]
         Cm = np.zeros((m, 2 * n))
-        Cm[:, n:] = -h * fm
-        dvel = V[1:, self.vp] - V[:-1, self.vp] - h * f
-        d = np.hstack([self._position_defects(traj), dvel])
-        return d, C0, C1, Cu, Cm
+        Cm[:, n:] = -h * (w0 * fm[:-1] + w1 * fm[1:])
+        d = np.hstack([self._position_defects(traj), self._velocity_defects(traj, f)])
+        return d, C0, C1, Cu0, Cu1, Cm
 
 
 def _block_triplets(blocks, row0, col0):
@@ -170,7 +208,8 @@ class StepBounds:
 def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: float) -> LP:
     """The sparse LP of one iteration (eq 28-46 in step form, states kept as variables)."""
     n, m, nx = layout.n, layout.m, layout.nx
-    d, C0, C1, Cu, Cm = lin
+    d, C0, C1, Cu0, Cu1, Cm = lin
+    K = layout.tau_knots
     eq, ineq = RowBlocks(), RowBlocks()
 
     # eq 28: the start state is fixed.
@@ -181,8 +220,10 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
     row0 = j * nx
     parts = [_block_triplets(C0, row0, layout.X + j * nx),
              _block_triplets(C1, row0, layout.X + (j + 1) * nx),
-             _block_triplets(Cu, row0, layout.tau + j * n),
+             _block_triplets(Cu0, row0, layout.tau + j * n),
              _block_triplets(Cm[:, :, None], row0, np.full(m, layout.mass))]
+    if Cu1 is not None:
+        parts.append(_block_triplets(Cu1, row0, layout.tau + (j + 1) * n))
     diag = np.arange(m * nx)
     rows = np.concatenate([p[0] for p in parts] + [diag, diag])
     cols = np.concatenate([p[1] for p in parts] + [layout.nu_pos + diag, layout.nu_neg + diag])
@@ -196,18 +237,16 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
     ineq.add(np.r_[r, r], np.r_[xm, ev], np.r_[np.ones(nx), -np.ones(nx)], -bounds.end_error)
     ineq.add(np.r_[r, r], np.r_[xm, ev], np.r_[-np.ones(nx), -np.ones(nx)], bounds.end_error)
 
-    # eq 36-37, exact in the velocity variables: -K1 <= tau + K2*qd <= K1 at knots 0..m-1.
-    jj, ii = np.meshgrid(np.arange(m), np.arange(n), indexing="ij")
-    tcol = layout.tau + jj * n + ii
-    vcol = layout.X + jj * nx + n + ii
-    rr = np.arange(m * n)
-    K2 = np.broadcast_to(bounds.K2, (m, n)).ravel()
-    K1 = np.broadcast_to(bounds.K1, (m, n)).ravel()
-    current = (traj.tau + bounds.K2 * bounds.velocity[:-1]).ravel()
-    ineq.add(np.r_[rr, rr], np.r_[tcol.ravel(), vcol.ravel()], np.r_[np.ones(m * n), K2],
-             K1 - current)
-    ineq.add(np.r_[rr, rr], np.r_[tcol.ravel(), vcol.ravel()], np.r_[-np.ones(m * n), -K2],
-             K1 + current)
+    # eq 36-37, exact in the velocity variables: -K1 <= tau + K2*qd <= K1 at the torque knots.
+    jj, ii = np.meshgrid(np.arange(K), np.arange(n), indexing="ij")
+    tcol = (layout.tau + jj * n + ii).ravel()
+    vcol = (layout.X + jj * nx + n + ii).ravel()
+    rr = np.arange(K * n)
+    K2 = np.broadcast_to(bounds.K2, (K, n)).ravel()
+    K1 = np.broadcast_to(bounds.K1, (K, n)).ravel()
+    current = (traj.tau + bounds.K2 * bounds.velocity[:K]).ravel()
+    ineq.add(np.r_[rr, rr], np.r_[tcol, vcol], np.r_[np.ones(K * n), K2], K1 - current)
+    ineq.add(np.r_[rr, rr], np.r_[tcol, vcol], np.r_[-np.ones(K * n), -K2], K1 + current)
 
     # eq 29: joint limits at knots 1..m.
     if len(bounds.limited):

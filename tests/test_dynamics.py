@@ -14,18 +14,21 @@ from dlcc.trajectory import Trajectory
 from conftest import PUMA, TASKS
 
 
-@pytest.fixture(scope="module")
-def setup():
+@pytest.fixture(scope="module", params=["euler", "trapezoidal"])
+def setup(request):
     task = load_task(TASKS / "puma_shoulder_origin.yaml")
     task.knots = 8
+    task.transcription = request.param
     problem = resolve(load_robot(PUMA, task), task)
     guess = quintic_guess(problem).trajectory
     rng = np.random.default_rng(11)
     # Move off the rest-to-rest guess so that velocities, torques and payload are all generic.
     V = guess.V.copy()
     V[:, problem.robot.vp] += rng.normal(scale=0.3, size=(len(V), problem.robot.n))
-    traj = Trajectory(guess.Q, V, guess.tau + rng.normal(scale=2.0, size=guess.tau.shape), 1.7)
-    return problem, ILP(problem), traj
+    ilp = ILP(problem)
+    tau = guess.tau[: ilp.layout.tau_knots]
+    traj = Trajectory(guess.Q, V, tau + rng.normal(scale=2.0, size=tau.shape), 1.7)
+    return problem, ilp, traj
 
 
 def test_payload_torque_matches_rnea_difference(setup):
@@ -44,17 +47,17 @@ def test_payload_torque_matches_rnea_difference(setup):
 
 @pytest.mark.parametrize("kind", ["q", "v", "tau", "mass"])
 def test_linearization_matches_finite_differences(setup, kind):
-    """Each block of eq 14 (G, H, B of eq 15-17) matches central differences of the Euler defects."""
+    """Each block of eq 14 (G, H, B of eq 15-17) matches central differences of the defects."""
     problem, ilp, traj = setup
     tr, model, vp, n = ilp.transcription, problem.robot.model, problem.robot.vp, problem.robot.n
-    d0, C0, C1, Cu, Cm = tr.linearize(traj)
+    d0, C0, C1, Cu, Cu1, Cm = tr.linearize(traj)
     m = len(d0)
     eps = 1e-6
     rng = np.random.default_rng(5)
     for j in (0, m // 2, m - 1):
         for i in range(n):
             dq, dv = np.zeros((m + 1, n)), np.zeros((m + 1, n))
-            dtau, dm = np.zeros((m, n)), 0.0
+            dtau, dm = np.zeros((len(traj.tau), n)), 0.0
             if kind == "q":
                 dq[j, i] = eps
                 expect = C0[j][:, i]
@@ -76,14 +79,25 @@ def test_linearization_matches_finite_differences(setup, kind):
 
 
 def test_next_knot_block_matches_finite_differences(setup):
-    """The dX_{j+1} block of the defect rows matches differences in the next state."""
+    """The dX_{j+1} (and trapezoidal dtau_{j+1}) blocks match differences at the next knot."""
     problem, ilp, traj = setup
     tr, model, vp, n = ilp.transcription, problem.robot.model, problem.robot.vp, problem.robot.n
-    d0, C0, C1, Cu, Cm = tr.linearize(traj)
+    d0, C0, C1, Cu, Cu1, Cm = tr.linearize(traj)
     m, eps = len(d0), 1e-6
+    K = len(traj.tau)
     for i in range(2 * n):
         dX = np.zeros((m + 1, 2 * n))
         dX[3, i] = eps
-        plus = tr.defects(traj.retract(model, vp, dX[:, :n], dX[:, n:], np.zeros((m, n)), 0.0))[2]
-        minus = tr.defects(traj.retract(model, vp, -dX[:, :n], -dX[:, n:], np.zeros((m, n)), 0.0))[2]
+        plus = tr.defects(traj.retract(model, vp, dX[:, :n], dX[:, n:], np.zeros((K, n)), 0.0))[2]
+        minus = tr.defects(traj.retract(model, vp, -dX[:, :n], -dX[:, n:], np.zeros((K, n)), 0.0))[2]
         assert np.allclose((plus - minus) / (2 * eps), C1[2][:, i], atol=1e-6)
+    if Cu1 is None:
+        assert tr.name == "euler" and K == m
+        return
+    for i in range(n):  # trapezoidal: the torque at the interval's far end enters too
+        dtau = np.zeros((K, n))
+        dtau[3, i] = eps
+        zero = np.zeros((m + 1, n))
+        plus = tr.defects(traj.retract(model, vp, zero, zero, dtau, 0.0))[2]
+        minus = tr.defects(traj.retract(model, vp, zero, zero, -dtau, 0.0))[2]
+        assert np.allclose((plus - minus) / (2 * eps), Cu1[2][:, i], atol=1e-6)
