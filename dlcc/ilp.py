@@ -26,7 +26,7 @@ from .problem import Problem
 from .trajectory import Trajectory
 from dataclasses import replace
 
-from .transcription import Layout, StepBounds, Transcription, build_lp
+from .transcription import Layout, StepBounds, Transcription, build_lp, linear_defects
 
 RADIUS_MAX, RADIUS_MIN = 1.0, 1e-6
 ACCEPT, POOR, GOOD = 1e-4, 0.1, 0.5      # ratio thresholds: accept a step, shrink, grow
@@ -74,10 +74,15 @@ def _line(r: IterationRecord) -> str:
 
 
 class ILP:
-    """The iteration on one :class:`Problem`; :meth:`run` from an initial trajectory."""
+    """The iteration on one :class:`Problem`; :meth:`run` from an initial trajectory.
 
-    def __init__(self, problem: Problem):
+    Args:
+        formulation: "sparse" (states as LP variables) or "condensed" (the paper's eq 20-45).
+    """
+
+    def __init__(self, problem: Problem, formulation: str = "sparse"):
         self.problem = problem
+        self.formulation = formulation
         robot, task = problem.robot, problem.task
         self.robot, self.task = robot, task
         self.model = robot.model
@@ -111,6 +116,15 @@ class ILP:
     def merit(self, traj: Trajectory, defects: np.ndarray) -> float:
         return (-traj.mass + self.task.end_weight * np.abs(self.end_error(traj)).sum()
                 + self.task.defect_weight * np.abs(defects).sum())
+
+    def _build(self, traj: Trajectory, lin, bounds: StepBounds, radius: float):
+        """The LP of one step and the map of its solution to the sparse layout's variables."""
+        if self.formulation == "condensed":
+            from .condensed import build_condensed_lp
+
+            clp = build_condensed_lp(self.layout, traj, lin, bounds, radius)
+            return clp.lp, clp.expand
+        return build_lp(self.layout, traj, lin, bounds, radius), lambda sol: sol
 
     def _try(self, traj: Trajectory, x: np.ndarray):
         """The trajectory an LP solution leads to, its defects and merit."""
@@ -147,10 +161,10 @@ class ILP:
         for it in range(1, task.max_iterations + 1):
             t1 = time.perf_counter()
             bounds = self.bounds(traj)
-            lp = build_lp(self.layout, traj, lin, bounds, radius)
+            lp, expand = self._build(traj, lin, bounds, radius)
             t_build = time.perf_counter() - t1
             out.lp_size, out.lp_nnz = lp.shape, lp.nnz
-            sol = solve_lp(lp)
+            sol = expand(solve_lp(lp))
             if not sol.ok:
                 rec = IterationRecord(it, traj.mass, np.abs(bounds.end_error).max(), np.abs(lin[0]).max(),
                                       0.0, 0.0, radius, float("nan"), False, sol.status, sol.solve_time,
@@ -169,10 +183,9 @@ class ILP:
             if phi - phi_new < GOOD * predicted:
                 # Second-order correction: the same LP with the defects the step really leaves
                 # (minus their linear part) pulls the step back onto the dynamics.
-                linear_part = lp.A[self.layout.nx: self.layout.nx + self.m * self.layout.nx, : self.layout.e] \
-                    @ sol.x[: self.layout.e]
-                soc_lin = (defects.ravel() - linear_part,) + tuple(lin[1:])
-                soc = solve_lp(build_lp(self.layout, traj, soc_lin, bounds, radius))
+                soc_lin = (defects - linear_defects(self.layout, lin, sol.x),) + tuple(lin[1:])
+                soc_lp, soc_expand = self._build(traj, soc_lin, bounds, radius)
+                soc = soc_expand(solve_lp(soc_lp))
                 if soc.ok:
                     trial = self._try(traj, soc.x)
                     if trial[3] < phi_new:

@@ -276,3 +276,15 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
     c[layout.nu_pos:] = bounds.defect_weight
     return LP.assemble(c, eq, ineq)
 
+
+
+def linear_defects(layout: Layout, lin, x: np.ndarray) -> np.ndarray:
+    """The linear part ``C0 dX_j + C1 dX_{j+1} + Cu dtau + Cm dm`` of the defect rows at step ``x``."""
+    _, C0, C1, Cu0, Cu1, Cm = lin
+    dq, dv, dtau, dm, _, _ = layout.unpack(x)
+    dX = np.hstack([dq, dv])
+    out = np.einsum("kij,kj->ki", C0, dX[:-1]) + np.einsum("kij,kj->ki", C1, dX[1:]) + Cm * dm
+    out += np.einsum("kij,kj->ki", Cu0, dtau[: layout.m])
+    if Cu1 is not None:
+        out += np.einsum("kij,kj->ki", Cu1, dtau[1:])
+    return out
