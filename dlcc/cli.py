@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 
 from .errors import DlccError
+from .transcription import TRANSCRIPTIONS
 
 EXIT_OK, EXIT_INFEASIBLE, EXIT_INPUT = 0, 1, 2
 
@@ -23,7 +24,7 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("task", help="task YAML file")
     s.add_argument("--out", default="dlcc_out", help="output folder (default: dlcc_out)")
     s.add_argument("--knots", type=int, default=None, help="override the task's number of knots m")
-    s.add_argument("--transcription", choices=["euler", "trapezoidal"], default=None,
+    s.add_argument("--transcription", choices=TRANSCRIPTIONS, default=None,
                    help="override the task's transcription of the dynamics")
     s.add_argument("--quiet", action="store_true", help="no progress lines")
     s.add_argument("--no-plots", action="store_true", help="do not write the PNG figures")
@@ -34,6 +35,8 @@ def _parser() -> argparse.ArgumentParser:
     v.add_argument("dir", help="folder written by dlcc solve")
     v.add_argument("--html", default=None, help="write a self-contained HTML file instead of serving")
     v.add_argument("--open", action="store_true", help="open a browser on the served page")
+    c = sub.add_parser("verify", help="re-simulate a result and check its torques between the knots")
+    c.add_argument("dir", help="folder written by dlcc solve")
     g = sub.add_parser("plot", help="write the PNG figures of a result")
     g.add_argument("dir", help="folder written by dlcc solve")
     return p
@@ -64,6 +67,19 @@ def _solve(args) -> int:
     return EXIT_OK if result.converged else EXIT_INFEASIBLE
 
 
+def _verify(out: Path) -> int:
+    from .result import load_result
+    from .verify import summary, verify
+
+    result = load_result(out)
+    if not result.trajectory:
+        raise _usage(f'"{out}" holds a result without a trajectory ({result.status}); nothing to verify.')
+    result.verification = verify(result)
+    result.save(out)
+    print(summary(result.verification))
+    return EXIT_OK
+
+
 class _UsageError(DlccError):
     pass
 
@@ -78,6 +94,8 @@ def main(argv=None) -> int:
     try:
         if args.command == "solve":
             return _solve(args)
+        if args.command == "verify":
+            return _verify(Path(args.dir))
         if args.command == "plot":
             from .viz.plots import write_plots
 

@@ -190,6 +190,6 @@ def task_from_description(desc: dict) -> Task:
         "goal": {"joints": {n: desc["q_goal"][n] for n in planned}},
         "actuators": desc.get("actuators") or {},
         "limits": desc.get("limits") or {},
-        "transcription": desc.get("transcription", "euler"),
+        "transcription": desc.get("transcription", "trapezoidal"),
     }
     return parse_task(raw, "result.json problem")

@@ -14,9 +14,11 @@ from .result import Result
 from .robot import load_robot
 from .task import Task, load_task
 from .trajectory import Trajectory
+from .verify import summary, verify
 
 
-def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: str | None = None) -> Result:
+def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: str | None = None,
+          check: bool = True) -> Result:
     """Largest payload and its trajectory for ``task`` on the robot in ``model``.
 
     Args:
@@ -25,6 +27,7 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
         log: Stream for progress lines (None for silence).
         knots: Override the task's number of knots m.
         transcription: Override the task's transcription ("euler" or "trapezoidal").
+        check: Verify the result (re-simulation and torque check, :mod:`dlcc.verify`).
     """
     start = time.perf_counter()
     task = task if isinstance(task, Task) else load_task(task)
@@ -89,7 +92,7 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
                    f"torque-speed line allows; end error {d['end_error']:.3g}. A longer motion time, "
                    "more iterations, or other end points may make the task feasible.")
     say(message)
-    return Result(
+    result = Result(
         payload_kg=float(traj.mass) if outcome.converged else 0.0,
         initial_payload_kg=guess.payload, initial_violation=guess.violation,
         static_capacity_kg=capacity, converged=outcome.converged, status=status, message=message,
@@ -97,6 +100,10 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
         lp={"rows": outcome.lp_size[0], "columns": outcome.lp_size[1], "nonzeros": outcome.lp_nnz},
         diagnosis=diagnosis, trajectory=trajectory_table(problem, traj, ilp),
         initial_trajectory=initial_table(problem, guess))
+    if check and outcome.converged:
+        result.verification = verify(result, problem)
+        say(summary(result.verification))
+    return result
 
 
 def shortfall(problem: Problem, ilp: ILP, traj: Trajectory) -> dict:

@@ -26,7 +26,7 @@ from .dynamics import Dynamics
 from .lp import LP, RowBlocks
 from .trajectory import Trajectory
 
-TRANSCRIPTIONS = ("euler", "trapezoidal")
+from .task import TRANSCRIPTIONS  # noqa: F401  (re-exported: the transcriptions built here)
 
 
 @dataclass

@@ -1,0 +1,208 @@
+"""Verification of a result: does the returned motion really carry its payload?
+
+Two independent checks, neither of which trusts the transcription the LP used:
+
+1. Re-simulation: the returned torque profile (held over each interval for Euler, linear between
+   knots for the trapezoidal rule) drives the robot with its payload from the start state,
+   integrated by scipy's DOP853 at tight tolerances over Pinocchio's dynamics, the prescribed
+   joints on their profiles. Reported: the final position and velocity error per joint and of
+   the payload frame.
+2. Inverse dynamics of the returned motion: positions and velocities at the knots interpolated by
+   cubic Hermite splines, the torque they need evaluated at and between the knots, against the
+   torque-speed lines (eq 36-37) and the joint limits (eq 29).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+from scipy.integrate import solve_ivp
+from scipy.interpolate import CubicHermiteSpline
+
+from .kinematics import payload_position, rest_to_rest, set_joint
+from .problem import Problem, resolve, task_from_description
+from .result import Result
+from .robot import load_robot
+
+SAMPLES = 8          # evaluation points per interval for the torque check
+RTOL = ATOL = 1e-10  # re-simulation tolerances
+
+
+def problem_of(result: Result) -> Problem:
+    """Rebuild the solved problem from ``result.problem`` (joint-space endpoints, no IK)."""
+    desc = result.problem
+    task = task_from_description(desc)
+    return resolve(load_robot(desc["model"], task), task)
+
+
+class _Motion:
+    """Configuration and rates of all moving joints at any time, planned part given."""
+
+    def __init__(self, problem: Problem):
+        self.p = problem
+        self.robot = problem.robot
+        task = problem.task
+        self.specs = [task.prescribed[n] for n in self.robot.prescribed]
+
+    def prescribed(self, t):
+        """Prescribed joints' (q, qd, qdd) at times ``t`` (array), each shape (len(t), n_r)."""
+        T = self.p.task.time
+        out = [np.zeros((len(t), len(self.specs))) for _ in range(3)]
+        for k, spec in enumerate(self.specs):
+            s, sd, sdd = rest_to_rest(np.asarray(t) / T, spec.profile)
+            delta = spec.goal - spec.start
+            out[0][:, k], out[1][:, k], out[2][:, k] = spec.start + delta * s, delta * sd / T, delta * sdd / T**2
+        return out
+
+    def configuration(self, delta_p, qr):
+        """Full configuration: planned joints moved by ``delta_p`` from the start, prescribed at ``qr``."""
+        model, robot = self.robot.model, self.robot
+        step = np.zeros(model.nv)
+        step[robot.vp] = delta_p
+        q = pin.integrate(model, self.p.q_start, step)
+        for k, n in enumerate(robot.prescribed):
+            set_joint(robot, q, n, qr[k])
+        return q
+
+
+def _torque_function(result: Result, problem: Problem):
+    t = np.asarray(result.trajectory["time"])
+    tau = np.column_stack([result.trajectory[f"tau_{n}"] for n in problem.robot.planned])
+    if result.problem.get("transcription", "euler") == "euler":
+        return lambda s: tau[min(np.searchsorted(t, s, side="right") - 1, len(t) - 2)]
+    return lambda s: np.array([np.interp(s, t, tau[:, i]) for i in range(tau.shape[1])])
+
+
+def _planned_state(result: Result, problem: Problem):
+    """The returned trajectory's planned (q - q_start, qd) at the knots, shape (m+1, 2n)."""
+    tr, robot = result.trajectory, problem.robot
+    q = np.column_stack([tr[f"q_{n}"] for n in robot.planned])
+    v = np.column_stack([tr[f"qd_{n}"] for n in robot.planned])
+    return np.hstack([q - q[0], v])
+
+
+def resimulate(result: Result, problem: Problem) -> dict:
+    """Integrate the returned torques: open loop from the start, and interval by interval.
+
+    Open loop answers "does the motion reach the goal?"; on an unstable arm its error grows like
+    ``exp(lambda_max * T)``, so the per-interval check (each interval started from the returned
+    knot state) measures the transcription's own accuracy.
+    """
+    robot, dyn = problem.robot, problem.dynamics
+    motion = _Motion(problem)
+    torque = _torque_function(result, problem)
+    n = robot.n
+    mass = float(result.payload_kg)
+
+    def rhs(s, y):
+        qr, vr, ar = (a[0] for a in motion.prescribed(np.array([s])))
+        q = motion.configuration(y[:n], qr)
+        v = np.zeros(robot.model.nv)
+        v[robot.vp], v[robot.vr] = y[n:], vr
+        a = dyn.accelerations(q[None], v[None], torque(s)[None], ar[None], mass)[0]
+        return np.r_[y[n:], a]
+
+    def step(j, y):  # interval by interval: the torque may jump at the knots
+        sol = solve_ivp(rhs, (t[j], t[j + 1]), y, method="DOP853", rtol=RTOL, atol=ATOL)
+        return sol.y[:, -1], sol.nfev
+
+    t = problem.t
+    X = _planned_state(result, problem)
+    y, evaluations, local = np.zeros(2 * n), 0, np.zeros_like(X[1:])
+    for j in range(len(t) - 1):
+        y, nfev = step(j, y)
+        local[j] = step(j, X[j])[0] - X[j + 1]
+        evaluations += nfev
+    qr, _, _ = (a[0] for a in motion.prescribed(np.array([t[-1]])))
+    q_end = motion.configuration(y[:n], qr)
+    dq = pin.difference(robot.model, problem.q_goal, q_end)[robot.vp]
+    ee = payload_position(robot, q_end) - payload_position(robot, problem.q_goal)
+    growth = _open_loop_growth(result, problem)
+    return {
+        "integrator": f"DOP853 rtol={RTOL:g} atol={ATOL:g}, interval by interval",
+        "function_evaluations": int(evaluations),
+        "final_position_error": dict(zip(robot.planned, dq.tolist())),
+        "final_velocity_error": dict(zip(robot.planned, y[n:].tolist())),
+        "max_position_error": float(np.abs(dq).max()),
+        "max_velocity_error": float(np.abs(y[n:]).max()),
+        "payload_position_error_m": float(np.linalg.norm(ee)),
+        "interval_position_error": float(np.abs(local[:, :n]).max()),
+        "interval_velocity_error": float(np.abs(local[:, n:]).max()),
+        "open_loop_rate_per_s": growth,
+        "open_loop_growth": float(np.exp(growth * problem.task.time)),
+    }
+
+
+def _open_loop_growth(result: Result, problem: Problem) -> float:
+    """Largest real eigenvalue [1/s] of the linearized dynamics along the returned motion."""
+    robot, tr = problem.robot, result.trajectory
+    K = len(problem.t) - 1
+    Q = np.array([_Motion(problem).configuration(x[:robot.n], qr)
+                  for x, qr in zip(_planned_state(result, problem), problem.profile_q)])
+    V = np.zeros((K + 1, robot.model.nv))
+    V[:, robot.vp] = np.column_stack([tr[f"qd_{n}"] for n in robot.planned])
+    V[:, robot.vr] = problem.profile_v
+    tau = np.column_stack([tr[f"tau_{n}"] for n in robot.planned])
+    _, fq, fv, _, _ = problem.dynamics.linearize(Q, V, tau, problem.profile_a, float(result.payload_kg))
+    n = robot.n
+    A = np.zeros((K + 1, 2 * n, 2 * n))
+    A[:, :n, n:] = np.eye(n)
+    A[:, n:, :n], A[:, n:, n:] = fq, fv
+    return float(np.linalg.eigvals(A).real.max())
+
+
+def torque_check(result: Result, problem: Problem, samples: int = SAMPLES) -> dict:
+    """Inverse dynamics of the returned motion at and between the knots against its bounds."""
+    robot, dyn, tr = problem.robot, problem.dynamics, result.trajectory
+    t = np.asarray(tr["time"])
+    Qp = np.column_stack([tr[f"q_{n}"] for n in robot.planned])
+    Vp = np.column_stack([tr[f"qd_{n}"] for n in robot.planned])
+    spline = CubicHermiteSpline(t, Qp, Vp)
+    inner = t[:-1, None] + np.diff(t)[:, None] * np.linspace(0, 1, samples + 1)[None, :-1]
+    s = np.r_[inner.ravel(), t[-1]]
+    q_p, v_p, a_p = spline(s), spline(s, 1), spline(s, 2)
+    motion = _Motion(problem)
+    qr, vr, ar = motion.prescribed(s)
+    start_p = np.array([tr[f"q_{n}"][0] for n in robot.planned])
+    Q = np.array([motion.configuration(q_p[k] - start_p, qr[k]) for k in range(len(s))])
+    V = np.zeros((len(s), robot.model.nv))
+    A = np.zeros_like(V)
+    V[:, robot.vp], V[:, robot.vr], A[:, robot.vp], A[:, robot.vr] = v_p, vr, a_p, ar
+    tau = dyn.inverse_dynamics(Q, V, A, float(result.payload_kg))[:, robot.vp]
+    K1, K2 = robot.K1(robot.planned), robot.K2(robot.planned)
+    excess = np.maximum(tau - (K1 - K2 * v_p), (-K1 - K2 * v_p) - tau)
+    k, i = np.unravel_index(np.argmax(excess), excess.shape)
+    out = {"samples_per_interval": samples,
+           "torque_violation": {"max": float(max(excess[k, i], 0.0)),
+                                "percent_of_K1": float(max(excess[k, i], 0.0) / K1[i] * 100),
+                                "joint": robot.planned[i], "time_s": float(s[k])},
+           "joint_limit_violation": {"max": 0.0, "joint": None, "time_s": None}}
+    worst = 0.0
+    for i, n in enumerate(robot.planned):
+        if n in robot.limits:
+            lo, hi = robot.limits[n]
+            over = np.maximum(q_p[:, i] - hi, lo - q_p[:, i])
+            if over.max() > worst:
+                worst = float(over.max())
+                out["joint_limit_violation"] = {"max": worst, "joint": n, "time_s": float(s[np.argmax(over)])}
+    return out
+
+
+def verify(result: Result, problem: Problem | None = None) -> dict:
+    """Both checks of the module docstring, as the ``verification`` entry of result.json."""
+    problem = problem or problem_of(result)
+    return {**resimulate(result, problem), **torque_check(result, problem)}
+
+
+def summary(v: dict) -> str:
+    """Two lines for the terminal."""
+    tv = v["torque_violation"]
+    return (f"verification: open-loop re-simulation ends {v['max_position_error']:.2e} m or rad and "
+            f"{v['max_velocity_error']:.2e} m/s or rad/s from the goal, the payload frame "
+            f"{v['payload_position_error_m'] * 1e3:.3f} mm (errors grow up to x{v['open_loop_growth']:.3g} "
+            f"over the motion)\n"
+            f"verification: per interval, the re-simulation departs from the returned knots by "
+            f"{v['interval_position_error']:.2e} (positions) and {v['interval_velocity_error']:.2e} (velocities)\n"
+            f"verification: largest torque-speed violation {tv['max']:.3g} ({tv['percent_of_K1']:.2f}% of K1) at "
+            f"the {tv['joint']} joint, t = {tv['time_s']:.3f} s; joint limits exceeded by "
+            f"{v['joint_limit_violation']['max']:.3g}")

@@ -1,0 +1,37 @@
+"""Verification re-simulates a result with an accurate integrator and checks its torques."""
+
+import copy
+
+import numpy as np
+import pytest
+
+from dlcc import solve
+from dlcc.verify import verify
+
+from conftest import MODELS, write_task
+from test_closed_form import cart_task
+
+
+@pytest.fixture(scope="module")
+def cart(tmp_path_factory):
+    """The bang-bang cart of test_closed_form (10 kg, 20 N, 1 m in 2 s: 10 kg payload)."""
+    path = write_task(tmp_path_factory.mktemp("cart"), cart_task(20.0, 1.0, 2.0, 100))
+    return solve(MODELS / "cart.urdf", path, log=None)
+
+
+def test_trapezoidal_cart_resimulates_to_the_goal(cart):
+    """The returned force profile drives the loaded cart to rest at the goal (to 1 mm)."""
+    v = cart.verification
+    assert cart.problem["transcription"] == "trapezoidal"
+    assert v["max_position_error"] < 1e-3 and v["max_velocity_error"] < 1e-3
+    assert v["torque_violation"]["percent_of_K1"] < 0.5
+    assert v["open_loop_growth"] == pytest.approx(1.0)  # a cart is not unstable
+
+
+def test_overstated_payload_is_caught(cart):
+    """The same forces moving 15 kg instead of 10 fall short by d*(1 - 20/25) = 0.2 m."""
+    wrong = copy.deepcopy(cart)
+    wrong.payload_kg = 15.0
+    v = verify(wrong)
+    assert abs(v["final_position_error"]["rail"]) == pytest.approx(0.2, rel=0.02)
+    assert v["torque_violation"]["max"] > 0.2 * 20.0  # the motion needs 25% more force than 20 N
