@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import signal
 import time
 import warnings
 from dataclasses import dataclass
@@ -30,11 +31,12 @@ FPS = 30.0  # animation frame rate [1/s]
 PAYLOAD_DENSITY = 7850.0  # [kg/m^3]: the payload is drawn as a steel ball of its mass
 PAYLOAD_MIN_RADIUS = 0.025  # [m]: a light or zero payload still shows
 ROOT = "dlcc"
-COLORS = {"payload": 0xD7301F, "load_optimal": 0x1A9850, "load_initial": 0x5A5A5A,
+COLORS = {"payload": 0x9E0142, "load_optimal": 0x1A9850, "load_initial": 0x5A5A5A,
           "base": 0x7B3294, "target": 0x202020}
 BACKGROUND = ([0.97, 0.97, 0.98], [0.72, 0.76, 0.82])  # top, bottom (RGB in [0, 1])
-CAMERA_DIRECTION = np.array([0.25, -1.0, 0.45])  # from the scene's centre, world frame
-CAMERA_FOV_DEG = 75.0  # Meshcat's default camera (vertical field of view)
+CAMERA_DIRECTION = np.array([-0.5, -1.0, 0.6])  # from the scene's centre, world frame
+CAMERA_FOV_DEG = 40.0  # vertical field of view; narrower than Meshcat's 75 deg to keep verticals upright
+GRID_SCALE = 0.2  # Meshcat's 20 m grid of 0.5 m cells becomes 4 m of 0.1 m cells
 MESH_LOADERS = {".obj": mg.ObjMeshGeometry.from_file, ".dae": mg.DaeMeshGeometry.from_file,
                 ".stl": mg.StlMeshGeometry.from_file}
 # three.js cylinders run along y, URDF cylinders along z.
@@ -50,14 +52,14 @@ class Visual:
         index: Index of its pinocchio geometry object.
         obj: The Meshcat mesh (geometry and material).
         local: Fixed transform from the geometry frame to the mesh (axis, scale).
-        radius: Radius of a sphere about the geometry frame's origin that holds it [m].
+        corners: The 8 corners of its bounding box in the geometry frame (8, 3) [m].
     """
 
     name: str
     index: int
     obj: mg.Mesh
     local: np.ndarray
-    radius: float
+    corners: np.ndarray
 
 
 @dataclass
@@ -89,9 +91,9 @@ def load_scene(out_dir: Path) -> Scene:
     urdf, model_dir = result_urdf(result, out)
     urdf, missing = absolute_meshes(urdf, model_dir)
     if missing:
-        warnings.warn(f"mesh file(s) {', '.join(missing)} not found from \"{model_dir}\" (relative paths, its "
-                      "parent folders as package roots and ROS_PACKAGE_PATH); those visuals are left out.",
-                      stacklevel=2)
+        warnings.warn(f"mesh file(s) {', '.join(missing)} not found from \"{model_dir}\" (relative paths, "
+                      "its parent folders as package roots and ROS_PACKAGE_PATH); those visuals are left "
+                      "out.", stacklevel=2)
     try:
         model = pin.buildModelFromXML(urdf)
         geometry = pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.VISUAL)
@@ -107,8 +109,12 @@ def load_scene(out_dir: Path) -> Scene:
         j = model.joints[model.getJointId(name)]
         if j.nq == 1:
             q_ref[j.idx_q] = value
-    visuals = [v for i, g in enumerate(geometry.geometryObjects) if (v := _visual(i, g)) is not None]
-    return Scene(result, model, geometry, visuals, q_ref, model.getFrameId(frame))
+    return Scene(result, model, geometry, visuals(geometry), q_ref, model.getFrameId(frame))
+
+
+def visuals(geometry: pin.GeometryModel) -> list[Visual]:
+    """The Meshcat meshes of the drawable objects of a pinocchio visual model."""
+    return [v for i, g in enumerate(geometry.geometryObjects) if (v := _visual(i, g)) is not None]
 
 
 def _visual(index: int, g: pin.GeometryObject) -> Visual | None:
@@ -124,15 +130,17 @@ def _visual(index: int, g: pin.GeometryObject) -> Visual | None:
         geometry = MESH_LOADERS[Path(g.meshPath).suffix.lower()](g.meshPath)
         local = np.diag([*g.meshScale, 1.0])
     else:
-        warnings.warn(f'visual "{g.name}" ({type(shape).__name__}, "{g.meshPath}") has a shape Meshcat does not '
-                      "draw (boxes, cylinders, spheres and .obj/.dae/.stl meshes); it is left out.", stacklevel=3)
+        warnings.warn(f'visual "{g.name}" ({type(shape).__name__}, "{g.meshPath}") has a shape Meshcat '
+                      "does not draw (boxes, cylinders, spheres and .obj/.dae/.stl meshes); it is left out.",
+                      stacklevel=4)
         return None
     rgba = np.clip(np.asarray(g.meshColor, float), 0, 1)
     color = int(round(rgba[0] * 255)) << 16 | int(round(rgba[1] * 255)) << 8 | int(round(rgba[2] * 255))
     material = mg.MeshPhongMaterial(color=color, opacity=float(rgba[3]))
     shape.computeLocalAABB()
-    radius = (np.linalg.norm(shape.aabb_center) + shape.aabb_radius) * max(np.max(np.abs(g.meshScale)), 1e-9)
-    return Visual(g.name.replace("/", "_"), index, mg.Mesh(geometry, material), local, float(radius))
+    lo, hi = np.asarray(shape.aabb_local.min_), np.asarray(shape.aabb_local.max_)
+    corners = np.array([[(lo, hi)[(k >> a) & 1][a] for a in range(3)] for k in range(8)])
+    return Visual(g.name.replace("/", "_"), index, mg.Mesh(geometry, material), local, corners)
 
 
 def payload_radius(mass_kg: float) -> float:
@@ -176,13 +184,14 @@ def placements(scene: Scene, q: np.ndarray) -> tuple[dict[str, np.ndarray], np.n
 
 def _bounds(scene: Scene, frames: list) -> tuple[np.ndarray, np.ndarray]:
     """Lower and upper corner [m] of everything drawn over the motion."""
-    r = np.array([v.radius for v in scene.visuals] or [0.0])
-    centres = np.array([[pose[v.name][:3, 3] for v in scene.visuals] for pose, _ in frames]).reshape(-1, len(r), 3)
-    paths = [np.column_stack([t[f"{p}_{a}"] for a in "xyz"]) for t in (scene.result.trajectory,
-             scene.result.initial_trajectory) if "payload_x" in t for p in ("payload", "base")]
-    points = np.vstack([*paths, np.zeros((0, 3))])
-    lower = np.minimum((centres - r[:, None]).min(axis=(0, 1)), points.min(axis=0, initial=np.inf))
-    upper = np.maximum((centres + r[:, None]).max(axis=(0, 1)), points.max(axis=0, initial=-np.inf))
+    tables = [t for t in (scene.result.trajectory, scene.result.initial_trajectory) if "payload_x" in t]
+    points = [np.column_stack([t[f"{p}_{a}"] for a in "xyz"]) for t in tables for p in ("payload", "base")]
+    lower = np.min([p.min(axis=0) for p in points], axis=0)
+    upper = np.max([p.max(axis=0) for p in points], axis=0)
+    for pose, _ in frames:
+        for v in scene.visuals:
+            corners = v.corners @ pose[v.name][:3, :3].T + pose[v.name][:3, 3]
+            lower, upper = np.minimum(lower, corners.min(axis=0)), np.maximum(upper, corners.max(axis=0))
     return lower, upper
 
 
@@ -213,7 +222,8 @@ def draw(vis: meshcat.Visualizer, scene: Scene, at_time: float | None = None) ->
     root = vis[ROOT]
     root.set_transform(mtf.translation_matrix(-centre))
     vis["/Axes"].set_transform(mtf.translation_matrix(-centre))
-    vis["/Grid"].set_transform(mtf.translation_matrix([-centre[0], -centre[1], lower[2] - centre[2]]))
+    floor = mtf.translation_matrix([-centre[0], -centre[1], lower[2] - centre[2]])
+    vis["/Grid"].set_transform(floor @ mtf.scale_matrix(GRID_SCALE))
     vis["/Background"].set_property("top_color", BACKGROUND[0])
     vis["/Background"].set_property("bottom_color", BACKGROUND[1])
     _place_camera(vis, upper - lower)
@@ -231,8 +241,9 @@ def draw(vis: meshcat.Visualizer, scene: Scene, at_time: float | None = None) ->
     if "payload_x" in ini:
         root["paths"]["load_initial"].set_object(_path_line(ini, "payload", COLORS["load_initial"]))
     root["paths"]["base"].set_object(_path_line(opt, "base", COLORS["base"]))
+    marker = mg.Sphere(0.4 * PAYLOAD_MIN_RADIUS)
     for name, k in (("start", 0), ("goal", -1)):
-        root["targets"][name].set_object(mg.Sphere(0.4 * PAYLOAD_MIN_RADIUS), mg.MeshPhongMaterial(color=COLORS["target"]))
+        root["targets"][name].set_object(marker, mg.MeshPhongMaterial(color=COLORS["target"]))
         root["targets"][name].set_transform(mtf.translation_matrix([opt[f"payload_{a}"][k] for a in "xyz"]))
 
     if at_time is not None:
@@ -248,11 +259,12 @@ def draw(vis: meshcat.Visualizer, scene: Scene, at_time: float | None = None) ->
 
 def _place_camera(vis: meshcat.Visualizer, size: np.ndarray) -> None:
     """Put the default camera where it frames a scene of extent ``size`` [m] about the origin."""
-    half = np.linalg.norm(size) / 2
-    distance = 0.9 * half / np.tan(np.radians(CAMERA_FOV_DEG) / 2) + 0.3
+    distance = 0.85 * (np.linalg.norm(size) / 2) / np.tan(np.radians(CAMERA_FOV_DEG) / 2)
     x, y, z = distance * CAMERA_DIRECTION / np.linalg.norm(CAMERA_DIRECTION)
     # The camera sits in a y-up frame turned +90 deg about x from the world's z-up frame.
-    vis["/Cameras/default/rotated/<object>"].set_property("position", [float(x), float(z), float(-y)])
+    camera = vis["/Cameras/default/rotated/<object>"]
+    camera.set_property("fov", CAMERA_FOV_DEG)
+    camera.set_property("position", [float(x), float(z), float(-y)])
 
 
 @contextlib.contextmanager
@@ -291,14 +303,14 @@ def write_html(out_dir: Path, html_path: Path, at_time: float | None = None) -> 
 
 
 def serve(out_dir: Path, open_browser: bool = False) -> None:
-    """Play the result from a local Meshcat server until Ctrl-C.
+    """Play the result from a local Meshcat server until Ctrl-C (or SIGTERM).
 
     Args:
         out_dir: Folder written by ``dlcc solve``.
         open_browser: Open the page in the default browser.
     """
     scene = load_scene(out_dir)
-    with _visualizer() as vis:
+    with _visualizer() as vis, _terminate_as_interrupt():
         draw(vis, scene)
         print(f"Meshcat: {vis.url()} (payload {scene.result.payload_kg:.4f} kg, {scene.duration:g} s); "
               "press Ctrl-C to stop", flush=True)
@@ -309,3 +321,20 @@ def serve(out_dir: Path, open_browser: bool = False) -> None:
                 time.sleep(1.0)
         except KeyboardInterrupt:
             print("Meshcat server stopped", flush=True)
+
+
+@contextlib.contextmanager
+def _terminate_as_interrupt():
+    """Treat SIGTERM like Ctrl-C, so the Meshcat server process is stopped and not orphaned."""
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    try:
+        previous = signal.signal(signal.SIGTERM, interrupt)
+    except ValueError:  # not the main thread: signals cannot be handled here
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)

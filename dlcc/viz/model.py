@@ -25,8 +25,7 @@ def require_trajectory(result: Result, out_dir: Path, what: str) -> None:
         return
     raise InputError(
         f'the result in "{out_dir}" has no trajectory to {what} (status: {result.status}). '
-        f"{result.message} Change the task as the diagnosis in result.json suggests and run "
-        '"dlcc solve" again.')
+        f'{result.message} There is nothing to {what} until "dlcc solve" finds a trajectory.')
 
 
 def model_file(result: Result, out_dir: Path) -> Path:

@@ -36,7 +36,7 @@ def write_plots(out_dir: Path) -> list[Path]:
     out = Path(out_dir)
     result = load_result(out)
     require_trajectory(result, out, "plot")
-    kinds = _joint_kinds(result, out)
+    kinds = joint_kinds(result, out)
     figures = {"payload_iterations.png": payload_figure(result),
                "joints.png": joints_figure(result, kinds),
                "paths.png": paths_figure(result)}
@@ -75,7 +75,8 @@ def torque_unit(kind: str) -> str:
     return "N" if kind == PRISMATIC else "N*m"
 
 
-def _joint_kinds(result: Result, out: Path) -> dict[str, str]:
+def joint_kinds(result: Result, out: Path) -> dict[str, str]:
+    """``joint: URDF type`` of the result's joints, from its model file (or from the names)."""
     names = joint_names(result)
     try:
         types = joint_types(result_urdf(result, out)[0])
@@ -144,8 +145,9 @@ def paths_figure(result: Result) -> Figure:
         for table, style, tag in ((ini, INITIAL, "initial"), (opt, OPTIMAL, "optimal")):
             if "payload_x" not in table:
                 continue
-            ax.plot(table[f"payload_{a}"], table[f"payload_{b}"], color="tab:red", label=f"load, {tag}", **style)
-            ax.plot(table[f"base_{a}"], table[f"base_{b}"], color="tab:blue", label=f"base, {tag}", **style)
+            for path, color in (("payload", "tab:red"), ("base", "tab:blue")):
+                ax.plot(table[f"{path}_{a}"], table[f"{path}_{b}"], color=color,
+                        label=f"{'load' if path == 'payload' else 'base'}, {tag}", **style)
         ax.plot(opt[f"payload_{a}"][[0]], opt[f"payload_{b}"][[0]], "o", color="k", label="start")
         ax.plot(opt[f"payload_{a}"][[-1]], opt[f"payload_{b}"][[-1]], "s", color="k", label="goal")
         ax.set(xlabel=f"{a} [m]", ylabel=f"{b} [m]", aspect="equal")
@@ -167,17 +169,21 @@ def torque_figure(result: Result, joint: str, kinds: dict[str, str]) -> Figure:
     t, lower, upper = torque_bounds(result, joint)
     tau = result.trajectory[f"tau_{joint}"]
     unit = torque_unit(kinds[joint])
-    fig = Figure(figsize=(7, 4))
+    fig = Figure(figsize=(7, 4.4))
     ax = fig.subplots()
-    ax.stairs(upper[:-1], t, baseline=None, color="tab:red", lw=1.2, ls="--", label="upper bound K1 - K2*qd")
-    ax.stairs(lower[:-1], t, baseline=None, color="tab:purple", lw=1.2, ls="--", label="lower bound -K1 - K2*qd")
+    bound = dict(baseline=None, lw=1.2, ls="--")
+    ax.stairs(upper[:-1], t, color="tab:red", label="upper bound K1 - K2*qd", **bound)
+    ax.stairs(lower[:-1], t, color="tab:purple", label="lower bound -K1 - K2*qd", **bound)
     ax.stairs(tau[:-1], t, baseline=None, color="tab:blue", lw=1.8, label="torque (optimal)")
     K = result.problem.get("actuators", {}).get(joint)
     title = f"Torque of joint {joint}"
     if K:
         title += f" (K1 = {K['K1']:g} {unit}, K2 = {K['K2']:g} {unit}*s/{'m' if unit == 'N' else 'rad'})"
+    if joint in (result.problem.get("prescribed") or {}):
+        title += "\nprescribed joint: follows its profile, bounds shown for reference"
     ax.set(xlabel="time [s]", ylabel=f"{joint} torque [{unit}]", title=title)
     ax.grid(alpha=0.3)
-    ax.legend(loc="best", fontsize="small")
+    # Below the axes: inside, the legend would hide a torque that runs along a bound.
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.15), ncol=3, fontsize="small", frameon=False)
     fig.tight_layout()
     return fig

@@ -1,0 +1,252 @@
+"""The Meshcat scene of a solved result (dlcc.viz.meshcat_view), checked in a headless browser."""
+
+import base64
+import os
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+import umsgpack
+import yaml
+
+from dlcc import InputError, solve
+from dlcc.viz.meshcat_view import (FPS, configurations, frame_times, load_scene, payload_radius, placements,
+                                   visuals, write_html)
+from dlcc.viz.model import absolute_meshes, resolve_mesh
+
+ROOT = Path(__file__).resolve().parent.parent
+PUMA = ROOT / "models" / "puma_track.urdf.xacro"
+CHROMIUM = "/usr/bin/chromium"
+LINK_ORANGE = np.array([0.95, 0.55, 0.10])
+# The only URLs a self-contained page may name: XML namespaces, which are never fetched.
+NAMESPACES = {"http://www.w3.org/1999/xhtml", "http://www.w3.org/2000/svg"}
+
+
+def feasible_task(tmp: Path) -> Path:
+    """The feasible reading of the paper's task: z measured from the shoulder axis."""
+    shipped = ROOT / "tasks" / "puma_shoulder_origin.yaml"
+    if shipped.is_file():
+        return shipped
+    data = yaml.safe_load((ROOT / "tasks" / "puma_paper.yaml").read_text())
+    data["xacro_args"]["shoulder_height"] = 0.0
+    path = tmp / "puma_shoulder_origin.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+@pytest.fixture(scope="module")
+def solved(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("solved")
+    result = solve(str(PUMA), feasible_task(out), log=None)
+    assert result.converged and result.trajectory
+    return result.save(out / "result")
+
+
+@pytest.fixture(scope="module")
+def page(solved) -> Path:
+    return write_html(solved, solved / "scene.html")
+
+
+def commands(html: str) -> list[dict]:
+    """The Meshcat commands inlined in a static page."""
+    blobs = re.findall(r'data:application/octet-binary;base64,([A-Za-z0-9+/=]+)"', html)
+    return [umsgpack.unpackb(base64.b64decode(b)) for b in blobs]
+
+
+def test_page_is_self_contained(page):
+    html = page.read_text()
+    assert 500_000 < len(html) < 3_000_000
+    assert "MeshCat.Viewer" in html
+    assert set(re.findall(r"https?://[^\s\"'<>)]+", html)) <= NAMESPACES
+    assert not re.search(r"<(script|link|img)[^>]*\s(src|href)\s*=", html)
+
+
+def test_scene_holds_robot_payload_paths_and_animation(solved, page):
+    scene = load_scene(solved)
+    cmds = commands(page.read_text())
+    objects = {c["path"]: c for c in cmds if c["type"] == "set_object"}
+    robot = [p for p in objects if p.startswith("/meshcat/dlcc/robot/")]
+    assert len(robot) == len(scene.geometry.geometryObjects) == 7
+    for name in ("load_optimal", "load_initial", "base"):
+        assert objects[f"/meshcat/dlcc/paths/{name}"]["object"]["object"]["type"] == "Line"
+    ball = objects["/meshcat/dlcc/payload"]["object"]["geometries"][0]
+    assert ball["type"] == "SphereGeometry"
+    assert ball["radius"] == pytest.approx(payload_radius(scene.result.payload_kg))
+
+    (anim,) = [c for c in cmds if c["type"] == "set_animation"]
+    T = scene.duration
+    assert anim["options"]["play"] is True
+    tracked = {a["path"] for a in anim["animations"]}
+    assert tracked == {"/meshcat/dlcc/payload"} | {p.rsplit("/", 1)[0] for p in robot}
+    for a in anim["animations"]:
+        clip = a["clip"]
+        assert clip["fps"] == pytest.approx(FPS, rel=0.05)
+        for track in clip["tracks"]:
+            keys = [k["time"] for k in track["keys"]]
+            assert len(keys) == round(T * FPS) + 1
+            # three.js plays key k at time k / fps: the last one must land on T.
+            assert keys[-1] / clip["fps"] == pytest.approx(T, abs=1e-9)
+            assert np.all(np.diff(keys) > 0)
+
+
+def test_kinematics_follow_the_trajectory(solved):
+    scene = load_scene(solved)
+    t = scene.result.trajectory
+    for k in (0, len(t["time"]) // 2, -1):
+        q = configurations(scene, [t["time"][k]])[0]
+        _, payload = placements(scene, q)
+        np.testing.assert_allclose(payload, [t[f"payload_{a}"][k] for a in "xyz"], atol=1e-9)
+        waist = scene.model.joints[scene.model.getJointId("waist")]
+        assert waist.nq == 2
+        assert np.arctan2(q[waist.idx_q + 1], q[waist.idx_q]) == pytest.approx(t["q_waist"][k], abs=1e-12)
+    times, fps = frame_times(scene.duration)
+    assert times[0] == 0 and times[-1] == scene.duration and np.allclose(np.diff(times), 1 / fps)
+
+
+def test_payload_ball_grows_with_mass():
+    r = [payload_radius(m) for m in (0.0, 0.1, 1.0, 3.0, 10.0, 30.0)]
+    assert r[0] == r[1] > 0.0  # a light payload still shows
+    assert all(b > a for a, b in zip(r[1:], r[2:]))
+    assert payload_radius(8.0) == pytest.approx(2 * payload_radius(1.0))  # a ball: radius ~ mass^(1/3)
+
+
+def test_at_time_outside_the_motion_is_an_input_error(solved, tmp_path):
+    with pytest.raises(InputError, match="at_time"):
+        write_html(solved, tmp_path / "x.html", at_time=99.0)
+
+
+def write_cube_meshes(folder: Path) -> None:
+    """A unit cube as binary STL and as OBJ."""
+    v = np.array([[x, y, z] for x in (-0.5, 0.5) for y in (-0.5, 0.5) for z in (-0.5, 0.5)], np.float32)
+    f = np.array([[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
+                  [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]])
+    folder.mkdir(parents=True)
+    tri = np.zeros(len(f), dtype=[("n", "<f4", 3), ("v", "<f4", (3, 3)), ("a", "<u2")])
+    tri["v"] = v[f]
+    (folder / "cube.stl").write_bytes(b"\0" * 80 + np.uint32(len(f)).tobytes() + tri.tobytes())
+    lines = [f"v {a} {b} {c}" for a, b, c in v] + [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in f]
+    (folder / "cube.obj").write_text("\n".join(lines) + "\n")
+
+
+def test_meshes_resolve_through_package_and_relative_paths(tmp_path):
+    pkg = tmp_path / "ws" / "cube_description"
+    write_cube_meshes(pkg / "meshes")
+    (pkg / "urdf").mkdir()
+    urdf = """<robot name="cubes">
+      <link name="base"><visual><geometry><mesh filename="package://cube_description/meshes/cube.stl"
+        scale="0.2 0.2 0.2"/></geometry></visual></link>
+      <link name="arm"><visual><origin xyz="0 0 0.3"/>
+        <geometry><mesh filename="../meshes/cube.obj"/></geometry></visual>
+        <visual><geometry><mesh filename="package://cube_description/meshes/absent.stl"/></geometry></visual>
+      </link>
+      <joint name="j" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
+        <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+    </robot>"""
+    model_dir = pkg / "urdf"
+    stl = pkg / "meshes" / "cube.stl"
+    assert resolve_mesh("package://cube_description/meshes/cube.stl", model_dir) == stl
+    assert resolve_mesh("../meshes/cube.obj", model_dir) == pkg / "meshes" / "cube.obj"
+    assert resolve_mesh(f"file://{pkg}/meshes/cube.obj", model_dir) == pkg / "meshes" / "cube.obj"
+    assert resolve_mesh("package://other_pkg/cube.stl", model_dir) is None
+    text, missing = absolute_meshes(urdf, model_dir)
+    assert missing == ["package://cube_description/meshes/absent.stl"]
+    model = pin.buildModelFromXML(text)
+    geometry = pin.buildGeomFromUrdfString(model, text, pin.GeometryType.VISUAL)
+    drawn = visuals(geometry)
+    assert [v.obj.geometry.mesh_format for v in drawn] == ["stl", "obj"]
+    np.testing.assert_allclose(np.diag(drawn[0].local)[:3], [0.2, 0.2, 0.2])
+    # The bounding box is the scaled cube's.
+    np.testing.assert_allclose(drawn[0].corners.max(axis=0), [0.1, 0.1, 0.1], atol=1e-6)
+
+
+# --- in a real browser ---------------------------------------------------------------------------
+
+def chromium() -> str:
+    if os.path.exists(CHROMIUM):
+        return CHROMIUM
+    if os.environ.get("CI"):
+        pytest.fail(f"{CHROMIUM} is missing on CI; install it (apt-get install -y chromium).")
+    pytest.skip(f"{CHROMIUM} is not installed")
+
+
+def screenshot(html: Path, png: Path, budget_ms: int = 4000) -> np.ndarray:
+    """Render ``html`` offline in headless Chromium (software WebGL) and return its RGB pixels."""
+    profile = png.with_suffix(".profile")
+    args = [chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+            "--disable-background-networking", "--disable-component-update", "--disable-sync",
+            "--disable-dev-shm-usage", "--hide-scrollbars", f"--user-data-dir={profile}",
+            "--use-gl=angle", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+            # No name resolves: the page must draw without the network.
+            "--host-resolver-rules=MAP * ~NOTFOUND",
+            "--window-size=800,600", f"--virtual-time-budget={budget_ms}", f"--screenshot={png}",
+            html.resolve().as_uri()]
+    try:
+        subprocess.run(args, capture_output=True, timeout=50, check=False)
+    finally:
+        shutil.rmtree(profile, ignore_errors=True)
+    assert png.is_file(), "chromium wrote no screenshot"
+    try:
+        from PIL import Image
+    except ImportError:
+        import matplotlib.image
+
+        return np.asarray(matplotlib.image.imread(png)[..., :3] * 255, dtype=np.uint8)
+    return np.asarray(Image.open(png).convert("RGB"))
+
+
+def orange(pixels: np.ndarray) -> np.ndarray:
+    """Pixels of the links' orange under any shading: its hue, saturated and not dark."""
+    rgb = pixels.astype(float)
+    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
+    ratio_rg, ratio_bg = LINK_ORANGE[1] / LINK_ORANGE[0], LINK_ORANGE[2] / LINK_ORANGE[1]
+    hue = np.abs(g / np.maximum(r, 1) - ratio_rg) < 0.12
+    return (r > 100) & hue & (b / np.maximum(g, 1) < 2.5 * ratio_bg)
+
+
+def distinct_colors(pixels: np.ndarray) -> int:
+    rgb = pixels.astype(np.uint32)
+    return len(np.unique(rgb[..., 0] << 16 | rgb[..., 1] << 8 | rgb[..., 2]))
+
+
+@pytest.fixture(scope="module")
+def shots(solved, tmp_path_factory):
+    """Screenshots of the still poses at t = 0 and t = T, and of the animation after it ended."""
+    out = tmp_path_factory.mktemp("shots")
+    T = float(np.asarray(load_scene(solved).duration))
+    pages = {"start": write_html(solved, out / "start.html", at_time=0.0),
+             "end": write_html(solved, out / "end.html", at_time=T),
+             "played": write_html(solved, out / "played.html")}
+    budget = {"start": 4000, "end": 4000, "played": int(1000 * T) + 4000}
+    return {k: screenshot(p, out / f"{k}.png", budget[k]) for k, p in pages.items()}
+
+
+def test_robot_is_drawn_and_framed(shots):
+    for name in ("start", "end"):
+        pixels = shots[name]
+        assert pixels.shape == (600, 800, 3)
+        assert distinct_colors(pixels) > 500, name
+        mask = orange(pixels)
+        assert mask.sum() > 2000, (name, mask.sum())
+        rows, cols = np.nonzero(mask)
+        # The arm is in view, not cut by the image border, and not a speck.
+        assert rows.min() > 5 and rows.max() < 595 and cols.min() > 5 and cols.max() < 795, name
+        assert rows.max() - rows.min() > 120, name
+
+
+def test_two_times_give_two_pictures(shots):
+    start, end = shots["start"].astype(int), shots["end"].astype(int)
+    changed = (np.abs(start - end).max(axis=2) > 40).mean()
+    assert changed > 0.02, changed
+    # The base rides the track about 1 m along x: the arm moves across the picture.
+    shift = np.nonzero(orange(shots["end"]))[1].mean() - np.nonzero(orange(shots["start"]))[1].mean()
+    assert abs(shift) > 60, shift
+
+
+def test_animation_plays_to_the_goal_pose(shots):
+    played, end, start = (shots[k].astype(int) for k in ("played", "end", "start"))
+    assert (np.abs(played - end).max(axis=2) > 40).mean() < 0.002
+    assert (np.abs(played - start).max(axis=2) > 40).mean() > 0.02

@@ -1,0 +1,141 @@
+"""The PNG figures of a solved result (dlcc.viz.plots)."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from matplotlib.patches import StepPatch
+
+from dlcc import InputError, load_result, solve
+from dlcc.viz.plots import (actuated_joints, joint_kinds, payload_figure, torque_bounds, torque_figure,
+                            write_plots)
+
+ROOT = Path(__file__).resolve().parent.parent
+PUMA = ROOT / "models" / "puma_track.urdf.xacro"
+PAPER_K = {"track": (40.62, 6.15), "waist": (10.02, 1.75), "shoulder": (30.0, 4.68)}
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+def feasible_task(tmp: Path) -> Path:
+    """The feasible reading of the paper's task: z measured from the shoulder axis."""
+    shipped = ROOT / "tasks" / "puma_shoulder_origin.yaml"
+    if shipped.is_file():
+        return shipped
+    data = yaml.safe_load((ROOT / "tasks" / "puma_paper.yaml").read_text())
+    data["xacro_args"]["shoulder_height"] = 0.0
+    path = tmp / "puma_shoulder_origin.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+@pytest.fixture(scope="module")
+def solved(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("solved")
+    result = solve(str(PUMA), feasible_task(out), log=None)
+    assert result.converged and result.trajectory
+    return result.save(out / "result")
+
+
+@pytest.fixture(scope="module")
+def written(solved):
+    return write_plots(solved)
+
+
+def read_png(path: Path) -> np.ndarray:
+    try:
+        from PIL import Image
+    except ImportError:
+        import matplotlib.image
+
+        return np.asarray(matplotlib.image.imread(path)[..., :3] * 255, dtype=np.uint8)
+    return np.asarray(Image.open(path).convert("RGB"))
+
+
+def distinct_colors(pixels: np.ndarray) -> int:
+    rgb = pixels.astype(np.uint32)
+    return len(np.unique(rgb[..., 0] << 16 | rgb[..., 1] << 8 | rgb[..., 2]))
+
+
+def test_one_png_per_topic(solved, written):
+    expected = {"payload_iterations.png", "joints.png", "paths.png",
+                "torque_track.png", "torque_waist.png", "torque_shoulder.png", "torque_elbow.png"}
+    assert [p.name for p in written][:3] == ["payload_iterations.png", "joints.png", "paths.png"]
+    assert {p.name for p in written} == expected
+    assert len(written) == len(expected)
+    assert {p.name for p in solved.glob("*.png")} == expected
+
+
+def test_pngs_are_valid_and_drawn(written):
+    for path in written:
+        raw = path.read_bytes()
+        assert raw[:8] == PNG_SIGNATURE, path.name
+        width, height = int.from_bytes(raw[16:20], "big"), int.from_bytes(raw[20:24], "big")
+        assert 600 <= width <= 2000 and 400 <= height <= 2000, (path.name, width, height)
+        assert 10_000 < len(raw) < 1_000_000, (path.name, len(raw))
+        pixels = read_png(path)
+        assert pixels.shape == (height, width, 3)
+        inked = (pixels.min(axis=2) < 200).mean()
+        assert 0.01 < inked < 0.5, (path.name, inked)
+        assert distinct_colors(pixels) > 50, path.name
+
+
+def test_torque_bounds_are_the_torque_speed_lines(solved):
+    result = load_result(solved)
+    assert set(actuated_joints(result)) == {"track", "waist", "shoulder", "elbow"}
+    t = result.trajectory
+    for joint, (K1, K2) in PAPER_K.items():
+        K = result.problem["actuators"][joint]
+        assert (K["K1"], K["K2"]) == (K1, K2)
+        time, lower, upper = torque_bounds(result, joint)
+        qd = t[f"qd_{joint}"]
+        np.testing.assert_array_equal(time, t["time"])
+        np.testing.assert_allclose(lower, -K1 - K2 * qd, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(upper, K1 - K2 * qd, rtol=0, atol=1e-9)
+        # Both ends are rest states (qd = 0), where the bounds are the stall torque.
+        assert abs(qd[0]) < 1e-9 and abs(qd[-1]) < 1e-9
+        np.testing.assert_allclose([lower[0], upper[0], lower[-1], upper[-1]], [-K1, K1, -K1, K1], atol=1e-9)
+        assert np.ptp(upper) > 0.1  # the bounds move with the speed, they are not constants
+
+
+def test_torque_figure_draws_those_bounds_and_units(solved):
+    result = load_result(solved)
+    kinds = joint_kinds(result, solved)
+    assert kinds["track"] == "prismatic" and kinds["shoulder"] == "revolute"
+    for joint, unit in (("track", "[N]"), ("waist", "[N*m]"), ("shoulder", "[N*m]")):
+        fig = torque_figure(result, joint, kinds)
+        ax = fig.axes[0]
+        assert ax.get_ylabel().endswith(unit) and ax.get_xlabel() == "time [s]"
+        steps = {p.get_label(): p.get_data() for p in ax.patches if isinstance(p, StepPatch)}
+        t, lower, upper = torque_bounds(result, joint)
+        drawn_upper = next(v for k, v in steps.items() if k.startswith("upper"))
+        drawn_lower = next(v for k, v in steps.items() if k.startswith("lower"))
+        drawn_tau = next(v for k, v in steps.items() if k.startswith("torque"))
+        np.testing.assert_array_equal(drawn_upper.values, upper[:-1])
+        np.testing.assert_array_equal(drawn_lower.values, lower[:-1])
+        np.testing.assert_array_equal(drawn_upper.edges, t)
+        # The torque is held over each interval: one step per interval, within its bounds.
+        tau = drawn_tau.values
+        assert len(tau) == len(t) - 1
+        assert np.all(tau <= upper[:-1] + 1e-6) and np.all(tau >= lower[:-1] - 1e-6)
+
+
+def test_rejected_steps_are_marked(solved):
+    result = load_result(solved)
+    fig = payload_figure(result)
+    assert not any(line.get_label().startswith("rejected") for line in fig.axes[0].lines)
+    result.iterations[2]["accepted"] = False
+    fig = payload_figure(result)
+    marks = [line for line in fig.axes[0].lines if line.get_label().startswith("rejected")]
+    assert len(marks) == 1
+    np.testing.assert_array_equal(marks[0].get_xdata(), [result.iterations[2]["iteration"]])
+    assert fig.axes[0].get_ylabel() == "payload [kg]"
+
+
+def test_infeasible_result_has_nothing_to_plot(tmp_path):
+    result = solve(str(PUMA), ROOT / "tasks" / "puma_paper.yaml", log=None)
+    assert result.status == "infeasible" and not result.trajectory
+    out = result.save(tmp_path / "infeasible")
+    with pytest.raises(InputError, match="no trajectory to plot"):
+        write_plots(out)
+    assert not list(out.glob("*.png"))
