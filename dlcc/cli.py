@@ -34,6 +34,8 @@ def _parser() -> argparse.ArgumentParser:
     v = sub.add_parser("show", help="play a result in Meshcat (or write a self-contained HTML page)")
     v.add_argument("dir", help="folder written by dlcc solve")
     v.add_argument("--html", default=None, help="write a self-contained HTML file instead of serving")
+    v.add_argument("--at", type=float, default=None, metavar="SECONDS",
+                   help="with --html: show the pose at this time, still, instead of the animation")
     v.add_argument("--open", action="store_true", help="open a browser on the served page")
     c = sub.add_parser("verify", help="re-simulate a result and check its torques between the knots")
     c.add_argument("dir", help="folder written by dlcc solve")
@@ -106,7 +108,7 @@ def main(argv=None) -> int:
             from .viz.meshcat_view import serve, write_html
 
             if args.html:
-                path = write_html(Path(args.dir), Path(args.html))
+                path = write_html(Path(args.dir), Path(args.html), at_time=args.at)
                 print(f"wrote {path}")
             else:
                 serve(Path(args.dir), open_browser=args.open)

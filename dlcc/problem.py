@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -69,7 +70,7 @@ class Problem:
         r, task = self.robot, self.task
         value = lambda q, n: float(joint_values(r, q, n))
         return {
-            "model": r.model_path,
+            "model": str(Path(r.model_path).resolve()),
             "xacro_args": task.xacro_args,
             "payload_frame": r.payload_frame,
             "time_s": task.time,
