@@ -30,7 +30,8 @@ from .transcription import Layout, StepBounds, Transcription, build_lp, linear_d
 
 RADIUS_MAX, RADIUS_MIN = 1.0, 1e-6
 ACCEPT, POOR, GOOD = 1e-4, 0.1, 0.5      # ratio thresholds: accept a step, shrink, grow
-REJECT_FACTOR, POOR_FACTOR, GROW_FACTOR = 0.3, 0.5, 2.0
+REJECT_FACTOR, POOR_FACTOR, GROW_FACTOR = 0.5, 0.7, 1.5
+STALL_WINDOW = 10  # iterations over which the merit must improve by eps3 (eq 49)
 
 
 @dataclass
@@ -155,6 +156,7 @@ class ILP:
         t_lin = time.perf_counter() - t0
         phi = self.merit(traj, lin[0])
         radius = task.initial_radius
+        history = []  # merit after each iteration
         out = ILPOutcome(traj, False, "iteration cap reached")
         if log:
             print(HEADER, file=log, flush=True)
@@ -232,6 +234,15 @@ class ILP:
                 out.converged = True
                 out.reason = (f"stationary: no step within the trust region improves the payload by more "
                               f"than {1e-3 * tol.eps3:g} kg, and the dynamics are met")
+                break
+            history.append(phi)
+            penalty = phi + traj.mass  # what the end error and the defects cost
+            if len(history) > STALL_WINDOW and history[-STALL_WINDOW - 1] - phi < tol.eps3 + 1e-3 * penalty:
+                out.converged = self._feasible(traj, lin[0])
+                out.reason = (f"eq 49: the payload improved by less than {tol.eps3:g} kg over the last "
+                              f"{STALL_WINDOW} iterations, and the dynamics are met" if out.converged else
+                              f"stalled: the merit improved by less than {tol.eps3:g} over the last "
+                              f"{STALL_WINDOW} iterations while the dynamics are still broken")
                 break
             if radius < RADIUS_MIN:
                 out.converged = self._feasible(traj, lin[0])

@@ -45,7 +45,7 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
     if infeasible:
         where, c = max(infeasible, key=lambda kc: abs(kc[1].needed) - kc[1].K1)
         short = abs(c.needed) - c.K1
-        unit = "N" if robot.model.joints[robot.joint_id(c.joint)].shortname().startswith("JointModelP") else "N*m"
+        unit = torque_unit(robot, c.joint)
         message = (f'infeasible: at the {where} pose the {c.joint} joint needs {abs(c.needed):.2f} {unit} to hold '
                    f"the robot at rest with no payload, {short:.2f} {unit} more than its K1 = {c.K1:g} {unit}. "
                    "No trajectory can carry a payload between rest states the robot cannot hold. Move that "
@@ -88,9 +88,9 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
         d = diagnosis
         message = (f"did not converge after {len(outcome.iterations)} iterations: {outcome.reason}. "
                    f"The trajectory still breaks the dynamics most at the {d['joint']} joint at t = "
-                   f"{d['time_s']:.3f} s, where it would need {d['short_by']:.3g} more torque than its "
-                   f"torque-speed line allows; end error {d['end_error']:.3g}. A longer motion time, "
-                   "more iterations, or other end points may make the task feasible.")
+                   f"{d['time_s']:.3f} s, where it would need {d['short_by']:.3g} {torque_unit(robot, d['joint'])} "
+                   f"more than its torque-speed line allows; end error {d['end_error']:.3g}. A longer motion "
+                   "time, more iterations, or other end points may make the task feasible.")
     say(message)
     result = Result(
         payload_kg=float(traj.mass) if outcome.converged else 0.0,
@@ -104,6 +104,11 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
         result.verification = verify(result, problem)
         say(summary(result.verification))
     return result
+
+
+def torque_unit(robot, joint: str) -> str:
+    """N for a prismatic joint, N*m for a revolute one."""
+    return "N" if robot.model.joints[robot.joint_id(joint)].shortname().startswith("JointModelP") else "N*m"
 
 
 def shortfall(problem: Problem, ilp: ILP, traj: Trajectory) -> dict:

@@ -103,6 +103,10 @@ class Transcription:
         self.model, self.vp = dyn.model, dyn.vp
         self.m = len(A_r) - 1
         self.tau_knots = self.m if name == "euler" else self.m + 1
+        n = len(self.vp)
+        # Position rows divided by h: both kinds of defect are then rates (rad/s or m/s), the
+        # mean-velocity and the velocity-change mismatch of one interval, weighed alike.
+        self.row_scale = np.r_[np.full(n, 1.0 / h), np.ones(n)]
 
     def _knots(self, traj: Trajectory):
         K = self.tau_knots
@@ -130,9 +134,9 @@ class Transcription:
         return V[1:] - V[:-1] - self.h * (self.w0 * f[:-1] + self.w1 * f[1:])
 
     def defects(self, traj: Trajectory) -> np.ndarray:
-        """Nonlinear defects at each interval, shape (m, 2n): positions then velocities."""
+        """Nonlinear defects at each interval, shape (m, 2n): positions (divided by h), velocities."""
         f = self.dyn.accelerations(*self._knots(traj))
-        return np.hstack([self._position_defects(traj), self._velocity_defects(traj, f)])
+        return np.hstack([self._position_defects(traj), self._velocity_defects(traj, f)]) * self.row_scale
 
     def linearize(self, traj: Trajectory):
         """Defects and their Jacobians (eq 14-19) about ``traj``.
@@ -175,7 +179,9 @@ class Transcription:
         Cm = np.zeros((m, 2 * n))
         Cm[:, n:] = -h * (w0 * fm[:-1] + w1 * fm[1:])
         d = np.hstack([self._position_defects(traj), self._velocity_defects(traj, f)])
-        return d, C0, C1, Cu0, Cu1, Cm
+        w = self.row_scale
+        scale = lambda a: None if a is None else a * w[:, None]
+        return d * w, scale(C0), scale(C1), scale(Cu0), scale(Cu1), Cm * w
 
 
 def _block_triplets(blocks, row0, col0):
