@@ -5,7 +5,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from matplotlib.patches import StepPatch
 
 from dlcc import InputError, load_result, solve
 from dlcc.viz.plots import (actuated_joints, joint_kinds, payload_figure, torque_bounds, torque_figure,
@@ -99,25 +98,26 @@ def test_torque_bounds_are_the_torque_speed_lines(solved):
 
 
 def test_torque_figure_draws_those_bounds_and_units(solved):
+    """The figure draws exactly the bound curves of torque_bounds, in the joint's units."""
     result = load_result(solved)
     kinds = joint_kinds(result, solved)
     assert kinds["track"] == "prismatic" and kinds["shoulder"] == "revolute"
+    assert result.problem["transcription"] == "trapezoidal"  # torques at every knot, linear between
     for joint, unit in (("track", "[N]"), ("waist", "[N*m]"), ("shoulder", "[N*m]")):
         fig = torque_figure(result, joint, kinds)
         ax = fig.axes[0]
         assert ax.get_ylabel().endswith(unit) and ax.get_xlabel() == "time [s]"
-        steps = {p.get_label(): p.get_data() for p in ax.patches if isinstance(p, StepPatch)}
+        lines = {l.get_label(): l.get_data() for l in ax.lines}
         t, lower, upper = torque_bounds(result, joint)
-        drawn_upper = next(v for k, v in steps.items() if k.startswith("upper"))
-        drawn_lower = next(v for k, v in steps.items() if k.startswith("lower"))
-        drawn_tau = next(v for k, v in steps.items() if k.startswith("torque"))
-        np.testing.assert_array_equal(drawn_upper.values, upper[:-1])
-        np.testing.assert_array_equal(drawn_lower.values, lower[:-1])
-        np.testing.assert_array_equal(drawn_upper.edges, t)
-        # The torque is held over each interval: one step per interval, within its bounds.
-        tau = drawn_tau.values
-        assert len(tau) == len(t) - 1
-        assert np.all(tau <= upper[:-1] + 1e-6) and np.all(tau >= lower[:-1] - 1e-6)
+        drawn_upper = next(v for k, v in lines.items() if k.startswith("upper"))
+        drawn_lower = next(v for k, v in lines.items() if k.startswith("lower"))
+        drawn_tau = next(v for k, v in lines.items() if k.startswith("torque"))
+        np.testing.assert_array_equal(drawn_upper[1], upper)
+        np.testing.assert_array_equal(drawn_lower[1], lower)
+        np.testing.assert_array_equal(drawn_upper[0], t)
+        tau = drawn_tau[1]
+        assert len(tau) == len(t)
+        assert np.all(tau <= upper + 1e-6) and np.all(tau >= lower - 1e-6)
 
 
 def test_rejected_steps_are_marked(solved):

@@ -161,20 +161,23 @@ def paths_figure(result: Result) -> Figure:
 
 
 def torque_figure(result: Result, joint: str, kinds: dict[str, str]) -> Figure:
-    """One joint's torque with its torque-speed bounds over the intervals (figs 6-8).
+    """One joint's torque with its torque-speed bounds (figs 6-8).
 
-    The LP's torques are held over each interval and the bounds are taken at the interval's
-    first knot, so both are drawn as steps over the m-1 intervals.
+    Explicit Euler holds the LP's torques over each interval (bounds at the interval's first
+    knot): drawn as steps. The trapezoidal rule has torques at every knot, linear in between.
     """
     t, lower, upper = torque_bounds(result, joint)
     tau = result.trajectory[f"tau_{joint}"]
     unit = torque_unit(kinds[joint])
     fig = Figure(figsize=(7, 4.4))
     ax = fig.subplots()
-    bound = dict(baseline=None, lw=1.2, ls="--")
-    ax.stairs(upper[:-1], t, color="tab:red", label="upper bound K1 - K2*qd", **bound)
-    ax.stairs(lower[:-1], t, color="tab:purple", label="lower bound -K1 - K2*qd", **bound)
-    ax.stairs(tau[:-1], t, baseline=None, color="tab:blue", lw=1.8, label="torque (optimal)")
+    bound = dict(lw=1.2, ls="--")
+    held = result.problem.get("transcription", "trapezoidal") == "euler"
+    draw = (lambda y, **kw: ax.stairs(y[:-1], t, baseline=None, **kw)) if held else \
+        (lambda y, **kw: ax.plot(t, y, **kw))
+    draw(upper, color="tab:red", label="upper bound K1 - K2*qd", **bound)
+    draw(lower, color="tab:purple", label="lower bound -K1 - K2*qd", **bound)
+    draw(tau, color="tab:blue", lw=1.8, label="torque (optimal)")
     K = result.problem.get("actuators", {}).get(joint)
     title = f"Torque of joint {joint}"
     if K:
