@@ -32,6 +32,7 @@ RADIUS_MAX, RADIUS_MIN = 1.0, 1e-6
 ACCEPT, POOR, GOOD = 1e-4, 0.1, 0.5      # ratio thresholds: accept a step, shrink, grow
 REJECT_FACTOR, POOR_FACTOR, GROW_FACTOR = 0.5, 0.7, 1.5
 STALL_WINDOW = 10  # iterations over which the merit must improve by eps3 (eq 49)
+DEFECT_WEIGHT_MAX = 1e5
 
 
 @dataclass
@@ -96,6 +97,7 @@ class ILP:
         self.lower = np.array([robot.limits[robot.planned[i]][0] for i in limited])
         self.upper = np.array([robot.limits[robot.planned[i]][1] for i in limited])
         self.scale = self._scales()
+        self.defect_weight = task.defect_weight  # raised when the iteration stalls on broken dynamics
 
     def _scales(self) -> np.ndarray:
         """Trust-region scale of every step variable: joint travel, its rate, K1, the capacity."""
@@ -116,7 +118,7 @@ class ILP:
 
     def merit(self, traj: Trajectory, defects: np.ndarray) -> float:
         return (-traj.mass + self.task.end_weight * np.abs(self.end_error(traj)).sum()
-                + self.task.defect_weight * np.abs(defects).sum())
+                + self.defect_weight * np.abs(defects).sum())
 
     def _build(self, traj: Trajectory, lin, bounds: StepBounds, radius: float):
         """The LP of one step and the map of its solution to the sparse layout's variables."""
@@ -145,7 +147,7 @@ class ILP:
                           upper=self.upper, position=q, velocity=traj.V[:, self.robot.vp],
                           end_error=self.end_error(traj), capacity=self.problem.payload_bound,
                           scale=self.scale, end_weight=self.task.end_weight,
-                          defect_weight=self.task.defect_weight)
+                          defect_weight=self.defect_weight)
 
     def run(self, initial: Trajectory, log=sys.stdout) -> ILPOutcome:
         """Iterate from ``initial`` until eq 47-49 hold, the trust region collapses, or the cap."""
@@ -237,12 +239,21 @@ class ILP:
                 break
             history.append(phi)
             penalty = phi + traj.mass  # what the end error and the defects cost
-            if len(history) > STALL_WINDOW and history[-STALL_WINDOW - 1] - phi < tol.eps3 + 1e-3 * penalty:
+            stalled = len(history) > STALL_WINDOW and history[-STALL_WINDOW - 1] - phi < tol.eps3 + 1e-3 * penalty
+            if stalled and not self._feasible(traj, lin[0]) and self.defect_weight < DEFECT_WEIGHT_MAX:
+                # An exact penalty needs a weight above the defects' multipliers: raise it and go on.
+                self.defect_weight *= 10.0
+                phi = self.merit(traj, lin[0])
+                history = [phi]
+                if log:
+                    print(f"      defect weight raised to {self.defect_weight:g}", file=log, flush=True)
+                continue
+            if stalled:
                 out.converged = self._feasible(traj, lin[0])
                 out.reason = (f"eq 49: the payload improved by less than {tol.eps3:g} kg over the last "
                               f"{STALL_WINDOW} iterations, and the dynamics are met" if out.converged else
                               f"stalled: the merit improved by less than {tol.eps3:g} over the last "
-                              f"{STALL_WINDOW} iterations while the dynamics are still broken")
+                              f"{STALL_WINDOW} iterations while the goal or the dynamics are still missed")
                 break
             if radius < RADIUS_MIN:
                 out.converged = self._feasible(traj, lin[0])

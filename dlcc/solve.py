@@ -85,12 +85,8 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
     else:
         diagnosis = shortfall(problem, ilp, traj)
         status = "not_converged"
-        d = diagnosis
-        message = (f"did not converge after {len(outcome.iterations)} iterations: {outcome.reason}. "
-                   f"The trajectory still breaks the dynamics most at the {d['joint']} joint at t = "
-                   f"{d['time_s']:.3f} s, where it would need {d['short_by']:.3g} {torque_unit(robot, d['joint'])} "
-                   f"more than its torque-speed line allows; end error {d['end_error']:.3g}. A longer motion "
-                   "time, more iterations, or other end points may make the task feasible.")
+        message = f"did not converge after {len(outcome.iterations)} iterations: {outcome.reason}. " + \
+            describe_shortfall(robot, diagnosis, problem.task.tolerances.eps1)
     say(message)
     result = Result(
         payload_kg=float(traj.mass) if outcome.converged else 0.0,
@@ -112,18 +108,38 @@ def torque_unit(robot, joint: str) -> str:
 
 
 def shortfall(problem: Problem, ilp: ILP, traj: Trajectory) -> dict:
-    """Where the returned trajectory breaks the dynamics, as a torque [N*m or N] (eq 13 defects)."""
+    """Where the returned trajectory falls short: its end-state error, and its dynamics defects
+    as the torque [N*m or N] that would close them (velocity defect times M / h)."""
+    robot = problem.robot
     d = ilp.transcription.defects(traj)
-    n = problem.robot.n
-    dvel = d[:, n:]
+    n = robot.n
     M = np.array([pin.crba(problem.dynamics.model, problem.dynamics.data, q) for q in traj.Q[:-1]])
     M = np.triu(M) + np.transpose(np.triu(M, 1), (0, 2, 1))
-    vp = problem.robot.vp
-    torque = np.einsum("kij,kj->ki", M[:, vp][:, :, vp], dvel) / problem.h
+    vp = robot.vp
+    torque = np.einsum("kij,kj->ki", M[:, vp][:, :, vp], d[:, n:]) / problem.h
     k, i = np.unravel_index(np.argmax(np.abs(torque)), torque.shape)
-    return {"kind": "dynamics", "joint": problem.robot.planned[i], "time_s": float(problem.t[k]),
+    end = ilp.end_error(traj)
+    e = int(np.argmax(np.abs(end)))
+    return {"kind": "dynamics", "joint": robot.planned[i], "time_s": float(problem.t[k]),
             "short_by": float(abs(torque[k, i])), "max_defect": float(np.abs(d).max()),
-            "end_error": float(np.abs(ilp.end_error(traj)).max())}
+            "end_error": float(abs(end[e])), "end_joint": robot.planned[e % n],
+            "end_error_kind": "position" if e < n else "velocity"}
+
+
+def describe_shortfall(robot, d: dict, eps1: float) -> str:
+    """One or two sentences on a :func:`shortfall` for the user."""
+    parts = []
+    if d["end_error"] > eps1:
+        unit = ("m" if torque_unit(robot, d["end_joint"]) == "N" else "rad") + \
+            ("/s" if d["end_error_kind"] == "velocity" else "")
+        parts.append(f"The closest motion found ends with the {d['end_joint']} joint {d['end_error']:.3g} {unit} "
+                     f"off its goal {d['end_error_kind']}.")
+    if d["short_by"] > 1e-3:
+        parts.append(f"It breaks the dynamics most at the {d['joint']} joint at t = {d['time_s']:.3f} s, which "
+                     f"would need {d['short_by']:.3g} {torque_unit(robot, d['joint'])} more than its "
+                     "torque-speed line allows.")
+    parts.append("A longer motion time or other end points may make the task feasible.")
+    return " ".join(parts)
 
 
 def _table(problem: Problem, Q, V, tau_full, mass) -> dict:

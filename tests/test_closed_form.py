@@ -41,3 +41,17 @@ def test_pendulum_held_at_rest_reaches_static_capacity(tmp_path):
     assert result.converged
     assert result.static_capacity_kg["start"] == pytest.approx(expected, rel=1e-9)
     assert result.payload_kg == pytest.approx(expected, rel=1e-6)
+
+
+def test_cart_too_slow_is_diagnosed(tmp_path):
+    """20 N cannot move the bare 10 kg cart 1 m in 1 s (it needs 40 N): exit 1, rail named, how far."""
+    from dlcc.cli import main
+
+    path = write_task(tmp_path, cart_task(20.0, 1.0, 1.0, 40))
+    code = main(["solve", str(MODELS / "cart.urdf"), str(path), "--out", str(tmp_path / "o"), "--quiet",
+                 "--no-plots", "--no-html"])
+    result = __import__("json").loads((tmp_path / "o" / "result.json").read_text())
+    assert code == 1 and not result["converged"] and result["payload_kg"] == 0.0
+    d = result["diagnosis"]
+    assert d["end_joint"] == "rail" or d["joint"] == "rail"
+    assert "rail joint" in result["message"]
