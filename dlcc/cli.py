@@ -51,6 +51,8 @@ def _solve(args) -> int:
         raise _usage(f"--knots must be at least 2, found {args.knots}.")
     log = None if args.quiet else sys.stdout
     result = solve(args.model, args.task, log=log, knots=args.knots, transcription=args.transcription)
+    if args.quiet:
+        print(result.message)
     out = result.save(Path(args.out))
     if result.trajectory:
         if not args.no_plots:
