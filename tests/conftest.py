@@ -21,3 +21,13 @@ def write_task(tmp_path, data, name="task.yaml"):
 @pytest.fixture
 def feasible_task():
     return yaml.safe_load((TASKS / "puma_shoulder_origin.yaml").read_text())
+
+
+@pytest.fixture(scope="session")
+def solved(tmp_path_factory):
+    """A converged solve of the feasible reading of the paper's task, saved to a folder."""
+    from dlcc import solve
+
+    result = solve(str(PUMA), TASKS / "puma_shoulder_origin.yaml", log=None)
+    assert result.converged and result.trajectory
+    return result.save(tmp_path_factory.mktemp("solved") / "result")

@@ -11,9 +11,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import umsgpack
-import yaml
 
-from dlcc import InputError, solve
+from dlcc import InputError
 from dlcc.viz.meshcat_view import (FPS, configurations, frame_times, load_scene, payload_radius, placements,
                                    visuals, write_html)
 from dlcc.viz.model import absolute_meshes, resolve_mesh
@@ -24,26 +23,6 @@ CHROMIUM = "/usr/bin/chromium"
 LINK_ORANGE = np.array([0.95, 0.55, 0.10])
 # The only URLs a self-contained page may name: XML namespaces, which are never fetched.
 NAMESPACES = {"http://www.w3.org/1999/xhtml", "http://www.w3.org/2000/svg"}
-
-
-def feasible_task(tmp: Path) -> Path:
-    """The feasible reading of the paper's task: z measured from the shoulder axis."""
-    shipped = ROOT / "tasks" / "puma_shoulder_origin.yaml"
-    if shipped.is_file():
-        return shipped
-    data = yaml.safe_load((ROOT / "tasks" / "puma_paper.yaml").read_text())
-    data["xacro_args"]["shoulder_height"] = 0.0
-    path = tmp / "puma_shoulder_origin.yaml"
-    path.write_text(yaml.safe_dump(data, sort_keys=False))
-    return path
-
-
-@pytest.fixture(scope="module")
-def solved(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("solved")
-    result = solve(str(PUMA), feasible_task(out), log=None)
-    assert result.converged and result.trajectory
-    return result.save(out / "result")
 
 
 @pytest.fixture(scope="module")

@@ -4,7 +4,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 from dlcc import InputError, load_result, solve
 from dlcc.viz.plots import (actuated_joints, joint_kinds, payload_figure, torque_bounds, torque_figure,
@@ -14,26 +13,6 @@ ROOT = Path(__file__).resolve().parent.parent
 PUMA = ROOT / "models" / "puma_track.urdf.xacro"
 PAPER_K = {"track": (40.62, 6.15), "waist": (10.02, 1.75), "shoulder": (30.0, 4.68)}
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-
-
-def feasible_task(tmp: Path) -> Path:
-    """The feasible reading of the paper's task: z measured from the shoulder axis."""
-    shipped = ROOT / "tasks" / "puma_shoulder_origin.yaml"
-    if shipped.is_file():
-        return shipped
-    data = yaml.safe_load((ROOT / "tasks" / "puma_paper.yaml").read_text())
-    data["xacro_args"]["shoulder_height"] = 0.0
-    path = tmp / "puma_shoulder_origin.yaml"
-    path.write_text(yaml.safe_dump(data, sort_keys=False))
-    return path
-
-
-@pytest.fixture(scope="module")
-def solved(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("solved")
-    result = solve(str(PUMA), feasible_task(out), log=None)
-    assert result.converged and result.trajectory
-    return result.save(out / "result")
 
 
 @pytest.fixture(scope="module")
