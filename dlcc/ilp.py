@@ -26,7 +26,7 @@ from .problem import Problem
 from .trajectory import Trajectory
 from dataclasses import replace
 
-from .transcription import Layout, StepBounds, Transcription, build_lp, linear_defects
+from .transcription import Layout, StepBounds, build_lp, linear_defects, make_transcription
 
 RADIUS_MAX, RADIUS_MIN = 1.0, 1e-6
 ACCEPT, POOR, GOOD = 1e-4, 0.1, 0.5      # ratio thresholds: accept a step, shrink, grow
@@ -89,7 +89,7 @@ class ILP:
         self.robot, self.task = robot, task
         self.model = robot.model
         self.n, self.m = robot.n, problem.m
-        self.transcription = Transcription(task.transcription, problem.dynamics, problem.h, problem.profile_a)
+        self.transcription = make_transcription(problem)
         self.layout = Layout(self.n, self.m, self.transcription.tau_knots)
         self.K1, self.K2 = robot.K1(robot.planned), robot.K2(robot.planned)
         limited = [i for i, n in enumerate(robot.planned) if n in robot.limits]

@@ -60,6 +60,18 @@ class Problem:
     def h(self) -> float:
         return self.task.time / self.m
 
+    def prescribed_motion(self, t):
+        """Prescribed joints' values, rates and accelerations at times ``t``, each (len(t), n_r)."""
+        t = np.atleast_1d(np.asarray(t, float))
+        T = self.task.time
+        out = [np.zeros((len(t), len(self.robot.prescribed))) for _ in range(3)]
+        for k, name in enumerate(self.robot.prescribed):
+            spec = self.task.prescribed[name]
+            s, sd, sdd = rest_to_rest(t / T, spec.profile)
+            delta = spec.goal - spec.start
+            out[0][:, k], out[1][:, k], out[2][:, k] = spec.start + delta * s, delta * sd / T, delta * sdd / T**2
+        return out
+
     @property
     def payload_bound(self) -> float:
         """The final constraint of section 4: m_L at most the static capacity at both ends."""
@@ -113,16 +125,9 @@ def resolve(robot: Robot, task: Task) -> Problem:
     q_start = solve_endpoint(robot, task.start, starts, "start")
     q_goal = solve_endpoint(robot, task.goal, goals, "goal")
     t = np.linspace(0.0, task.time, task.knots + 1)
-    shape = (len(t), len(robot.prescribed))
-    pq, pv, pa = np.zeros(shape), np.zeros(shape), np.zeros(shape)
-    for k, n in enumerate(robot.prescribed):
-        spec = task.prescribed[n]
-        s, sd, sdd = rest_to_rest(t / task.time, spec.profile)
-        delta = spec.goal - spec.start
-        pq[:, k] = spec.start + delta * s
-        pv[:, k] = delta * sd / task.time
-        pa[:, k] = delta * sdd / task.time**2
-    problem = Problem(robot, task, dyn, q_start, q_goal, t, pq, pv, pa)
+    problem = Problem(robot, task, dyn, q_start, q_goal, t, None, None, None)
+    pq, pv, pa = problem.prescribed_motion(t)
+    problem.profile_q, problem.profile_v, problem.profile_a = pq, pv, pa
     problem.capacity = {"start": static_capacity(dyn, q_start, robot.planned),
                         "goal": static_capacity(dyn, q_goal, robot.planned)}
     return problem
@@ -191,6 +196,6 @@ def task_from_description(desc: dict) -> Task:
         "goal": {"joints": {n: desc["q_goal"][n] for n in planned}},
         "actuators": desc.get("actuators") or {},
         "limits": desc.get("limits") or {},
-        "transcription": desc.get("transcription", "trapezoidal"),
+        "transcription": desc.get("transcription", "rk4"),
     }
     return parse_task(raw, "result.json problem")

@@ -26,7 +26,7 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
         task: Path of a task YAML file, or a :class:`dlcc.task.Task`.
         log: Stream for progress lines (None for silence).
         knots: Override the task's number of knots m.
-        transcription: Override the task's transcription ("euler" or "trapezoidal").
+        transcription: Override the task's transcription ("rk4", "trapezoidal" or "euler").
         check: Verify the result (re-simulation and torque check, :mod:`dlcc.verify`).
     """
     start = time.perf_counter()

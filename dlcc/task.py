@@ -19,7 +19,7 @@ from .errors import InputError
 
 AXES = ("x", "y", "z")
 PROFILES = ("quintic", "cubic")
-TRANSCRIPTIONS = ("trapezoidal", "euler")
+TRANSCRIPTIONS = ("rk4", "trapezoidal", "euler")
 TOP_KEYS = {"description", "xacro_args", "payload_frame", "time", "knots", "joints", "start", "goal",
             "actuators", "limits", "tolerances", "weights", "max_iterations", "trust_region",
             "initial_guess", "transcription"}
@@ -80,7 +80,7 @@ class Task:
     max_iterations: int = 300
     initial_radius: float = 0.25
     initial_guess: str = "joint_quintic"
-    transcription: str = "trapezoidal"
+    transcription: str = "rk4"
     description: str = ""
     source: str = ""
 
@@ -254,7 +254,7 @@ def parse_task(raw, source: str = "<task>") -> Task:
     guess = raw.get("initial_guess", "joint_quintic")
     if guess not in ("joint_quintic",):
         raise InputError(f"initial_guess: {guess!r} is not known; use joint_quintic.")
-    transcription = raw.get("transcription", "trapezoidal")
+    transcription = raw.get("transcription", "rk4")
     if transcription not in TRANSCRIPTIONS:
         raise InputError(f"transcription: {transcription!r} is not known; use one of {TRANSCRIPTIONS}.")
     xargs = {str(k): str(v) for k, v in _mapping(raw.get("xacro_args"), "xacro_args").items()}

@@ -184,6 +184,133 @@ class Transcription:
         return d * w, scale(C0), scale(C1), scale(Cu0), scale(Cu1), Cm * w
 
 
+RK4_NODES = np.array([0.0, 0.5, 0.5, 1.0])
+RK4_WEIGHTS = np.array([1.0, 2.0, 2.0, 1.0]) / 6.0
+
+
+class Shooting:
+    """Multiple shooting: each interval integrated by ``substeps`` RK4 steps (torques linear
+    between knots, prescribed joints on their exact profile), with its sensitivities.
+
+    The defect of interval j is ``X(j+1) - Phi_j(X(j), tau(j), tau(j+1), m_L)``; its Jacobians are
+    the RK4 sensitivities, so one sparse LP per iteration keeps the banded form of eq 14 while the
+    flow is accurate to the integrator's order 4 in h / substeps.
+
+    Args:
+        problem: The resolved problem (its dynamics, knots and prescribed motion).
+        substeps: RK4 steps per interval.
+    """
+
+    name = "rk4"
+
+    def __init__(self, problem, substeps: int = 4):
+        self.dyn, self.h, self.t = problem.dynamics, problem.h, problem.t
+        self.model, self.vp = self.dyn.model, self.dyn.vp
+        self.robot = problem.robot
+        if not _planned_is_vector(self.model, self.vp):
+            from .errors import InputError
+
+            raise InputError("transcription rk4 needs planned joints whose configuration adds like a vector "
+                             "(prismatic, revolute or continuous); use trapezoidal for this robot.")
+        self.m, self.s = len(self.t) - 1, int(substeps)
+        self.tau_knots = self.m + 1
+        n = len(self.vp)
+        self.row_scale = np.r_[np.full(n, 1.0 / self.h), np.ones(n)]
+        # Stage times (m, s, 4), the fraction of the interval each sits at, and the prescribed motion there.
+        frac = (np.arange(self.s)[:, None] + RK4_NODES[None, :]) / self.s
+        self.theta = frac
+        times = self.t[:-1, None, None] + self.h * frac[None]
+        qr, vr, ar = problem.prescribed_motion(times.ravel())
+        shape = times.shape + (len(self.robot.prescribed),)
+        self.stage_qr, self.stage_vr, self.stage_ar = (a.reshape(shape) for a in (qr, vr, ar))
+
+    def _configurations(self, Q0, delta, qr):
+        """Configurations at planned displacements ``delta`` (m, n) from ``Q0``, prescribed at ``qr``."""
+        step = np.zeros((len(Q0), self.model.nv))
+        step[:, self.vp] = delta
+        if self.model.nq == self.model.nv:
+            Q = Q0 + step
+        else:
+            Q = np.array([pin.integrate(self.model, q, d) for q, d in zip(Q0, step)])
+        for k, name in enumerate(self.robot.prescribed):
+            j = self.model.joints[self.robot.joint_id(name)]
+            if j.nq == 1:
+                Q[:, j.idx_q] = qr[:, k]
+            else:
+                Q[:, j.idx_q], Q[:, j.idx_q + 1] = np.cos(qr[:, k]), np.sin(qr[:, k])
+        return Q
+
+    def _flow(self, traj: Trajectory, sensitivities: bool):
+        """End states (m, 2n) of every interval and, if asked, their sensitivities (m, 2n, 4n+1)
+        to (X_j, tau_j, tau_{j+1}, m_L)."""
+        n, m, dt = len(self.vp), self.m, self.h / self.s
+        Q0 = traj.Q[:-1]
+        x = np.hstack([np.zeros((m, n)), traj.V[:-1, self.vp]])
+        u0, u1 = traj.tau[:-1], traj.tau[1:]
+        P = 4 * n + 1
+        S = np.zeros((m, 2 * n, P))
+        S[:, :, : 2 * n] = np.eye(2 * n)
+        for k in range(self.s):
+            xk, Sk = x.copy(), S.copy()
+            K = np.zeros_like(x)
+            dK = np.zeros_like(S)
+            for i, c in enumerate(RK4_NODES):
+                xs = xk + c * dt * K
+                theta = self.theta[k, i]
+                us = (1 - theta) * u0 + theta * u1
+                Q = self._configurations(Q0, xs[:, :n], self.stage_qr[:, k, i])
+                V = np.zeros((m, self.model.nv))
+                V[:, self.vp], V[:, self.robot.vr] = xs[:, n:], self.stage_vr[:, k, i]
+                ar = self.stage_ar[:, k, i]
+                if sensitivities:
+                    Ss = Sk + c * dt * dK
+                    f, fq, fv, ftau, fm = self.dyn.linearize(Q, V, us, ar, traj.mass)
+                    du = np.zeros((n, P))
+                    du[:, 2 * n: 3 * n] = (1 - theta) * np.eye(n)
+                    du[:, 3 * n: 4 * n] = theta * np.eye(n)
+                    dK = np.concatenate([Ss[:, n:], np.einsum("kab,kbp->kap", fq, Ss[:, :n])
+                                         + np.einsum("kab,kbp->kap", fv, Ss[:, n:])
+                                         + np.einsum("kab,bp->kap", ftau, du)], axis=1)
+                    dK[:, n:, -1] += fm
+                    S = S + dt * RK4_WEIGHTS[i] * dK
+                else:
+                    f = self.dyn.accelerations(Q, V, us, ar, traj.mass)
+                K = np.hstack([xs[:, n:], f])
+                x = x + dt * RK4_WEIGHTS[i] * K
+        return x, (S if sensitivities else None)
+
+    def _defects(self, traj: Trajectory, end) -> np.ndarray:
+        if self.model.nq == self.model.nv:
+            travel = (traj.Q[1:] - traj.Q[:-1])[:, self.vp]
+        else:
+            travel = np.array([pin.difference(self.model, a, b) for a, b in zip(traj.Q[:-1], traj.Q[1:])])[:, self.vp]
+        n = len(self.vp)
+        return np.hstack([travel - end[:, :n], traj.V[1:, self.vp] - end[:, n:]])
+
+    def defects(self, traj: Trajectory) -> np.ndarray:
+        """Nonlinear defects at each interval, shape (m, 2n): positions (divided by h), velocities."""
+        return self._defects(traj, self._flow(traj, False)[0]) * self.row_scale
+
+    def linearize(self, traj: Trajectory):
+        """Defects and their Jacobians, in the form of :meth:`Transcription.linearize`."""
+        n, m = len(self.vp), self.m
+        end, S = self._flow(traj, True)
+        w = self.row_scale[:, None]
+        C0 = -S[:, :, : 2 * n] * w
+        C1 = np.broadcast_to(np.diag(self.row_scale), (m, 2 * n, 2 * n)).copy()
+        Cu0, Cu1 = -S[:, :, 2 * n: 3 * n] * w, -S[:, :, 3 * n: 4 * n] * w
+        Cm = -S[:, :, -1] * self.row_scale
+        return self._defects(traj, end) * self.row_scale, C0, C1, Cu0, Cu1, Cm
+
+
+def make_transcription(problem):
+    """The transcription a problem's task names."""
+    name = problem.task.transcription
+    if name == "rk4":
+        return Shooting(problem)
+    return Transcription(name, problem.dynamics, problem.h, problem.profile_a)
+
+
 def _block_triplets(blocks, row0, col0):
     """COO triplets of a stack of dense blocks ``blocks[j]`` placed at (row0[j], col0[j])."""
     k, r, c = blocks.shape

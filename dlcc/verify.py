@@ -1,15 +1,17 @@
 """Verification of a result: does the returned motion really carry its payload?
 
-Two independent checks, neither of which trusts the transcription the LP used:
+Checks that do not trust the transcription the LP used:
 
 1. Re-simulation: the returned torque profile (held over each interval for Euler, linear between
-   knots for the trapezoidal rule) drives the robot with its payload from the start state,
-   integrated by scipy's DOP853 at tight tolerances over Pinocchio's dynamics, the prescribed
-   joints on their profiles. Reported: the final position and velocity error per joint and of
-   the payload frame.
-2. Inverse dynamics of the returned motion: positions and velocities at the knots interpolated by
-   cubic Hermite splines, the torque they need evaluated at and between the knots, against the
-   torque-speed lines (eq 36-37) and the joint limits (eq 29).
+   knots otherwise) drives the robot with its payload, integrated by scipy's DOP853 at tight
+   tolerances over Pinocchio's dynamics, the prescribed joints on their profiles: open loop from
+   the start state (final position and velocity error per joint and of the payload frame), and
+   interval by interval from the returned knots (how far each interval's flow lands from the
+   next knot).
+2. Torque-speed lines and joint limits along the motion the torques produce (the per-interval
+   flow, sampled between the knots): the torque it needs by inverse dynamics against
+   ``|tau + K2*qd| <= K1`` (eq 36-37) and the limits (eq 29). The same check on the knots joined
+   by cubic Hermite splines is reported beside it.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ import pinocchio as pin
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicHermiteSpline
 
-from .kinematics import payload_position, rest_to_rest, set_joint
+from .kinematics import payload_position, set_joint
 from .problem import Problem, resolve, task_from_description
 from .result import Result
 from .robot import load_robot
@@ -41,18 +43,7 @@ class _Motion:
     def __init__(self, problem: Problem):
         self.p = problem
         self.robot = problem.robot
-        task = problem.task
-        self.specs = [task.prescribed[n] for n in self.robot.prescribed]
-
-    def prescribed(self, t):
-        """Prescribed joints' (q, qd, qdd) at times ``t`` (array), each shape (len(t), n_r)."""
-        T = self.p.task.time
-        out = [np.zeros((len(t), len(self.specs))) for _ in range(3)]
-        for k, spec in enumerate(self.specs):
-            s, sd, sdd = rest_to_rest(np.asarray(t) / T, spec.profile)
-            delta = spec.goal - spec.start
-            out[0][:, k], out[1][:, k], out[2][:, k] = spec.start + delta * s, delta * sd / T, delta * sdd / T**2
-        return out
+        self.prescribed = problem.prescribed_motion
 
     def configuration(self, delta_p, qr):
         """Full configuration: planned joints moved by ``delta_p`` from the start, prescribed at ``qr``."""
@@ -102,17 +93,25 @@ def resimulate(result: Result, problem: Problem) -> dict:
         a = dyn.accelerations(q[None], v[None], torque(s)[None], ar[None], mass)[0]
         return np.r_[y[n:], a]
 
-    def step(j, y):  # interval by interval: the torque may jump at the knots
-        sol = solve_ivp(rhs, (t[j], t[j + 1]), y, method="DOP853", rtol=RTOL, atol=ATOL)
-        return sol.y[:, -1], sol.nfev
+    def step(j, y, dense=False):  # interval by interval: the torque may jump at the knots
+        return solve_ivp(rhs, (t[j], t[j + 1]), y, method="DOP853", rtol=RTOL, atol=ATOL, dense_output=dense)
 
     t = problem.t
     X = _planned_state(result, problem)
     y, evaluations, local = np.zeros(2 * n), 0, np.zeros_like(X[1:])
+    times, states = [], []
     for j in range(len(t) - 1):
-        y, nfev = step(j, y)
-        local[j] = step(j, X[j])[0] - X[j + 1]
-        evaluations += nfev
+        sol = step(j, y)
+        y, evaluations = sol.y[:, -1], evaluations + sol.nfev
+        own = step(j, X[j], dense=True)  # from the returned knot: the motion the torques produce
+        local[j] = own.y[:, -1] - X[j + 1]
+        s = t[j] + (t[j + 1] - t[j]) * np.arange(SAMPLES) / SAMPLES
+        times.append(s)
+        states.append(own.sol(s).T)
+    times, states = np.concatenate(times + [t[-1:]]), np.vstack(states + [X[-1:]])
+    rates = np.array([rhs(si, yi) for si, yi in zip(times, states)])
+    flown = _bounds_check(problem, mass, times, states[:, :n] + _start(result, problem), states[:, n:],
+                          rates[:, n:])
     qr, _, _ = (a[0] for a in motion.prescribed(np.array([t[-1]])))
     q_end = motion.configuration(y[:n], qr)
     dq = pin.difference(robot.model, problem.q_goal, q_end)[robot.vp]
@@ -130,6 +129,8 @@ def resimulate(result: Result, problem: Problem) -> dict:
         "interval_velocity_error": float(np.abs(local[:, n:]).max()),
         "open_loop_rate_per_s": growth,
         "open_loop_growth": float(np.exp(growth * problem.task.time)),
+        "samples_per_interval": SAMPLES,
+        **flown,
     }
 
 
@@ -151,29 +152,26 @@ def _open_loop_growth(result: Result, problem: Problem) -> float:
     return float(np.linalg.eigvals(A).real.max())
 
 
-def torque_check(result: Result, problem: Problem, samples: int = SAMPLES) -> dict:
-    """Inverse dynamics of the returned motion at and between the knots against its bounds."""
-    robot, dyn, tr = problem.robot, problem.dynamics, result.trajectory
-    t = np.asarray(tr["time"])
-    Qp = np.column_stack([tr[f"q_{n}"] for n in robot.planned])
-    Vp = np.column_stack([tr[f"qd_{n}"] for n in robot.planned])
-    spline = CubicHermiteSpline(t, Qp, Vp)
-    inner = t[:-1, None] + np.diff(t)[:, None] * np.linspace(0, 1, samples + 1)[None, :-1]
-    s = np.r_[inner.ravel(), t[-1]]
-    q_p, v_p, a_p = spline(s), spline(s, 1), spline(s, 2)
+def _start(result: Result, problem: Problem) -> np.ndarray:
+    return np.array([result.trajectory[f"q_{n}"][0] for n in problem.robot.planned])
+
+
+def _bounds_check(problem: Problem, mass: float, s, q_p, v_p, a_p) -> dict:
+    """Inverse-dynamics torque of a sampled motion (planned q, qd, qdd at times ``s``) against the
+    torque-speed lines (eq 36-37), and its positions against the joint limits (eq 29)."""
+    robot, dyn = problem.robot, problem.dynamics
     motion = _Motion(problem)
     qr, vr, ar = motion.prescribed(s)
-    start_p = np.array([tr[f"q_{n}"][0] for n in robot.planned])
-    Q = np.array([motion.configuration(q_p[k] - start_p, qr[k]) for k in range(len(s))])
+    start = q_p[0]
+    Q = np.array([motion.configuration(q_p[k] - start, qr[k]) for k in range(len(s))])
     V = np.zeros((len(s), robot.model.nv))
     A = np.zeros_like(V)
     V[:, robot.vp], V[:, robot.vr], A[:, robot.vp], A[:, robot.vr] = v_p, vr, a_p, ar
-    tau = dyn.inverse_dynamics(Q, V, A, float(result.payload_kg))[:, robot.vp]
+    tau = dyn.inverse_dynamics(Q, V, A, mass)[:, robot.vp]
     K1, K2 = robot.K1(robot.planned), robot.K2(robot.planned)
     excess = np.maximum(tau - (K1 - K2 * v_p), (-K1 - K2 * v_p) - tau)
-    k, i = np.unravel_index(np.argmax(excess), excess.shape)
-    out = {"samples_per_interval": samples,
-           "torque_violation": {"max": float(max(excess[k, i], 0.0)),
+    k, i = np.unravel_index(np.argmax(excess / K1), excess.shape)
+    out = {"torque_violation": {"max": float(max(excess[k, i], 0.0)),
                                 "percent_of_K1": float(max(excess[k, i], 0.0) / K1[i] * 100),
                                 "joint": robot.planned[i], "time_s": float(s[k])},
            "joint_limit_violation": {"max": 0.0, "joint": None, "time_s": None}}
@@ -188,10 +186,22 @@ def torque_check(result: Result, problem: Problem, samples: int = SAMPLES) -> di
     return out
 
 
+def interpolated_check(result: Result, problem: Problem, samples: int = SAMPLES) -> dict:
+    """The same check on the knots joined by cubic Hermite splines (positions and velocities)."""
+    tr, robot = result.trajectory, problem.robot
+    t = np.asarray(tr["time"])
+    spline = CubicHermiteSpline(t, np.column_stack([tr[f"q_{n}"] for n in robot.planned]),
+                                np.column_stack([tr[f"qd_{n}"] for n in robot.planned]))
+    inner = t[:-1, None] + np.diff(t)[:, None] * np.arange(samples)[None, :] / samples
+    s = np.r_[inner.ravel(), t[-1]]
+    check = _bounds_check(problem, float(result.payload_kg), s, spline(s), spline(s, 1), spline(s, 2))
+    return {"interpolated_torque_violation": check["torque_violation"]}
+
+
 def verify(result: Result, problem: Problem | None = None) -> dict:
     """Both checks of the module docstring, as the ``verification`` entry of result.json."""
     problem = problem or problem_of(result)
-    return {**resimulate(result, problem), **torque_check(result, problem)}
+    return {**resimulate(result, problem), **interpolated_check(result, problem)}
 
 
 def summary(v: dict) -> str:

@@ -14,7 +14,7 @@ from dlcc.trajectory import Trajectory
 from conftest import PUMA, TASKS
 
 
-@pytest.fixture(scope="module", params=["euler", "trapezoidal"])
+@pytest.fixture(scope="module", params=["euler", "trapezoidal", "rk4"])
 def setup(request):
     task = load_task(TASKS / "puma_shoulder_origin.yaml")
     task.knots = 8

@@ -15,16 +15,18 @@ from test_closed_form import cart_task
 @pytest.fixture(scope="module")
 def cart(tmp_path_factory):
     """The bang-bang cart of test_closed_form (10 kg, 20 N, 1 m in 2 s: 10 kg payload)."""
-    path = write_task(tmp_path_factory.mktemp("cart"), cart_task(20.0, 1.0, 2.0, 100))
+    task = dict(cart_task(20.0, 1.0, 2.0, 100), transcription="trapezoidal")
+    path = write_task(tmp_path_factory.mktemp("cart"), task)
     return solve(MODELS / "cart.urdf", path, log=None)
 
 
 def test_trapezoidal_cart_resimulates_to_the_goal(cart):
-    """The returned force profile drives the loaded cart to rest at the goal (to 1 mm)."""
+    """The returned force profile (trapezoidal rule) drives the loaded cart to rest at the goal."""
     v = cart.verification
     assert cart.problem["transcription"] == "trapezoidal"
     assert v["max_position_error"] < 1e-3 and v["max_velocity_error"] < 1e-3
     assert v["torque_violation"]["percent_of_K1"] < 0.5
+    assert v["interval_position_error"] < 1e-4  # only the switching interval errs, by about h^3 a'/12
     assert v["open_loop_growth"] == pytest.approx(1.0)  # a cart is not unstable
 
 
@@ -34,4 +36,17 @@ def test_overstated_payload_is_caught(cart):
     wrong.payload_kg = 15.0
     v = verify(wrong)
     assert abs(v["final_position_error"]["rail"]) == pytest.approx(0.2, rel=0.02)
-    assert v["torque_violation"]["max"] > 0.2 * 20.0  # the motion needs 25% more force than 20 N
+    # The returned motion itself needs 25% more force than 20 N to move the heavier cart.
+    assert v["interpolated_torque_violation"]["max"] > 0.2 * 20.0
+
+
+def test_default_transcription_meets_the_paper_task(solved):
+    """RK4 shooting on the feasible paper task: open-loop end within 1 mm and 1 mrad, torque within 0.5% of K1."""
+    import json
+
+    r = json.loads((solved / "result.json").read_text())
+    v = r["verification"]
+    assert r["problem"]["transcription"] == "rk4"
+    assert v["max_position_error"] < 1e-3 and v["payload_position_error_m"] < 1e-3
+    assert v["torque_violation"]["percent_of_K1"] < 0.5
+    assert v["interval_position_error"] < 1e-6

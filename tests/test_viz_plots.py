@@ -81,7 +81,7 @@ def test_torque_figure_draws_those_bounds_and_units(solved):
     result = load_result(solved)
     kinds = joint_kinds(result, solved)
     assert kinds["track"] == "prismatic" and kinds["shoulder"] == "revolute"
-    assert result.problem["transcription"] == "trapezoidal"  # torques at every knot, linear between
+    assert result.problem["transcription"] == "rk4"  # torques at every knot, linear between
     for joint, unit in (("track", "[N]"), ("waist", "[N*m]"), ("shoulder", "[N*m]")):
         fig = torque_figure(result, joint, kinds)
         ax = fig.axes[0]

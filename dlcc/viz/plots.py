@@ -164,7 +164,7 @@ def torque_figure(result: Result, joint: str, kinds: dict[str, str]) -> Figure:
     """One joint's torque with its torque-speed bounds (figs 6-8).
 
     Explicit Euler holds the LP's torques over each interval (bounds at the interval's first
-    knot): drawn as steps. The trapezoidal rule has torques at every knot, linear in between.
+    knot): drawn as steps. The other transcriptions have torques at every knot, linear in between.
     """
     t, lower, upper = torque_bounds(result, joint)
     tau = result.trajectory[f"tau_{joint}"]
@@ -172,7 +172,7 @@ def torque_figure(result: Result, joint: str, kinds: dict[str, str]) -> Figure:
     fig = Figure(figsize=(7, 4.4))
     ax = fig.subplots()
     bound = dict(lw=1.2, ls="--")
-    held = result.problem.get("transcription", "trapezoidal") == "euler"
+    held = result.problem.get("transcription") == "euler"
     draw = (lambda y, **kw: ax.stairs(y[:-1], t, baseline=None, **kw)) if held else \
         (lambda y, **kw: ax.plot(t, y, **kw))
     draw(upper, color="tab:red", label="upper bound K1 - K2*qd", **bound)
