@@ -205,14 +205,17 @@ def verify(result: Result, problem: Problem | None = None) -> dict:
 
 
 def summary(v: dict) -> str:
-    """Two lines for the terminal."""
-    tv = v["torque_violation"]
+    """Three lines for the terminal."""
+    tv, jl = v["torque_violation"], v["joint_limit_violation"]
+    torque = (f"largest torque-speed violation {tv['max']:.3g} ({tv['percent_of_K1']:.2f}% of K1) at the "
+              f"{tv['joint']} joint, t = {tv['time_s']:.3f} s" if tv["max"] > 0 else
+              "no torque-speed violation at or between the knots")
+    limits = f"joint limits exceeded by {jl['max']:.3g} at the {jl['joint']} joint" if jl["max"] > 0 else \
+        "joint limits hold"
     return (f"verification: open-loop re-simulation ends {v['max_position_error']:.2e} m or rad and "
             f"{v['max_velocity_error']:.2e} m/s or rad/s from the goal, the payload frame "
             f"{v['payload_position_error_m'] * 1e3:.3f} mm (errors grow up to x{v['open_loop_growth']:.3g} "
             f"over the motion)\n"
             f"verification: per interval, the re-simulation departs from the returned knots by "
             f"{v['interval_position_error']:.2e} (positions) and {v['interval_velocity_error']:.2e} (velocities)\n"
-            f"verification: largest torque-speed violation {tv['max']:.3g} ({tv['percent_of_K1']:.2f}% of K1) at "
-            f"the {tv['joint']} joint, t = {tv['time_s']:.3f} s; joint limits exceeded by "
-            f"{v['joint_limit_violation']['max']:.3g}")
+            f"verification: along the motion the torques produce, {torque}; {limits}")
