@@ -26,6 +26,9 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--knots", type=int, default=None, help="override the task's number of knots m")
     s.add_argument("--transcription", choices=TRANSCRIPTIONS, default=None,
                    help="override the task's transcription of the dynamics")
+    s.add_argument("--formulation", choices=["sparse", "condensed"], default="sparse",
+                   help="LP of one iteration: states as variables (sparse), or eliminated as in the "
+                        "paper's eq 20-45 (condensed, dense: small knot counts only)")
     s.add_argument("--quiet", action="store_true", help="no progress lines")
     s.add_argument("--no-plots", action="store_true", help="do not write the PNG figures")
     s.add_argument("--no-html", action="store_true", help="do not write the Meshcat HTML page")
@@ -50,7 +53,8 @@ def _solve(args) -> int:
     if args.knots is not None and args.knots < 2:
         raise _usage(f"--knots must be at least 2, found {args.knots}.")
     log = None if args.quiet else sys.stdout
-    result = solve(args.model, args.task, log=log, knots=args.knots, transcription=args.transcription)
+    result = solve(args.model, args.task, log=log, knots=args.knots, transcription=args.transcription,
+                   formulation=args.formulation)
     if args.quiet:
         print(result.message)
     out = result.save(Path(args.out))

@@ -185,6 +185,7 @@ def build_condensed_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds
         return ((np.asarray(knots)[:, None] - 1) * nx + np.asarray(comps)[None, :]).ravel()
 
     def select(cols, sign=1.0):
+        """Rows ``sign * w[cols]``, one per column."""
         cols = np.asarray(cols).ravel()
         return sp.csr_matrix((np.full(len(cols), float(sign)), (np.arange(len(cols)), cols)),
                              shape=(len(cols), nw))
@@ -243,7 +244,7 @@ def build_condensed_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds
     c[col_dm] = -1.0
     c[col_e: col_nu] = bounds.end_weight
     c[col_nu:] = bounds.defect_weight
-    A = sp.vstack(blocks, format="csc")
+    A = sp.vstack(blocks, format="csr").tocsc()  # stacking CSR blocks is a concatenation
     b = np.concatenate(rhs)
     lp = LP(c, A, b, 0, A.shape[0])
 

@@ -190,6 +190,7 @@ class ILP:
                 soc_lin = (defects - linear_defects(self.layout, lin, sol.x),) + tuple(lin[1:])
                 soc_lp, soc_expand = self._build(traj, soc_lin, bounds, radius)
                 soc = soc_expand(solve_lp(soc_lp))
+                sol.solve_time += soc.solve_time  # the iteration's LP time covers both solves
                 if soc.ok:
                     trial = self._try(traj, soc.x)
                     if trial[3] < phi_new:

@@ -18,7 +18,7 @@ from .verify import summary, verify
 
 
 def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: str | None = None,
-          check: bool = True) -> Result:
+          check: bool = True, formulation: str = "sparse") -> Result:
     """Largest payload and its trajectory for ``task`` on the robot in ``model``.
 
     Args:
@@ -28,6 +28,7 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
         knots: Override the task's number of knots m.
         transcription: Override the task's transcription ("rk4", "trapezoidal" or "euler").
         check: Verify the result (re-simulation and torque check, :mod:`dlcc.verify`).
+        formulation: "sparse" (states as LP variables) or "condensed" (the paper's eq 20-45).
     """
     start = time.perf_counter()
     task = task if isinstance(task, Task) else load_task(task)
@@ -39,7 +40,7 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
     problem = resolve(robot, task)
     say = (lambda *a: print(*a, file=log, flush=True)) if log else (lambda *a: None)
     capacity = {k: c.kg for k, c in problem.capacity.items()}
-    described = problem.describe()
+    described = {**problem.describe(), "formulation": formulation}
 
     infeasible = [(k, c) for k, c in problem.capacity.items() if not c.feasible]
     if infeasible:
@@ -72,7 +73,7 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
         say(f"initial guess: quintic rest-to-rest in joint space carries {guess.payload:.4f} kg")
     say(f"static capacity: {capacity['start']:.4f} kg at the start, {capacity['goal']:.4f} kg at the goal")
 
-    ilp = ILP(problem)
+    ilp = ILP(problem, formulation)
     outcome = ilp.run(guess.trajectory, log=log)
     traj = outcome.trajectory
     wall = time.perf_counter() - start
