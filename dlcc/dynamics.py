@@ -42,12 +42,6 @@ class Dynamics:
             self.model.inertias[self.payload_joint] = self.bare_inertia + point
             self.mass = float(m)
 
-    def _full_acceleration(self, a_p, a_r):
-        a = np.zeros(self.model.nv)
-        a[self.vp] = a_p
-        a[self.vr] = a_r
-        return a
-
     def payload_torque(self, q, v, a) -> np.ndarray:
         """Generalized force of a unit payload, ``J_L^T (a_L - g)`` with a_L its classical acceleration."""
         model, data = self.model, self.data
@@ -57,16 +51,20 @@ class Dynamics:
         acc = pin.getFrameClassicalAcceleration(model, data, self.robot.payload_frame_id, LWA).linear
         return J.T @ (acc - self.gravity)
 
+    def _full_accelerations(self, a_p, A_r):
+        """Accelerations of all moving joints, planned ones ``a_p`` (N, n), prescribed ``A_r``."""
+        A = np.zeros((len(A_r), self.model.nv))
+        A[:, self.vp], A[:, self.vr] = a_p, A_r
+        return A
+
     def accelerations(self, Q, V, tau_p, A_r, m) -> np.ndarray:
         """Planned accelerations ``f(X, tau, m_L)`` of eq 11 at each knot, shape (N, n)."""
         self.set_payload(m)
-        out = np.empty((len(Q), len(self.vp)))
-        zero = np.zeros(len(self.vp))
-        for k in range(len(Q)):
-            M = pin.crba(self.model, self.data, Q[k])
-            bias = pin.rnea(self.model, self.data, Q[k], V[k], self._full_acceleration(zero, A_r[k]))
-            out[k] = np.linalg.solve(M[np.ix_(self.vp, self.vp)], tau_p[k] - bias[self.vp])
-        return out
+        model, data, ix = self.model, self.data, np.ix_(self.vp, self.vp)
+        A0 = self._full_accelerations(np.zeros((len(Q), len(self.vp))), A_r)
+        M = np.array([pin.crba(model, data, q)[ix] for q in Q])
+        bias = np.array([pin.rnea(model, data, q, v, a) for q, v, a in zip(Q, V, A0)])[:, self.vp]
+        return np.linalg.solve(M, (tau_p - bias)[..., None])[..., 0]
 
     def linearize(self, Q, V, tau_p, A_r, m):
         """``f`` and its Jacobians at each knot, from Pinocchio's analytic RNEA derivatives.
@@ -80,19 +78,18 @@ class Dynamics:
         """
         f = self.accelerations(Q, V, tau_p, A_r, m)
         N, n = f.shape
-        dq, dv, dtau = np.empty((N, n, n)), np.empty((N, n, n)), np.empty((N, n, n))
-        dm = np.empty((N, n))
-        vp = self.vp
-        for k in range(N):
-            a = self._full_acceleration(f[k], A_r[k])
-            dtau_dq, dtau_dv, M = pin.computeRNEADerivatives(self.model, self.data, Q[k], V[k], a)
-            M = np.triu(M) + np.triu(M, 1).T  # Pinocchio may fill only the upper triangle
-            Minv = np.linalg.inv(M[np.ix_(vp, vp)])
-            dq[k] = -Minv @ dtau_dq[np.ix_(vp, vp)]
-            dv[k] = -Minv @ dtau_dv[np.ix_(vp, vp)]
-            dtau[k] = Minv
-            dm[k] = -Minv @ self.payload_torque(Q[k], V[k], a)[vp]
-        return f, dq, dv, dtau, dm
+        vp, ix = self.vp, np.ix_(self.vp, self.vp)
+        A = self._full_accelerations(f, A_r)
+        M, rhs = np.empty((N, n, n)), np.empty((N, n, 3 * n + 1))
+        rhs[:, :, 2 * n: 3 * n] = np.eye(n)
+        for k in range(N):  # Pinocchio per knot; the linear algebra is batched below
+            dtau_dq, dtau_dv, Mk = pin.computeRNEADerivatives(self.model, self.data, Q[k], V[k], A[k])
+            M[k] = Mk[ix]
+            rhs[k, :, :n], rhs[k, :, n: 2 * n] = -dtau_dq[ix], -dtau_dv[ix]
+            rhs[k, :, -1] = -self.payload_torque(Q[k], V[k], A[k])[vp]
+        M = np.triu(M) + np.swapaxes(np.triu(M, 1), 1, 2)  # Pinocchio may fill only the upper triangle
+        X = np.linalg.solve(M, rhs)
+        return f, X[:, :, :n], X[:, :, n: 2 * n], X[:, :, 2 * n: 3 * n], X[:, :, -1]
 
     def inverse_dynamics(self, Q, V, A, m) -> np.ndarray:
         """Joint torques of all moving joints along a motion, shape (N, nv)."""
