@@ -44,7 +44,7 @@ def main(argv=None):
     ap.add_argument("--times", type=float, nargs="+", default=[2.0, 2.6, 3.2])
     ap.add_argument("--knots", type=int, default=50)
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--transcription", default="trapezoidal")
+    ap.add_argument("--transcription", default=None, help="default: the task default (rk4)")
     args = ap.parse_args(argv)
     rng = np.random.default_rng(args.seed)
     elbow0, elbow1 = -3 * np.pi / 4, -3 * np.pi / 5
@@ -52,8 +52,9 @@ def main(argv=None):
     runs, pairs = [], 0
     while pairs < args.pairs:
         (p0, g0), (p1, g1) = random_endpoint(robot, rng, elbow0), random_endpoint(robot, rng, elbow1)
-        raw = dict(BASE, knots=args.knots, transcription=args.transcription,
-                   start={"position": p0, "guess": g0}, goal={"position": p1, "guess": g1})
+        raw = dict(BASE, knots=args.knots, start={"position": p0, "guess": g0}, goal={"position": p1, "guess": g1})
+        if args.transcription:
+            raw["transcription"] = args.transcription
         try:
             problem = resolve(load_robot(MODEL, parse_task(raw)), parse_task(raw))
         except Exception:
@@ -77,7 +78,7 @@ def main(argv=None):
                "max_iterations_converged": max((r["iterations"] for r in done), default=None),
                "at_static_capacity": sum(abs(r["payload_kg"] - r["static_capacity_kg"]) < 1e-4 for r in done),
                "not_converged_reasons": sorted({r["reason"] for r in runs if not r["converged"]}),
-               "knots": args.knots, "transcription": args.transcription, "runs": runs}
+               "knots": args.knots, "transcription": parse_task(raw).transcription, "runs": runs}
     print(json.dumps(summary, indent=1))
 
 
