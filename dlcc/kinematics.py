@@ -76,6 +76,26 @@ def check_singularity(robot: Robot, q: np.ndarray, axes, where: str) -> float:
     return float(np.linalg.det(Ja))
 
 
+def newton_ik(robot: Robot, q: np.ndarray, axes, target: np.ndarray, iterations: int = 200):
+    """Planned joints moving the payload frame to ``target`` on ``axes`` from ``q`` (eq 9, damped
+    Newton on the manifold); returns the configuration and the remaining distance [m]."""
+    model, data = robot.model, robot.model.createData()
+    rows = [AXES.index(a) for a in axes]
+    dq = np.zeros(model.nv)
+    for _ in range(iterations):
+        pin.framesForwardKinematics(model, data, q)
+        r = data.oMf[robot.payload_frame_id].translation[rows] - target
+        if np.linalg.norm(r) < 1e-12:
+            break
+        J = pin.computeFrameJacobian(model, data, q, robot.payload_frame_id, LWA).reshape(6, -1)[rows][:, robot.vp]
+        step = -np.linalg.solve(J.T @ J + 1e-10 * np.eye(robot.n), J.T @ r)
+        dq[:] = 0.0
+        dq[robot.vp] = step * min(1.0, 0.5 / max(np.abs(step).max(), 1e-300))
+        q = pin.integrate(model, q, dq)
+    pin.framesForwardKinematics(model, data, q)
+    return q, float(np.linalg.norm(data.oMf[robot.payload_frame_id].translation[rows] - target))
+
+
 def solve_endpoint(robot: Robot, end: Endpoint, prescribed: dict[str, float], where: str) -> np.ndarray:
     """Configuration of a rest endpoint: prescribed joints set, planned joints by IK through J_a.
 
@@ -107,23 +127,11 @@ def solve_endpoint(robot: Robot, end: Endpoint, prescribed: dict[str, float], wh
             f"({', '.join(robot.planned)}); J_a must be square (eq 5-7). Prescribe a joint (a redundancy "
             "variable, eq 6), lock one, or give joint values instead of a position.")
     target = np.array([end.position[a] for a in axes])
-    rows = [AXES.index(a) for a in axes]
-    data = model.createData()
-    dq = np.zeros(model.nv)
-    for _ in range(200):
-        pin.framesForwardKinematics(model, data, q)
-        r = data.oMf[robot.payload_frame_id].translation[rows] - target
-        if np.linalg.norm(r) < 1e-12:
-            break
-        J = pin.computeFrameJacobian(model, data, q, robot.payload_frame_id, LWA).reshape(6, -1)[rows][:, robot.vp]
-        step = -np.linalg.solve(J.T @ J + 1e-10 * np.eye(robot.n), J.T @ r)  # damped Newton on eq 9
-        dq[:] = 0.0
-        dq[robot.vp] = step * min(1.0, 0.5 / max(np.abs(step).max(), 1e-300))
-        q = pin.integrate(model, q, dq)
-    else:
+    q, miss = newton_ik(robot, q, axes, target)
+    if miss > 1e-9:
         raise InputError(
             f"the {where} position {target.tolist()} m is not reachable with the prescribed joints at "
-            f"{prescribed}: the closest the payload frame came is {np.linalg.norm(r):.3g} m away. Move "
+            f"{prescribed}: the closest the payload frame came is {miss:.3g} m away. Move "
             "the point, or give a 'guess' near the intended branch.")
     for n, (lo, hi) in robot.limits.items():
         value = float(joint_values(robot, q, n))

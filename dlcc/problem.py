@@ -162,6 +162,55 @@ def quintic_guess(problem: Problem) -> InitialGuess:
             set_joint(robot, Q[j], n, problem.profile_q[j, k])
         V[:, robot.vr[k]] = problem.profile_v[:, k]
         A[:, robot.vr[k]] = problem.profile_a[:, k]
+    return guess_from_motion(problem, Q, V, A)
+
+
+def cartesian_line_guess(problem: Problem) -> InitialGuess:
+    """The paper's initial trajectory: the payload frame on a straight line with rest-to-rest
+    (quintic) timing, mapped to the joints through J_a (eq 8-9), prescribed joints on profile."""
+    from .errors import InputError
+    from .kinematics import AXES, augmented_jacobian, newton_ik
+
+    robot, task, T = problem.robot, problem.task, problem.task.time
+    if task.start.position is None or task.goal.position is None or \
+            list(task.start.position) != list(task.goal.position):
+        raise InputError("initial_guess cartesian_line needs Cartesian start and goal positions on the same "
+                         "axes; use joint_quintic for joint-space endpoints.")
+    axes = list(task.start.position)
+    p0 = np.array([task.start.position[a] for a in axes])
+    p1 = np.array([task.goal.position[a] for a in axes])
+    s, sd, sdd = rest_to_rest(problem.t / T, "quintic")
+    model, data = robot.model, robot.model.createData()
+    rows = [AXES.index(a) for a in axes]
+    Q, V, A = [], [], []
+    q = problem.q_start.copy()
+    for j in range(len(problem.t)):  # one IK per knot, warm-started: a one-off, not an ILP step
+        for k, n in enumerate(robot.prescribed):
+            set_joint(robot, q, n, problem.profile_q[j, k])
+        q, miss = newton_ik(robot, q, axes, p0 + (p1 - p0) * s[j])
+        if miss > 1e-9:
+            raise InputError(f"the straight line from start to goal leaves the workspace at t = "
+                             f"{problem.t[j]:.3f} s ({miss:.3g} m off); use initial_guess joint_quintic.")
+        Ja = augmented_jacobian(robot, q, axes)
+        v = np.linalg.solve(Ja, np.r_[(p1 - p0) * sd[j] / T, problem.profile_v[j]])       # eq 8
+        pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
+        drift = pin.getFrameClassicalAcceleration(model, data, robot.payload_frame_id,
+                                                  pin.ReferenceFrame.LOCAL_WORLD_ALIGNED).linear[rows]
+        a = np.linalg.solve(Ja, np.r_[(p1 - p0) * sdd[j] / T**2 - drift, problem.profile_a[j]])
+        Q.append(q.copy()), V.append(v), A.append(a)
+    return guess_from_motion(problem, np.array(Q), np.array(V), np.array(A))
+
+
+def initial_guess(problem: Problem) -> InitialGuess:
+    """The initial trajectory the task asks for."""
+    if problem.task.initial_guess == "cartesian_line":
+        return cartesian_line_guess(problem)
+    return quintic_guess(problem)
+
+
+def guess_from_motion(problem: Problem, Q, V, A) -> InitialGuess:
+    """A motion's inverse-dynamics torques and the largest payload it allows (closed form)."""
+    robot, dyn = problem.robot, problem.dynamics
     vp = robot.vp
     tau0 = dyn.inverse_dynamics(Q, V, A, 0.0)[:, vp]
     tauL = np.array([dyn.payload_torque(Q[j], V[j], A[j]) for j in range(len(Q))])[:, vp]

@@ -9,7 +9,7 @@ import pinocchio as pin
 
 from .ilp import ILP, record_dict
 from .kinematics import joint_values
-from .problem import Problem, quintic_guess, resolve
+from .problem import Problem, initial_guess, resolve
 from .result import Result
 from .robot import load_robot
 from .task import Task, load_task
@@ -63,14 +63,16 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
         return Result(0.0, 0.0, None, capacity, False, "infeasible", message, [],
                       time.perf_counter() - start, described, diagnosis=diagnosis)
 
-    guess = quintic_guess(problem)
+    guess = initial_guess(problem)
+    kind = {"joint_quintic": "quintic rest-to-rest in joint space",
+            "cartesian_line": "straight Cartesian line, rest-to-rest"}[task.initial_guess]
     if guess.violation:
         v = guess.violation
-        say(f"initial guess: quintic rest-to-rest in joint space carries no payload: the {v['joint']} joint "
+        say(f"initial guess: {kind} carries no payload: the {v['joint']} joint "
             f"needs {v['torque']:.2f} at t = {v['time_s']:.3f} s against its bound {v['bound']:.2f} "
             f"(over by {v['excess']:.2f}); the ILP starts from it and repairs it")
     else:
-        say(f"initial guess: quintic rest-to-rest in joint space carries {guess.payload:.4f} kg")
+        say(f"initial guess: {kind} carries {guess.payload:.4f} kg")
     say(f"static capacity: {capacity['start']:.4f} kg at the start, {capacity['goal']:.4f} kg at the goal")
 
     ilp = ILP(problem, formulation)

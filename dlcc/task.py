@@ -252,8 +252,8 @@ def parse_task(raw, source: str = "<task>") -> Task:
     if radius <= 0:
         raise InputError("trust_region: the initial trust-region radius must be positive.")
     guess = raw.get("initial_guess", "joint_quintic")
-    if guess not in ("joint_quintic",):
-        raise InputError(f"initial_guess: {guess!r} is not known; use joint_quintic.")
+    if guess not in ("joint_quintic", "cartesian_line"):
+        raise InputError(f"initial_guess: {guess!r} is not known; use joint_quintic or cartesian_line.")
     transcription = raw.get("transcription", "rk4")
     if transcription not in TRANSCRIPTIONS:
         raise InputError(f"transcription: {transcription!r} is not known; use one of {TRANSCRIPTIONS}.")

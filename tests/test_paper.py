@@ -70,3 +70,22 @@ def test_literal_reading_is_diagnosed(tmp_path, capsys):
     assert result["status"] == "infeasible" and not result["converged"]
     assert result["diagnosis"]["joint"] == "shoulder" and result["diagnosis"]["where"] == "goal"
     assert result["diagnosis"]["short_by"] == pytest.approx(10.58, abs=0.01)
+
+
+def test_cartesian_line_guess_follows_the_line(tmp_path, feasible_task):
+    """The paper's initial trajectory: the payload frame on the straight line, at rest at both ends."""
+    from dlcc import solve
+    from conftest import write_task
+
+    feasible_task["initial_guess"] = "cartesian_line"
+    feasible_task["max_iterations"] = 1
+    r = solve(PUMA, write_task(tmp_path, feasible_task), log=None, check=False)
+    t = r.initial_trajectory
+    p = np.column_stack([t["payload_x"], t["payload_y"], t["payload_z"]])
+    a, b = np.array([0.5, 0.2, 0.3]), np.array([1.3, 0.4, 0.3])
+    along = (p - a) @ (b - a) / np.dot(b - a, b - a)
+    assert np.allclose(p, a + np.outer(along, b - a), atol=1e-9)
+    assert along[0] == pytest.approx(0, abs=1e-9) and along[-1] == pytest.approx(1, abs=1e-9)
+    assert np.all(np.diff(along) >= -1e-12)
+    for joint in ("track", "waist", "shoulder"):
+        assert abs(t[f"qd_{joint}"][0]) < 1e-9 and abs(t[f"qd_{joint}"][-1]) < 1e-9
