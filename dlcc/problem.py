@@ -150,7 +150,7 @@ def quintic_guess(problem: Problem) -> InitialGuess:
     closed form because the torque is affine in m_L (eq 10). The torques handed to the ILP are
     clipped into the torque-speed bounds: the virtual control absorbs what that breaks.
     """
-    robot, dyn, T = problem.robot, problem.dynamics, problem.task.time
+    robot, T = problem.robot, problem.task.time
     model = robot.model
     s, sd, sdd = rest_to_rest(problem.t / T, "quintic")
     delta = pin.difference(model, problem.q_start, problem.q_goal)

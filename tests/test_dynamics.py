@@ -53,7 +53,6 @@ def test_linearization_matches_finite_differences(setup, kind):
     d0, C0, C1, Cu, Cu1, Cm = tr.linearize(traj)
     m = len(d0)
     eps = 1e-6
-    rng = np.random.default_rng(5)
     for j in (0, m // 2, m - 1):
         for i in range(n):
             dq, dv = np.zeros((m + 1, n)), np.zeros((m + 1, n))
