@@ -67,7 +67,13 @@ def main(argv=None):
             problem = resolve(load_robot(MODEL, task), task)
             guess = quintic_guess(problem)
             out = ILP(problem).run(guess.trajectory, log=None)
-            runs.append({"pair": pairs, "time_s": T, "start": raw["start"], "goal": raw["goal"], "converged": out.converged, "reason": out.reason,
+            # Bang-bang minimum time of the track moving the whole bare robot by its travel: a rough
+            # feasibility bound (it ignores K2, which slows the track, and the arm's reactions).
+            mass = sum(inertia.mass for inertia in problem.robot.model.inertias)
+            travel = abs(g1["track"] - g0["track"])
+            track_time = float(np.sqrt(4 * mass * travel / problem.robot.actuators["track"].K1))
+            runs.append({"pair": pairs, "time_s": T, "track_bound_s": round(track_time, 3),
+                         "start": raw["start"], "goal": raw["goal"], "converged": out.converged, "reason": out.reason,
                          "iterations": len(out.iterations), "payload_kg": round(out.trajectory.mass, 5),
                          "static_capacity_kg": round(problem.payload_bound, 5),
                          "initial_payload_kg": round(guess.payload, 5)})
@@ -78,6 +84,11 @@ def main(argv=None):
                "max_iterations_converged": max((r["iterations"] for r in done), default=None),
                "at_static_capacity": sum(abs(r["payload_kg"] - r["static_capacity_kg"]) < 1e-4 for r in done),
                "not_converged_reasons": sorted({r["reason"] for r in runs if not r["converged"]}),
+               "not_converged_below_track_bound": sum(not r["converged"] and r["time_s"] < r["track_bound_s"]
+                                                      for r in runs),
+               "converged_when_time_exceeds_track_bound": [sum(r["converged"] for r in runs
+                                                               if r["time_s"] >= r["track_bound_s"]),
+                                                           sum(r["time_s"] >= r["track_bound_s"] for r in runs)],
                "knots": args.knots, "transcription": parse_task(raw).transcription, "runs": runs}
     print(json.dumps(summary, indent=1))
 
