@@ -7,6 +7,7 @@ the diagnosis); 2 bad input (the message names the problem and the fix, no trace
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -125,6 +126,9 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("dlcc: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader went away (``| head``): stop quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_INFEASIBLE
     return EXIT_INPUT
 
 

@@ -98,6 +98,7 @@ class ILP:
         self.upper = np.array([robot.limits[robot.planned[i]][1] for i in limited])
         self.scale = self._scales()
         self.defect_weight = task.defect_weight  # raised when the iteration stalls on broken dynamics
+        self.end_weight = np.broadcast_to(np.asarray(task.end_weight, float), (2 * self.n,))
 
     def _scales(self) -> np.ndarray:
         """Trust-region scale of every step variable: joint travel, its rate, K1, the capacity."""
@@ -117,7 +118,7 @@ class ILP:
         return np.r_[dq, traj.V[-1, self.robot.vp]]
 
     def merit(self, traj: Trajectory, defects: np.ndarray) -> float:
-        return (-traj.mass + self.task.end_weight * np.abs(self.end_error(traj)).sum()
+        return (-traj.mass + np.sum(self.end_weight * np.abs(self.end_error(traj)))
                 + self.defect_weight * np.abs(defects).sum())
 
     def _build(self, traj: Trajectory, lin, bounds: StepBounds, radius: float):
@@ -146,7 +147,7 @@ class ILP:
         return StepBounds(K1=self.K1, K2=self.K2, limited=self.limited, lower=self.lower,
                           upper=self.upper, position=q, velocity=traj.V[:, self.robot.vp],
                           end_error=self.end_error(traj), capacity=self.problem.payload_bound,
-                          scale=self.scale, end_weight=self.task.end_weight,
+                          scale=self.scale, end_weight=self.end_weight,
                           defect_weight=self.defect_weight)
 
     def run(self, initial: Trajectory, log=sys.stdout) -> ILPOutcome:

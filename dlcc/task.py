@@ -13,6 +13,7 @@ import operator
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 from .errors import InputError
@@ -75,7 +76,7 @@ class Task:
     limits: dict[str, tuple[float, float]] = field(default_factory=dict)
     xacro_args: dict[str, str] = field(default_factory=dict)
     tolerances: Tolerances = field(default_factory=Tolerances)
-    end_weight: float = 1e4          # W of eq 46, per unit of end-state error
+    end_weight: float | list = 1e4   # W of eq 46, per unit of end-state error (or one per component)
     defect_weight: float = 1e2       # penalty on dynamics defects in the merit
     max_iterations: int = 300
     initial_radius: float = 0.25
@@ -241,9 +242,16 @@ def parse_task(raw, source: str = "<task>") -> Task:
     bad = set(weights) - {"W", "defect"}
     if bad:
         raise InputError(f"weights: unknown key(s) {sorted(bad)}; allowed: W (eq 46), defect.")
-    W = number(weights.get("W", 1e4), "weights.W")
+    W_raw = weights.get("W", 1e4)
+    if isinstance(W_raw, list):  # eq 46: one weight per end-state component
+        W = [number(w, f"weights.W[{k}]") for k, w in enumerate(W_raw)]
+        if len(W) != 2 * len(planned):
+            raise InputError(f"weights.W: give one number, or {2 * len(planned)} (the planned joints' end "
+                             f"positions, then their end velocities), found {len(W)}.")
+    else:
+        W = number(W_raw, "weights.W")
     Wd = number(weights.get("defect", 1e2), "weights.defect")
-    if W <= 0 or Wd <= 0:
+    if min(np.atleast_1d(W)) <= 0 or Wd <= 0:
         raise InputError("weights: W and defect must be positive.")
     iters = raw.get("max_iterations", 300)
     if isinstance(iters, bool) or not isinstance(iters, int) or iters < 1:

@@ -334,7 +334,7 @@ class StepBounds:
     end_error: np.ndarray     # (2n,) X(m) - X_f of the current iterate
     capacity: float           # static capacity: m_L upper bound
     scale: np.ndarray         # (size of dX, dtau, dm) trust-region scale per variable
-    end_weight: float         # W of eq 46
+    end_weight: np.ndarray    # (2n,) W of eq 46
     defect_weight: float
 
 

@@ -38,7 +38,7 @@ limits:                        # eq 29 (these are also the model's)
   shoulder: ["-2*pi/3", "2*pi/3"]
 
 tolerances: {eps1: 1.0e-4, eps2: 1.0e-3, eps3: 1.0e-3}
-weights: {W: 1.0e4}            # eq 46, per m, rad or rad/s of end-state error
+weights: {W: 1.0e4}            # eq 46, per m, rad or rad/s of end-state error; or a list, one per component
 max_iterations: 300
 initial_guess: joint_quintic    # or cartesian_line: the payload on a straight line (the paper's)
 # transcription: rk4           # default; trapezoidal, or euler (the paper's eq 13)

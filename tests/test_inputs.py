@@ -34,6 +34,7 @@ CASES = {
     "bad knots": (lambda t: edited(t, knots=1), "knots"),
     "unknown key": (lambda t: edited(t, speed=3), "unknown key"),
     "bad expression": (lambda t: edited(t, time="2*pie"), "not a number"),
+    "bad W length": (lambda t: edited(t, weights={"W": [1.0, 2.0]}), "give one number, or 6"),
 }
 
 
