@@ -33,6 +33,7 @@ ACCEPT, POOR, GOOD = 1e-4, 0.1, 0.5      # ratio thresholds: accept a step, shri
 REJECT_FACTOR, POOR_FACTOR, GROW_FACTOR = 0.5, 0.7, 1.5
 STALL_WINDOW = 10  # iterations over which the merit must improve by eps3 (eq 49)
 DEFECT_WEIGHT_MAX = 1e5
+RELAX_WEIGHT = 1.0  # merit per K1 of torque-bound widening when diagnosing: cheap beside defects
 
 
 @dataclass
@@ -80,17 +81,20 @@ class ILP:
 
     Args:
         formulation: "sparse" (states as LP variables) or "condensed" (the paper's eq 20-45).
+        relax: Diagnose instead of maximize: no payload, and each planned joint's torque bound
+            widened by the least ``sigma`` that lets the motion be met (:meth:`torque_excess`).
     """
 
-    def __init__(self, problem: Problem, formulation: str = "sparse"):
+    def __init__(self, problem: Problem, formulation: str = "sparse", relax: bool = False):
         self.problem = problem
         self.formulation = formulation
+        self.relax = relax
         robot, task = problem.robot, problem.task
         self.robot, self.task = robot, task
         self.model = robot.model
         self.n, self.m = robot.n, problem.m
         self.transcription = make_transcription(problem)
-        self.layout = Layout(self.n, self.m, self.transcription.tau_knots)
+        self.layout = Layout(self.n, self.m, self.transcription.tau_knots, self.n if relax else 0)
         self.K1, self.K2 = robot.K1(robot.planned), robot.K2(robot.planned)
         limited = [i for i, n in enumerate(robot.planned) if n in robot.limits]
         self.limited = np.array(limited, dtype=int)
@@ -117,9 +121,17 @@ class ILP:
         dq = pin.difference(self.model, self.problem.q_goal, traj.Q[-1])[self.robot.vp]
         return np.r_[dq, traj.V[-1, self.robot.vp]]
 
+    def torque_excess(self, traj: Trajectory) -> np.ndarray:
+        """How far each planned joint's torque leaves its torque-speed line, at worst [N*m or N]."""
+        line = np.abs(traj.tau + self.K2 * traj.V[: len(traj.tau), self.robot.vp]) - self.K1
+        return np.maximum(line.max(axis=0), 0.0)
+
     def merit(self, traj: Trajectory, defects: np.ndarray) -> float:
-        return (-traj.mass + np.sum(self.end_weight * np.abs(self.end_error(traj)))
-                + self.defect_weight * np.abs(defects).sum())
+        phi = (-traj.mass + np.sum(self.end_weight * np.abs(self.end_error(traj)))
+               + self.defect_weight * np.abs(defects).sum())
+        if self.relax:
+            phi += np.sum(RELAX_WEIGHT / self.K1 * self.torque_excess(traj))
+        return phi
 
     def _build(self, traj: Trajectory, lin, bounds: StepBounds, radius: float):
         """The LP of one step and the map of its solution to the sparse layout's variables."""
@@ -146,9 +158,11 @@ class ILP:
             if len(self.limited) else np.zeros((self.m + 1, 0))
         return StepBounds(K1=self.K1, K2=self.K2, limited=self.limited, lower=self.lower,
                           upper=self.upper, position=q, velocity=traj.V[:, self.robot.vp],
-                          end_error=self.end_error(traj), capacity=self.problem.payload_bound,
+                          end_error=self.end_error(traj),
+                          capacity=0.0 if self.relax else self.problem.payload_bound,
                           scale=self.scale, end_weight=self.end_weight,
-                          defect_weight=self.defect_weight)
+                          defect_weight=self.defect_weight,
+                          relax_weight=RELAX_WEIGHT / self.K1 if self.relax else None)
 
     def run(self, initial: Trajectory, log=sys.stdout) -> ILPOutcome:
         """Iterate from ``initial`` until eq 47-49 hold, the trust region collapses, or the cap."""
@@ -226,7 +240,7 @@ class ILP:
                 if feasible and small and not at_boundary:
                     out.converged, out.reason = True, "eq 47-49 hold and the dynamics are met"
                     break
-                if feasible and traj.mass >= self.problem.payload_bound - 1e-9:
+                if feasible and not self.relax and traj.mass >= self.problem.payload_bound - 1e-9:
                     out.converged = True
                     out.reason = ("the payload reached the static capacity of the end points (the final "
                                   "constraint of section 4) and the dynamics are met")

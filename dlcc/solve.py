@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 import time
+from dataclasses import replace
 import numpy as np
 import pinocchio as pin
 
@@ -88,6 +89,10 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
     else:
         diagnosis = shortfall(problem, ilp, traj)
         status = "not_converged"
+        needed = torque_needed(problem, formulation, traj)
+        if needed:
+            diagnosis["torque_needed"] = needed
+            status = "infeasible"
         message = f"did not converge after {len(outcome.iterations)} iterations: {outcome.reason}. " + \
             describe_shortfall(robot, diagnosis, problem.task.tolerances.eps1)
     say(message)
@@ -129,8 +134,25 @@ def shortfall(problem: Problem, ilp: ILP, traj: Trajectory) -> dict:
             "end_error_kind": "position" if e < n else "velocity"}
 
 
+def torque_needed(problem: Problem, formulation: str, traj: Trajectory) -> dict:
+    """The least widening of each joint's torque-speed line that makes the motion possible with no
+    payload (an ILP with the bounds relaxed, from the failed trajectory); empty if none is found."""
+    repair = ILP(problem, formulation, relax=True)
+    fixed = repair.run(replace(traj, mass=0.0), log=None)
+    if not fixed.converged:
+        return {}
+    excess = repair.torque_excess(fixed.trajectory)
+    return {n: float(x) for n, x in zip(problem.robot.planned, excess) if x > 1e-6}
+
+
 def describe_shortfall(robot, d: dict, eps1: float) -> str:
     """One or two sentences on a :func:`shortfall` for the user."""
+    if d.get("torque_needed"):
+        short = " and ".join(f"the {n} joint gets {x:.3g} {torque_unit(robot, n)} more than its torque-speed "
+                             f"line allows (K1 {robot.actuators[n].K1:g} -> {robot.actuators[n].K1 + x:.4g})"
+                             for n, x in d["torque_needed"].items())
+        return (f"Even with no payload the motion is possible only if {short}. A longer motion time or "
+                "other end points may make the task feasible.")
     parts = []
     if d["end_error"] > eps1:
         unit = ("m" if torque_unit(robot, d["end_joint"]) == "N" else "rad") + \

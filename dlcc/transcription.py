@@ -36,6 +36,7 @@ class Layout:
     n: int          # planned joints
     m: int          # intervals (the paper's m); knots 0..m
     tau_knots: int  # knots that carry a torque: m (Euler) or m+1 (trapezoidal)
+    relax: int = 0  # torque-bound relaxations sigma (one per planned joint) when diagnosing
 
     @property
     def nx(self):
@@ -66,15 +67,19 @@ class Layout:
         return self.nu_pos + self.m * self.nx
 
     @property
-    def size(self):
+    def sigma(self):
         return self.nu_neg + self.m * self.nx
+
+    @property
+    def size(self):
+        return self.sigma + self.relax
 
     def unpack(self, x):
         """Split an LP vector into (dq, dv, dtau, dm, e, nu) with knot-major shapes."""
         n, m, nx = self.n, self.m, self.nx
         dX = x[: self.tau].reshape(m + 1, nx)
         dtau = x[self.tau: self.mass].reshape(self.tau_knots, n)
-        nu = (x[self.nu_pos: self.nu_neg] - x[self.nu_neg:]).reshape(m, nx)
+        nu = (x[self.nu_pos: self.nu_neg] - x[self.nu_neg: self.sigma]).reshape(m, nx)
         return dX[:, :n], dX[:, n:], dtau, float(x[self.mass]), x[self.e: self.nu_pos], nu
 
 
@@ -336,6 +341,7 @@ class StepBounds:
     scale: np.ndarray         # (size of dX, dtau, dm) trust-region scale per variable
     end_weight: np.ndarray    # (2n,) W of eq 46
     defect_weight: float
+    relax_weight: np.ndarray | None = None  # (n,) cost of widening each joint's torque bound
 
 
 def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: float) -> LP:
@@ -378,8 +384,14 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
     K2 = np.broadcast_to(bounds.K2, (K, n)).ravel()
     K1 = np.broadcast_to(bounds.K1, (K, n)).ravel()
     current = (traj.tau + bounds.K2 * bounds.velocity[:K]).ravel()
-    ineq.add(np.r_[rr, rr], np.r_[tcol, vcol], np.r_[np.ones(K * n), K2], K1 - current)
-    ineq.add(np.r_[rr, rr], np.r_[tcol, vcol], np.r_[-np.ones(K * n), -K2], K1 + current)
+    if layout.relax:  # diagnosis: each joint's bound widened by its sigma (an absolute variable)
+        scol = layout.sigma + np.tile(np.arange(n), K)
+        rows, cols = np.r_[rr, rr, rr], np.r_[tcol, vcol, scol]
+        ineq.add(rows, cols, np.r_[np.ones(K * n), K2, -np.ones(K * n)], K1 - current)
+        ineq.add(rows, cols, np.r_[-np.ones(K * n), -K2, -np.ones(K * n)], K1 + current)
+    else:
+        ineq.add(np.r_[rr, rr], np.r_[tcol, vcol], np.r_[np.ones(K * n), K2], K1 - current)
+        ineq.add(np.r_[rr, rr], np.r_[tcol, vcol], np.r_[-np.ones(K * n), -K2], K1 + current)
 
     # eq 29: joint limits at knots 1..m.
     if len(bounds.limited):
@@ -406,7 +418,9 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
     c = np.zeros(layout.size)
     c[layout.mass] = -1.0
     c[layout.e: layout.nu_pos] = bounds.end_weight
-    c[layout.nu_pos:] = bounds.defect_weight
+    c[layout.nu_pos: layout.sigma] = bounds.defect_weight
+    if layout.relax:
+        c[layout.sigma:] = bounds.relax_weight
     return LP.assemble(c, eq, ineq)
 
 

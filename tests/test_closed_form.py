@@ -44,7 +44,7 @@ def test_pendulum_held_at_rest_reaches_static_capacity(tmp_path):
 
 
 def test_cart_too_slow_is_diagnosed(tmp_path):
-    """20 N cannot move the bare 10 kg cart 1 m in 1 s (it needs 40 N): exit 1, rail named, how far."""
+    """20 N cannot move the bare 10 kg cart 1 m in 1 s (it needs 40 N): exit 1, rail named, 20 N short."""
     from dlcc.cli import main
 
     path = write_task(tmp_path, cart_task(20.0, 1.0, 1.0, 40))
@@ -52,6 +52,8 @@ def test_cart_too_slow_is_diagnosed(tmp_path):
                  "--no-plots", "--no-html"])
     result = __import__("json").loads((tmp_path / "o" / "result.json").read_text())
     assert code == 1 and not result["converged"] and result["payload_kg"] == 0.0
-    d = result["diagnosis"]
-    assert d["end_joint"] == "rail" or d["joint"] == "rail"
-    assert "rail joint" in result["message"]
+    # The least force that moves it: 4 d M / T^2 = 40 N, so the rail lacks 20 N (rk4's linear
+    # torque ramp at the switch costs a little more).
+    assert result["status"] == "infeasible"
+    assert result["diagnosis"]["torque_needed"]["rail"] == pytest.approx(20.0, rel=0.01)
+    assert "rail joint gets 20 N more" in result["message"]
