@@ -1,8 +1,11 @@
 """The discretized dynamics and the sparse LP of one ILP iteration.
 
-Two one-step transcriptions share one form, ``X(j+1) = X(j) + h (w0 F_j + w1 F_{j+1})``:
-explicit Euler (w = 1, 0; the paper's eq 13, torques held over each interval) and the
-trapezoidal rule (w = 1/2, 1/2; torques at every knot, linear in between, second order).
+Three transcriptions give the defect rows, all with the banded form of eq 14:
+- :class:`Transcription` for the one-step rules ``X(j+1) = X(j) + h (w0 F_j + w1 F_{j+1})``:
+  explicit Euler (w = 1, 0; the paper's eq 13, torques held over each interval) and the
+  trapezoidal rule (w = 1/2, 1/2; torques at every knot, linear in between, second order);
+- :class:`Shooting`, multiple shooting with RK4 substeps and their sensitivities (fourth order),
+  the default: on an open-loop unstable arm only a small per-interval error re-simulates to the goal.
 
 The paper eliminates the states (eq 20-45). Here they stay LP variables, tied by the banded
 linearized defect rows of eq 14, so the LP's nonzeros grow linearly with the knots. Every
