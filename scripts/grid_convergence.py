@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import NullLocator
 
 import dlcc
 from dlcc.task import TRANSCRIPTIONS
@@ -27,7 +28,12 @@ def main(argv=None):
     ap.add_argument("--knots", type=int, nargs="+", default=[25, 50, 100, 200, 400, 800])
     ap.add_argument("--transcriptions", nargs="+", default=list(TRANSCRIPTIONS))
     ap.add_argument("--out", default="grid_convergence.png")
+    ap.add_argument("--replot", default=None, metavar="JSON", help="only redraw the plot from a previous run's JSON")
     args = ap.parse_args(argv)
+    if args.replot:
+        rows = json.loads(Path(args.replot).read_text())["runs"]
+        _plot(rows, list(dict.fromkeys(r["transcription"] for r in rows)), Path(args.out))
+        return
     rows = []
     for name in args.transcriptions:
         for m in args.knots:
@@ -53,23 +59,27 @@ def main(argv=None):
 
 
 def _plot(rows, names, path: Path):
-    fig = Figure(figsize=(11, 4.2), layout="constrained")
+    fig = Figure(figsize=(12, 4.2), layout="constrained")
     ax_p, ax_e, ax_t = fig.subplots(1, 3)
     for name in names:
         rs = [r for r in rows if r["transcription"] == name and r["converged"]]
         k = np.array([r["knots"] for r in rs])
-        ax_p.plot(k, [r["payload_kg"] for r in rs], "o-", label=name)
-        ax_e.loglog(k, [r["interval_position_error"] for r in rs], "o-", label=f"{name}: positions")
-        ax_e.loglog(k, [r["interval_velocity_error"] for r in rs], "s--", label=f"{name}: velocities")
-        ax_t.semilogx(k, [r["torque_violation_percent_K1"] for r in rs], "o-", label=name)
-    ax_p.set(xscale="log", xlabel="knots m", ylabel="payload [kg]", title="Payload against knots")
-    ax_e.set(xlabel="knots m", ylabel="largest per-interval re-simulation error [m, rad; m/s, rad/s]",
-             title="Transcription error")
-    ax_t.set(xlabel="knots m", ylabel="torque-speed violation between knots [% of K1]",
-             title="Torque check")
+        line = ax_p.plot(k, [r["payload_kg"] for r in rs], "o-", label=name)[0]
+        color = line.get_color()
+        ax_e.plot(k, [r["open_loop_position_error"] for r in rs], "o-", color=color, label=f"{name}: open loop, at T")
+        ax_e.plot(k, [r["interval_position_error"] for r in rs], "s--", color=color, label=f"{name}: per interval")
+        ax_t.plot(k, [r["torque_violation_percent_K1"] for r in rs], "o-", color=color, label=name)
+    ax_p.set(ylabel="payload [kg]", title="Payload against knots")
+    ax_e.set(yscale="log", ylabel="re-simulated position error [m or rad]", title="Verified error")
+    ax_t.set(ylabel="torque-speed violation [% of K1]", title="Torque check along the motion")
+    knots = sorted({r["knots"] for r in rows})
     for ax in (ax_p, ax_e, ax_t):
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=8)
+        ax.set_xscale("log")
+        ax.set_xticks(knots, [str(k) for k in knots])
+        ax.xaxis.set_minor_locator(NullLocator())  # the knots themselves label the axis
+        ax.set_xlabel("knots m")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7)
     fig.savefig(path, dpi=110)
 
 
