@@ -167,6 +167,7 @@ class ILP:
     def run(self, initial: Trajectory, log=sys.stdout) -> ILPOutcome:
         """Iterate from ``initial`` until eq 47-49 hold, the trust region collapses, or the cap."""
         tol, task = self.task.tolerances, self.task
+        self.defect_weight = task.defect_weight
         traj = replace(initial, tau=initial.tau[: self.layout.tau_knots])
         t0 = time.perf_counter()
         lin = self.transcription.linearize(traj)
