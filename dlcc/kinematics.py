@@ -13,13 +13,13 @@ LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 SINGULAR_RATIO = 1e-6  # smallest / largest singular value of J_a below which an endpoint is refused
 
 
-def set_joint(robot: Robot, q: np.ndarray, name: str, value: float) -> None:
-    """Write one joint's value (angle or distance) into a configuration, in place."""
+def set_joint(robot: Robot, q: np.ndarray, name: str, value) -> None:
+    """Write one joint's value (angle or distance) into configurations ``q`` (..., nq), in place."""
     j = robot.model.joints[robot.joint_id(name)]
     if j.nq == 1:
-        q[j.idx_q] = value
+        q[..., j.idx_q] = value
     elif j.nq == 2 and j.nv == 1:  # continuous joint: (cos, sin)
-        q[j.idx_q:j.idx_q + 2] = np.cos(value), np.sin(value)
+        q[..., j.idx_q], q[..., j.idx_q + 1] = np.cos(value), np.sin(value)
     else:
         raise InputError(f'joint "{name}" has {j.nq} coordinates; a single value cannot set it.')
 

@@ -158,8 +158,7 @@ def quintic_guess(problem: Problem) -> InitialGuess:
     V = np.outer(sd / T, delta)
     A = np.outer(sdd / T**2, delta)
     for k, n in enumerate(robot.prescribed):
-        for j in range(len(Q)):
-            set_joint(robot, Q[j], n, problem.profile_q[j, k])
+        set_joint(robot, Q, n, problem.profile_q[:, k])
         V[:, robot.vr[k]] = problem.profile_v[:, k]
         A[:, robot.vr[k]] = problem.profile_a[:, k]
     return guess_from_motion(problem, Q, V, A)

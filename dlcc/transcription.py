@@ -26,6 +26,7 @@ import numpy as np
 import pinocchio as pin
 
 from .dynamics import Dynamics
+from .kinematics import set_joint
 from .lp import LP, RowBlocks
 from .trajectory import Trajectory
 
@@ -241,11 +242,7 @@ class Shooting:
         else:
             Q = np.array([pin.integrate(self.model, q, d) for q, d in zip(Q0, step)])
         for k, name in enumerate(self.robot.prescribed):
-            j = self.model.joints[self.robot.joint_id(name)]
-            if j.nq == 1:
-                Q[:, j.idx_q] = qr[:, k]
-            else:
-                Q[:, j.idx_q], Q[:, j.idx_q + 1] = np.cos(qr[:, k]), np.sin(qr[:, k])
+            set_joint(self.robot, Q, name, qr[:, k])
         return Q
 
     def _flow(self, traj: Trajectory, sensitivities: bool):
