@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 from .errors import DlccError
-from .transcription import TRANSCRIPTIONS
+from .task import TRANSCRIPTIONS
 
 EXIT_OK, EXIT_INFEASIBLE, EXIT_INPUT = 0, 1, 2
 

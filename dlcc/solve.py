@@ -8,7 +8,7 @@ from dataclasses import replace
 import numpy as np
 import pinocchio as pin
 
-from .ilp import ILP, record_dict
+from .optimize.ilp import ILP, record_dict
 from .kinematics import joint_values
 from .problem import Problem, initial_guess, resolve
 from .result import Result

@@ -51,12 +51,12 @@ def _median(values):
 def run_case(task_name: str, formulation: str, knots: int, cap: int | None, build_only: bool,
              transcription: str | None = None) -> dict:
     """One ILP run (or one LP build) in this process; plain data for the JSON."""
-    from dlcc.condensed import build_condensed_lp
-    from dlcc.ilp import ILP
+    from dlcc.optimize.condensed import build_condensed_lp
+    from dlcc.optimize.ilp import ILP
     from dlcc.problem import quintic_guess, resolve
     from dlcc.robot import load_robot
     from dlcc.task import load_task
-    from dlcc.transcription import build_lp
+    from dlcc.optimize.transcription import build_lp
 
     model, task_file = TASKS[task_name]
     t0 = time.perf_counter()

@@ -17,7 +17,7 @@ import numpy as np
 import pinocchio as pin
 import yaml
 
-from dlcc.ilp import ILP
+from dlcc.optimize.ilp import ILP
 from dlcc.kinematics import payload_position, set_joint
 from dlcc.problem import quintic_guess, resolve
 from dlcc.robot import load_robot

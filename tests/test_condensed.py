@@ -5,14 +5,14 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from dlcc.condensed import build_condensed_lp
-from dlcc.ilp import ILP
-from dlcc.lp import solve_lp
+from dlcc.optimize.condensed import build_condensed_lp
+from dlcc.optimize.ilp import ILP
+from dlcc.optimize.lp import solve_lp
 from dlcc.problem import quintic_guess, resolve
 from dlcc.robot import load_robot
 from dlcc.task import load_task
 from dlcc.trajectory import Trajectory
-from dlcc.transcription import TRANSCRIPTIONS, build_lp
+from dlcc.optimize.transcription import TRANSCRIPTIONS, build_lp
 
 from conftest import PUMA, TASKS
 

@@ -5,7 +5,7 @@ import pinocchio as pin
 import pytest
 
 from dlcc.dynamics import Dynamics
-from dlcc.ilp import ILP
+from dlcc.optimize.ilp import ILP
 from dlcc.problem import quintic_guess, resolve
 from dlcc.robot import load_robot
 from dlcc.task import load_task

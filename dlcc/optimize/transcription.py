@@ -25,12 +25,12 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .dynamics import Dynamics
-from .kinematics import set_joint
+from ..dynamics import Dynamics
+from ..kinematics import set_joint
 from .lp import LP, RowBlocks
-from .trajectory import Trajectory
+from ..trajectory import Trajectory
 
-from .task import TRANSCRIPTIONS  # noqa: F401  (re-exported: the transcriptions built here)
+from ..task import TRANSCRIPTIONS  # noqa: F401  (re-exported: the transcriptions built here)
 
 
 @dataclass
@@ -217,7 +217,7 @@ class Shooting:
         self.model, self.vp = self.dyn.model, self.dyn.vp
         self.robot = problem.robot
         if not _planned_is_vector(self.model, self.vp):
-            from .errors import InputError
+            from ..errors import InputError
 
             raise InputError("transcription rk4 needs planned joints whose configuration adds like a vector "
                              "(prismatic, revolute or continuous); use trapezoidal for this robot.")

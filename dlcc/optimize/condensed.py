@@ -28,7 +28,7 @@ import scipy.sparse as sp
 from scipy.linalg import lapack
 
 from .lp import LP, LPSolution
-from .trajectory import Trajectory
+from ..trajectory import Trajectory
 from .transcription import Layout, StepBounds
 
 

@@ -20,10 +20,10 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from .kinematics import joint_values
+from ..kinematics import joint_values
 from .lp import solve_lp
-from .problem import Problem
-from .trajectory import Trajectory
+from ..problem import Problem
+from ..trajectory import Trajectory
 from dataclasses import replace
 
 from .transcription import Layout, StepBounds, build_lp, linear_defects, make_transcription
