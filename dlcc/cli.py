@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 from .errors import DlccError
+from .optimize import METHODS
 from .task import TRANSCRIPTIONS
 
 EXIT_OK, EXIT_INFEASIBLE, EXIT_INPUT = 0, 1, 2
@@ -27,6 +28,9 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--knots", type=int, default=None, help="override the task's number of knots m")
     s.add_argument("--transcription", choices=TRANSCRIPTIONS, default=None,
                    help="override the task's transcription of the dynamics")
+    s.add_argument("--method", choices=METHODS, default="qp",
+                   help="qp (default): the LP with a torque-rate price and a proximal term, solved as a QP; "
+                        "ilp: the paper's LP per iteration")
     s.add_argument("--formulation", choices=["sparse", "condensed"], default="sparse",
                    help="LP of one iteration: states as variables (sparse), or eliminated as in the "
                         "paper's eq 20-45 (condensed, dense: small knot counts only)")
@@ -55,7 +59,7 @@ def _solve(args) -> int:
         raise _usage(f"--knots must be at least 2, found {args.knots}.")
     log = None if args.quiet else sys.stdout
     result = solve(args.model, args.task, log=log, knots=args.knots, transcription=args.transcription,
-                   formulation=args.formulation)
+                   formulation=args.formulation, method=args.method)
     if args.quiet:
         print(result.message)
     out = result.save(Path(args.out))
@@ -73,7 +77,7 @@ def _solve(args) -> int:
         from .viz.meshcat_view import serve
 
         serve(out, open_browser=args.open)
-    return EXIT_OK if result.converged else EXIT_INFEASIBLE
+    return result.exit_code
 
 
 def _verify(out: Path) -> int:

@@ -1,15 +1,16 @@
-"""``dlcc.solve``: model + task -> endpoints and initial guess -> ILP -> :class:`Result`."""
+"""``dlcc.solve``: model + task -> endpoints and initial guess -> optimizer -> :class:`Result`."""
 
 from __future__ import annotations
 
 import sys
 import time
-from dataclasses import replace
 import numpy as np
 import pinocchio as pin
 
-from .optimize.ilp import ILP, record_dict
 from .kinematics import joint_values
+from .optimize import make_method
+from .optimize.diagnosis import describe_shortfall, shortfall, static_infeasibility, torque_needed
+from .optimize.method import record_dict
 from .problem import Problem, initial_guess, resolve
 from .result import Result
 from .robot import load_robot
@@ -19,7 +20,7 @@ from .verify import summary, verify
 
 
 def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: str | None = None,
-          check: bool = True, formulation: str = "sparse") -> Result:
+          check: bool = True, formulation: str = "sparse", method: str = "qp") -> Result:
     """Largest payload and its trajectory for ``task`` on the robot in ``model``.
 
     Args:
@@ -30,6 +31,8 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
         transcription: Override the task's transcription ("rk4", "trapezoidal" or "euler").
         check: Verify the result (re-simulation and torque check, :mod:`dlcc.verify`).
         formulation: "sparse" (states as LP variables) or "condensed" (the paper's eq 20-45).
+        method: "qp" (the default: the LP with a torque-rate price and a proximal term) or "ilp"
+            (the paper's LP per iteration); see :mod:`dlcc.optimize`.
     """
     start = time.perf_counter()
     task = task if isinstance(task, Task) else load_task(task)
@@ -41,26 +44,12 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
     problem = resolve(robot, task)
     say = (lambda *a: print(*a, file=log, flush=True)) if log else (lambda *a: None)
     capacity = {k: c.kg for k, c in problem.capacity.items()}
-    described = {**problem.describe(), "formulation": formulation}
+    described = {**problem.describe(), "formulation": formulation, "method": method}
 
-    infeasible = [(k, c) for k, c in problem.capacity.items() if not c.feasible]
-    if infeasible:
-        where, c = max(infeasible, key=lambda kc: abs(kc[1].needed) - kc[1].K1)
-        short = abs(c.needed) - c.K1
-        unit = torque_unit(robot, c.joint)
-        message = (f'infeasible: at the {where} pose the {c.joint} joint needs {abs(c.needed):.2f} {unit} to hold '
-                   f"the robot at rest with no payload, {short:.2f} {unit} more than its K1 = {c.K1:g} {unit}. "
-                   "No trajectory can carry a payload between rest states the robot cannot hold. Move that "
-                   "end point, change the prescribed joints, or use a stronger actuator.")
-        others = [f"{k} needs {abs(v.needed):.2f} of {v.K1:g}" for k, v in problem.capacity.items()
-                  if k != where and not v.feasible]
-        if others:
-            message += f" (The {c.joint} joint at the {', '.join(others)}.)"
+    static = static_infeasibility(problem)
+    if static:
+        message, diagnosis = static
         say(message)
-        diagnosis = {"kind": "static", "where": where, "joint": c.joint, "needed": abs(c.needed),
-                     "K1": c.K1, "short_by": short,
-                     "endpoints": {k: {"joint": v.joint, "needed": abs(v.needed), "K1": v.K1,
-                                       "feasible": v.feasible} for k, v in problem.capacity.items()}}
         return Result(0.0, 0.0, None, capacity, False, "infeasible", message, [],
                       time.perf_counter() - start, described, diagnosis=diagnosis)
 
@@ -71,100 +60,49 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
         v = guess.violation
         say(f"initial guess: {kind} carries no payload: the {v['joint']} joint "
             f"needs {v['torque']:.2f} at t = {v['time_s']:.3f} s against its bound {v['bound']:.2f} "
-            f"(over by {v['excess']:.2f}); the ILP starts from it and repairs it")
+            f"(over by {v['excess']:.2f}); the iteration starts from it and repairs it")
     else:
         say(f"initial guess: {kind} carries {guess.payload:.4f} kg")
     say(f"static capacity: {capacity['start']:.4f} kg at the start, {capacity['goal']:.4f} kg at the goal")
 
-    ilp = ILP(problem, formulation)
-    outcome = ilp.run(guess.trajectory, log=log)
+    optimizer = make_method(problem, method, formulation)
+    outcome = optimizer.run(guess.trajectory, log=log)
     traj = outcome.trajectory
     wall = time.perf_counter() - start
     diagnosis = None
+    count = len(outcome.iterations)
     if outcome.converged:
         status = "converged"
-        message = (f"payload {traj.mass:.4f} kg after {len(outcome.iterations)} iterations "
-                   f"({outcome.reason}); initial guess {guess.payload:.4f} kg, static capacity "
-                   f"{min(capacity.values()):.4f} kg")
+        message = (f"payload {traj.mass:.4f} kg after {count} iterations ({outcome.reason}); initial guess "
+                   f"{guess.payload:.4f} kg, static capacity {min(capacity.values()):.4f} kg")
+    elif outcome.feasible:  # never less than found: the best iterate that meets the dynamics
+        status = "not_converged"
+        diagnosis = shortfall(problem, optimizer, outcome.last)
+        message = (f"not converged after {count} iterations ({outcome.reason}); the best motion found that "
+                   f"meets the dynamics and the goal carries {traj.mass:.4f} kg (static capacity "
+                   f"{min(capacity.values()):.4f} kg). More iterations (max_iterations) may carry more.")
     else:
-        diagnosis = shortfall(problem, ilp, traj)
+        diagnosis = shortfall(problem, optimizer, traj)
         status = "not_converged"
         needed = torque_needed(problem, formulation, traj)
         if needed:
             diagnosis["torque_needed"] = needed
             status = "infeasible"
-        message = f"did not converge after {len(outcome.iterations)} iterations: {outcome.reason}. " + \
+        message = f"did not converge after {count} iterations: {outcome.reason}. " + \
             describe_shortfall(robot, diagnosis, problem.task.tolerances.eps1)
     say(message)
     result = Result(
-        payload_kg=float(traj.mass) if outcome.converged else 0.0,
+        payload_kg=float(traj.mass) if outcome.feasible else 0.0,
         initial_payload_kg=guess.payload, initial_violation=guess.violation,
         static_capacity_kg=capacity, converged=outcome.converged, status=status, message=message,
         iterations=[record_dict(r) for r in outcome.iterations], wall_time_s=wall, problem=described,
         lp={"rows": outcome.lp_size[0], "columns": outcome.lp_size[1], "nonzeros": outcome.lp_nnz},
-        diagnosis=diagnosis, trajectory=trajectory_table(problem, traj, ilp),
+        diagnosis=diagnosis, trajectory=trajectory_table(problem, traj),
         initial_trajectory=initial_table(problem, guess))
-    if check and outcome.converged:
+    if check and outcome.feasible:
         result.verification = verify(result, problem)
         say(summary(result.verification))
     return result
-
-
-def torque_unit(robot, joint: str) -> str:
-    """N for a prismatic joint, N*m for a revolute one."""
-    return "N" if robot.model.joints[robot.joint_id(joint)].shortname().startswith("JointModelP") else "N*m"
-
-
-def shortfall(problem: Problem, ilp: ILP, traj: Trajectory) -> dict:
-    """Where the returned trajectory falls short: its end-state error, and its dynamics defects
-    as the torque [N*m or N] that would close them (velocity defect times M / h)."""
-    robot = problem.robot
-    d = ilp.transcription.defects(traj)
-    n = robot.n
-    M = np.array([pin.crba(problem.dynamics.model, problem.dynamics.data, q) for q in traj.Q[:-1]])
-    M = np.triu(M) + np.transpose(np.triu(M, 1), (0, 2, 1))
-    vp = robot.vp
-    torque = np.einsum("kij,kj->ki", M[:, vp][:, :, vp], d[:, n:]) / problem.h
-    k, i = np.unravel_index(np.argmax(np.abs(torque)), torque.shape)
-    end = ilp.end_error(traj)
-    e = int(np.argmax(np.abs(end)))
-    return {"kind": "dynamics", "joint": robot.planned[i], "time_s": float(problem.t[k]),
-            "short_by": float(abs(torque[k, i])), "max_defect": float(np.abs(d).max()),
-            "end_error": float(abs(end[e])), "end_joint": robot.planned[e % n],
-            "end_error_kind": "position" if e < n else "velocity"}
-
-
-def torque_needed(problem: Problem, formulation: str, traj: Trajectory) -> dict:
-    """The least widening of each joint's torque-speed line that makes the motion possible with no
-    payload (an ILP with the bounds relaxed, from the failed trajectory); empty if none is found."""
-    repair = ILP(problem, formulation, relax=True)
-    fixed = repair.run(replace(traj, mass=0.0), log=None)
-    if not fixed.converged:
-        return {}
-    excess = repair.torque_excess(fixed.trajectory)
-    return {n: float(x) for n, x in zip(problem.robot.planned, excess) if x > 1e-6}
-
-
-def describe_shortfall(robot, d: dict, eps1: float) -> str:
-    """One or two sentences on a :func:`shortfall` for the user."""
-    if d.get("torque_needed"):
-        short = " and ".join(f"the {n} joint gets {x:.3g} {torque_unit(robot, n)} more than its torque-speed "
-                             f"line allows (K1 {robot.actuators[n].K1:g} -> {robot.actuators[n].K1 + x:.4g})"
-                             for n, x in d["torque_needed"].items())
-        return (f"Even with no payload the motion is possible only if {short}. A longer motion time or "
-                "other end points may make the task feasible.")
-    parts = []
-    if d["end_error"] > eps1:
-        unit = ("m" if torque_unit(robot, d["end_joint"]) == "N" else "rad") + \
-            ("/s" if d["end_error_kind"] == "velocity" else "")
-        parts.append(f"The closest motion found ends with the {d['end_joint']} joint {d['end_error']:.3g} {unit} "
-                     f"off its goal {d['end_error_kind']}.")
-    if d["short_by"] > 1e-3:
-        parts.append(f"It breaks the dynamics most at the {d['joint']} joint at t = {d['time_s']:.3f} s, which "
-                     f"would need {d['short_by']:.3g} {torque_unit(robot, d['joint'])} more than its "
-                     "torque-speed line allows.")
-    parts.append("A longer motion time or other end points may make the task feasible.")
-    return " ".join(parts)
 
 
 def _table(problem: Problem, Q, V, tau_full, mass) -> dict:
@@ -196,7 +134,7 @@ def _table(problem: Problem, Q, V, tau_full, mass) -> dict:
     return table
 
 
-def trajectory_table(problem: Problem, traj: Trajectory, ilp: ILP) -> dict:
+def trajectory_table(problem: Problem, traj: Trajectory) -> dict:
     """Columns of trajectory.csv: time, joint positions, velocities, torques and bounds, paths."""
     robot, dyn = problem.robot, problem.dynamics
     K = len(traj.tau)

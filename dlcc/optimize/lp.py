@@ -1,7 +1,8 @@
-"""A sparse LP in Clarabel's form and its solution.
+"""A sparse LP (or QP) in Clarabel's form and its solution.
 
-``min c'x  s.t.  A x + s = b,  s in {0}^n_eq x R+^n_ineq`` (equality rows first, as Clarabel's
-ZeroCone then NonnegativeCone). Rows are collected in blocks, then assembled once as CSC.
+``min c'x + x'Px/2  s.t.  A x + s = b,  s in {0}^n_eq x R+^n_ineq`` (equality rows first, as
+Clarabel's ZeroCone then NonnegativeCone; ``P`` upper triangular, absent for an LP). Rows are
+collected in blocks, then assembled once as CSC.
 """
 
 from __future__ import annotations
@@ -45,13 +46,15 @@ class RowBlocks:
 
 @dataclass
 class LP:
-    """A built LP: objective ``c``, constraint matrix ``A`` (CSC), ``b``, cone sizes."""
+    """A built LP: objective ``c``, constraint matrix ``A`` (CSC), ``b``, cone sizes; with ``P``
+    (upper triangle, CSC) it is a QP."""
 
     c: np.ndarray
     A: sp.csc_matrix
     b: np.ndarray
     n_eq: int
     n_ineq: int
+    P: sp.csc_matrix | None = None
 
     @classmethod
     def assemble(cls, c, eq: RowBlocks, ineq: RowBlocks) -> "LP":
@@ -86,14 +89,14 @@ class LPSolution:
 
 
 def solve_lp(lp: LP, tol: float = 1e-9) -> LPSolution:
-    """Solve ``lp`` with Clarabel; solver failures are raised as :class:`SolverError`."""
+    """Solve ``lp`` (an LP or a QP) with Clarabel; solver failures are raised as :class:`SolverError`."""
     settings = clarabel.DefaultSettings()
     settings.verbose = False
     settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = tol
     settings.max_iter = 400
     n = lp.A.shape[1]
     cones = [clarabel.ZeroConeT(lp.n_eq), clarabel.NonnegativeConeT(lp.n_ineq)]
-    P = sp.csc_matrix((n, n))
+    P = lp.P if lp.P is not None else sp.csc_matrix((n, n))
     start = time.perf_counter()
     try:
         solver = clarabel.DefaultSolver(P, lp.c, lp.A, lp.b, cones, settings)

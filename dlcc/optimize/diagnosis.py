@@ -1,0 +1,100 @@
+"""Why a task cannot be done, in the user's units: which joint, where, by how much.
+
+- :func:`static_infeasibility`: an end point the robot cannot hold at rest with no payload;
+- :func:`shortfall`: where a trajectory that did not converge misses the goal or the dynamics;
+- :func:`torque_needed`: the least widening of each torque-speed line that makes the motion
+  possible with no payload (a second iteration with the lines relaxed).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pinocchio as pin
+
+from ..problem import Problem
+from ..trajectory import Trajectory
+
+
+def torque_unit(robot, joint: str) -> str:
+    """N for a prismatic joint, N*m for a revolute one."""
+    return "N" if robot.model.joints[robot.joint_id(joint)].shortname().startswith("JointModelP") else "N*m"
+
+
+def static_infeasibility(problem: Problem):
+    """(message, diagnosis) when an end point cannot be held at rest with no payload, else None."""
+    robot = problem.robot
+    infeasible = [(k, c) for k, c in problem.capacity.items() if not c.feasible]
+    if not infeasible:
+        return None
+    where, c = max(infeasible, key=lambda kc: abs(kc[1].needed) - kc[1].K1)
+    short = abs(c.needed) - c.K1
+    unit = torque_unit(robot, c.joint)
+    message = (f'infeasible: at the {where} pose the {c.joint} joint needs {abs(c.needed):.2f} {unit} to hold '
+               f"the robot at rest with no payload, {short:.2f} {unit} more than its K1 = {c.K1:g} {unit}. "
+               "No trajectory can carry a payload between rest states the robot cannot hold. Move that "
+               "end point, change the prescribed joints, or use a stronger actuator.")
+    others = [f"{k} needs {abs(v.needed):.2f} of {v.K1:g}" for k, v in problem.capacity.items()
+              if k != where and not v.feasible]
+    if others:
+        message += f" (The {c.joint} joint at the {', '.join(others)}.)"
+    diagnosis = {"kind": "static", "where": where, "joint": c.joint, "needed": abs(c.needed),
+                 "K1": c.K1, "short_by": short,
+                 "endpoints": {k: {"joint": v.joint, "needed": abs(v.needed), "K1": v.K1,
+                                   "feasible": v.feasible} for k, v in problem.capacity.items()}}
+    return message, diagnosis
+
+
+def shortfall(problem: Problem, method, traj: Trajectory) -> dict:
+    """Where a trajectory falls short: its end-state error, and its dynamics defects as the torque
+    [N*m or N] that would close them (velocity defect times M / h)."""
+    robot = problem.robot
+    d = method.transcription.defects(traj)
+    n = robot.n
+    M = np.array([pin.crba(problem.dynamics.model, problem.dynamics.data, q) for q in traj.Q[:-1]])
+    M = np.triu(M) + np.transpose(np.triu(M, 1), (0, 2, 1))
+    vp = robot.vp
+    torque = np.einsum("kij,kj->ki", M[:, vp][:, :, vp], d[:, n:]) / problem.h
+    k, i = np.unravel_index(np.argmax(np.abs(torque)), torque.shape)
+    end = method.end_error(traj)
+    e = int(np.argmax(np.abs(end)))
+    return {"kind": "dynamics", "joint": robot.planned[i], "time_s": float(problem.t[k]),
+            "short_by": float(abs(torque[k, i])), "max_defect": float(np.abs(d).max()),
+            "end_error": float(abs(end[e])), "end_joint": robot.planned[e % n],
+            "end_error_kind": "position" if e < n else "velocity"}
+
+
+def torque_needed(problem: Problem, formulation: str, traj: Trajectory) -> dict:
+    """The least widening of each joint's torque-speed line that makes the motion possible with no
+    payload (the paper's ILP with the bounds relaxed, from the failed trajectory); empty if none."""
+    from .ilp import ILP
+
+    repair = ILP(problem, formulation, relax=True)
+    fixed = repair.run(replace(traj, mass=0.0), log=None)
+    if not fixed.converged:
+        return {}
+    excess = repair.torque_excess(fixed.trajectory)
+    return {n: float(x) for n, x in zip(problem.robot.planned, excess) if x > 1e-6}
+
+
+def describe_shortfall(robot, d: dict, eps1: float) -> str:
+    """One or two sentences on a :func:`shortfall` for the user."""
+    if d.get("torque_needed"):
+        short = " and ".join(f"the {n} joint gets {x:.3g} {torque_unit(robot, n)} more than its torque-speed "
+                             f"line allows (K1 {robot.actuators[n].K1:g} -> {robot.actuators[n].K1 + x:.4g})"
+                             for n, x in d["torque_needed"].items())
+        return (f"Even with no payload the motion is possible only if {short}. A longer motion time or "
+                "other end points may make the task feasible.")
+    parts = []
+    if d["end_error"] > eps1:
+        unit = ("m" if torque_unit(robot, d["end_joint"]) == "N" else "rad") + \
+            ("/s" if d["end_error_kind"] == "velocity" else "")
+        parts.append(f"The closest motion found ends with the {d['end_joint']} joint {d['end_error']:.3g} {unit} "
+                     f"off its goal {d['end_error_kind']}.")
+    if d["short_by"] > 1e-3:
+        parts.append(f"It breaks the dynamics most at the {d['joint']} joint at t = {d['time_s']:.3f} s, which "
+                     f"would need {d['short_by']:.3g} {torque_unit(robot, d['joint'])} more than its "
+                     "torque-speed line allows.")
+    parts.append("A longer motion time or other end points may make the task feasible.")
+    return " ".join(parts)

@@ -1,0 +1,356 @@
+"""The iteration the methods share (section 5-6): model, subproblem, trial, acceptance, stopping.
+
+Each iteration linearizes the discretized dynamics about the current trajectory (eq 14-19),
+solves one convex subproblem for a step (a method's :meth:`Method.subproblem`: the paper's LP, or
+a QP with a curvature model), and judges the step on the true nonlinear merit
+
+    phi = -m_L + R(tau) + W * |X(m) - X_f|_1 + w_d * sum |defects|
+
+(eq 46, a method's own torque regularization ``R``, and an exact penalty on the dynamics
+defects). The ratio of actual to predicted decrease accepts or rejects the step and grows or
+shrinks a trust region scaled per kind of variable; the paper takes every LP step in full, which
+diverges on the PUMA (DESIGN.md). Termination is eq 47-49 on a trajectory whose defects vanish.
+The best iterate that meets the dynamics is kept, so a run that stops early still reports it.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from abc import ABC, abstractmethod
+from dataclasses import asdict, dataclass, field, replace
+
+import numpy as np
+import pinocchio as pin
+
+from ..kinematics import joint_values
+from ..problem import Problem
+from ..trajectory import Trajectory
+from .lp import LPSolution, solve_lp
+from .transcription import Layout, StepBounds, linear_defects, make_transcription
+
+RADIUS_MAX, RADIUS_MIN = 1.0, 1e-6
+ACCEPT, POOR, GOOD = 1e-4, 0.1, 0.5      # ratio thresholds: accept a step, shrink, grow
+REJECT_FACTOR, POOR_FACTOR, GROW_FACTOR = 0.5, 0.7, 1.5
+STALL_WINDOW = 10  # iterations over which the merit must improve by eps3 (eq 49)
+DEFECT_WEIGHT_MAX = 1e5
+RELAX_WEIGHT = 1.0  # merit per K1 of torque-bound widening when diagnosing: cheap beside defects
+
+
+@dataclass
+class IterationRecord:
+    """The figures of one iteration (one line of progress, one row of ``iterations``)."""
+
+    iteration: int
+    payload_kg: float
+    end_error: float
+    max_defect: float
+    trajectory_change: float
+    payload_change: float
+    radius: float
+    ratio: float
+    accepted: bool
+    lp_status: str
+    lp_time_s: float
+    linearize_time_s: float
+    build_time_s: float
+
+
+@dataclass
+class Outcome:
+    """What the iteration ends with.
+
+    Attributes:
+        trajectory: The last accepted iterate (converged) or the best one that meets the dynamics.
+        feasible: Whether ``trajectory`` meets the dynamics and the goal (the payload it carries is real).
+    """
+
+    trajectory: Trajectory
+    converged: bool
+    reason: str
+    iterations: list[IterationRecord] = field(default_factory=list)
+    lp_size: tuple = (0, 0)
+    lp_nnz: int = 0
+    feasible: bool = False
+    last: Trajectory | None = None
+
+
+HEADER = (" iter  payload[kg]   end err    defect     change   radius    ratio  step     LP status   LP[s]")
+
+
+def _line(r: IterationRecord) -> str:
+    return (f"{r.iteration:5d}  {r.payload_kg:11.5f}  {r.end_error:8.2e}  {r.max_defect:8.2e}  "
+            f"{r.trajectory_change:8.2e}  {r.radius:7.1e}  {r.ratio:7.3f}  "
+            f"{'accept' if r.accepted else 'reject'}  {r.lp_status:>12s}  {r.lp_time_s:6.3f}")
+
+
+@dataclass
+class Step:
+    """A solved subproblem and where it leads: the step ``x``, the candidate and its merit."""
+
+    solution: LPSolution
+    candidate: Trajectory
+    defects: np.ndarray
+    merit: float
+
+    @property
+    def x(self):
+        return self.solution.x
+
+
+class Method(ABC):
+    """The trust-region iteration on one :class:`Problem`; :meth:`run` from an initial trajectory.
+
+    A method provides :meth:`subproblem`, the convex program of one step. ``torque_rate_weight`` prices ``sum ((tau_{j+1} - tau_j)/K1)^2``
+    in the merit: zero for the paper's ILP.
+
+    Args:
+        relax: Diagnose instead of maximize: no payload, and each planned joint's torque bound
+            widened by the least ``sigma`` that lets the motion be met (:meth:`torque_excess`).
+    """
+
+    name = "method"
+    torque_rate_weight = 0.0
+
+    def __init__(self, problem: Problem, relax: bool = False):
+        self.problem = problem
+        self.relax = relax
+        robot, task = problem.robot, problem.task
+        self.robot, self.task = robot, task
+        self.model = robot.model
+        self.n, self.m = robot.n, problem.m
+        self.transcription = make_transcription(problem)
+        self.layout = Layout(self.n, self.m, self.transcription.tau_knots, self.n if relax else 0)
+        self.K1, self.K2 = robot.K1(robot.planned), robot.K2(robot.planned)
+        limited = [i for i, n in enumerate(robot.planned) if n in robot.limits]
+        self.limited = np.array(limited, dtype=int)
+        self.lower = np.array([robot.limits[robot.planned[i]][0] for i in limited])
+        self.upper = np.array([robot.limits[robot.planned[i]][1] for i in limited])
+        self.scale = self._scales()
+        self.defect_weight = task.defect_weight  # raised when the iteration stalls on broken dynamics
+        self.end_weight = np.broadcast_to(np.asarray(task.end_weight, float), (2 * self.n,))
+
+    # -- the problem's figures -------------------------------------------------------------
+
+    def _scales(self) -> np.ndarray:
+        """Trust-region scale of every step variable: joint travel, its rate, K1, the capacity."""
+        p = self.problem
+        travel = np.abs(pin.difference(self.model, p.q_start, p.q_goal)[self.robot.vp])
+        sq = np.maximum(travel, 0.1)
+        sv = 2.0 * sq / self.task.time
+        sX = np.tile(np.r_[sq, sv], self.m + 1)
+        stau = np.tile(self.K1, self.layout.tau_knots)
+        bound = p.payload_bound
+        sm = max(bound if np.isfinite(bound) else 0.0, 1.0)
+        return np.r_[sX, stau, sm]
+
+    def end_error(self, traj: Trajectory) -> np.ndarray:
+        """``X(m) - X_f`` of the planned joints (positions in the tangent space, then velocities)."""
+        dq = pin.difference(self.model, self.problem.q_goal, traj.Q[-1])[self.robot.vp]
+        return np.r_[dq, traj.V[-1, self.robot.vp]]
+
+    def torque_excess(self, traj: Trajectory) -> np.ndarray:
+        """How far each planned joint's torque leaves its torque-speed line, at worst [N*m or N]."""
+        line = np.abs(traj.tau + self.K2 * traj.V[: len(traj.tau), self.robot.vp]) - self.K1
+        return np.maximum(line.max(axis=0), 0.0)
+
+    def torque_rate_cost(self, tau: np.ndarray) -> float:
+        """``R(tau) = w/2 * sum ((tau_{j+1} - tau_j) / K1)^2``, the price of a torque's changes."""
+        if not self.torque_rate_weight:
+            return 0.0
+        return 0.5 * self.torque_rate_weight * float(np.sum((np.diff(tau, axis=0) / self.K1) ** 2))
+
+    def merit(self, traj: Trajectory, defects: np.ndarray) -> float:
+        phi = (-traj.mass + self.torque_rate_cost(traj.tau)
+               + np.sum(self.end_weight * np.abs(self.end_error(traj)))
+               + self.defect_weight * np.abs(defects).sum())
+        if self.relax:
+            phi += np.sum(RELAX_WEIGHT / self.K1 * self.torque_excess(traj))
+        return phi
+
+    def feasible(self, traj: Trajectory, defects: np.ndarray) -> bool:
+        """The trajectory meets the dynamics and the goal (its payload is real)."""
+        tol = self.task.tolerances
+        return bool(np.abs(defects).max() <= tol.defect and np.abs(self.end_error(traj)).max() <= tol.eps1)
+
+    def bounds(self, traj: Trajectory) -> StepBounds:
+        q = np.stack([joint_values(self.robot, traj.Q, self.robot.planned[i]) for i in self.limited], 1) \
+            if len(self.limited) else np.zeros((self.m + 1, 0))
+        return StepBounds(K1=self.K1, K2=self.K2, limited=self.limited, lower=self.lower,
+                          upper=self.upper, position=q, velocity=traj.V[:, self.robot.vp],
+                          end_error=self.end_error(traj),
+                          capacity=0.0 if self.relax else self.problem.payload_bound,
+                          scale=self.scale, end_weight=self.end_weight,
+                          defect_weight=self.defect_weight,
+                          relax_weight=RELAX_WEIGHT / self.K1 if self.relax else None)
+
+    # -- what a method provides ------------------------------------------------------------
+
+    @abstractmethod
+    def subproblem(self, traj: Trajectory, lin, bounds: StepBounds, radius: float):
+        """The convex program of one step and the map of its solution to the layout's variables."""
+
+
+    # -- one iteration ---------------------------------------------------------------------
+
+    def trial(self, traj: Trajectory, solution: LPSolution) -> Step:
+        """The trajectory a subproblem's solution leads to, its defects and merit."""
+        dq, dv, dtau, dm, _, _ = self.layout.unpack(solution.x)
+        candidate = traj.retract(self.model, self.robot.vp, dq, dv, dtau, dm)
+        defects = self.transcription.defects(candidate)
+        return Step(solution, candidate, defects, self.merit(candidate, defects))
+
+    def predicted(self, phi: float, traj: Trajectory, solution: LPSolution) -> float:
+        """Decrease of the merit the subproblem promises (its objective is the step's model of it)."""
+        return phi - (solution.objective - traj.mass + self.torque_rate_cost(traj.tau))
+
+    def corrected(self, traj, lin, bounds, radius, step: Step, phi: float, predicted: float) -> Step:
+        """Second-order correction: when a step disappoints, the same subproblem with the defects
+        the step really leaves (minus their linear part) pulls it back onto the dynamics."""
+        if phi - step.merit >= GOOD * predicted:
+            return step
+        soc_lin = (step.defects - linear_defects(self.layout, lin, step.x),) + tuple(lin[1:])
+        program, expand = self.subproblem(traj, soc_lin, bounds, radius)
+        soc = expand(solve_lp(program))
+        step.solution.solve_time += soc.solve_time  # the iteration's LP time covers both solves
+        if soc.ok:
+            other = self.trial(traj, soc)
+            if other.merit < step.merit:
+                other.solution.solve_time = step.solution.solve_time
+                return other
+        return step
+
+    def run(self, initial: Trajectory, log=sys.stdout) -> Outcome:
+        """Iterate from ``initial`` until eq 47-49 hold, the trust region collapses, or the cap."""
+        tol, task = self.task.tolerances, self.task
+        self.defect_weight = task.defect_weight
+        traj = replace(initial, tau=initial.tau[: self.layout.tau_knots])
+        t0 = time.perf_counter()
+        lin = self.transcription.linearize(traj)
+        t_lin = time.perf_counter() - t0
+        phi = self.merit(traj, lin[0])
+        radius = task.initial_radius
+        history = []  # merit after each iteration
+        out = Outcome(traj, False, "iteration cap reached")
+        best = traj if self.feasible(traj, lin[0]) else None
+        if log:
+            print(HEADER, file=log, flush=True)
+
+        def record(rec):
+            out.iterations.append(rec)
+            if log:
+                print(_line(rec), file=log, flush=True)
+
+        for it in range(1, task.max_iterations + 1):
+            t1 = time.perf_counter()
+            bounds = self.bounds(traj)
+            program, expand = self.subproblem(traj, lin, bounds, radius)
+            t_build = time.perf_counter() - t1
+            out.lp_size, out.lp_nnz = program.shape, program.nnz
+            sol = expand(solve_lp(program))
+            if not sol.ok:
+                record(IterationRecord(it, traj.mass, np.abs(bounds.end_error).max(), np.abs(lin[0]).max(),
+                                       0.0, 0.0, radius, float("nan"), False, sol.status, sol.solve_time,
+                                       t_lin, t_build))
+                radius *= REJECT_FACTOR
+                t_lin = 0.0
+                if radius < RADIUS_MIN:
+                    out.reason = f"the LP solver reported {sol.status} even for tiny steps"
+                    break
+                continue
+            predicted = self.predicted(phi, traj, sol)
+            step = self.corrected(traj, lin, bounds, radius, self.trial(traj, sol), phi, predicted)
+            dq, dv, dtau, dm, e, nu = self.layout.unpack(step.x)
+            ratio = _ratio(phi - step.merit, predicted, phi)
+            accepted = ratio > ACCEPT
+            change = float(max(np.abs(dq).max(initial=0), np.abs(dv).max(initial=0)))
+            step_ratio = np.abs(np.r_[np.c_[dq, dv][1:].ravel(), dtau.ravel(), dm]) / \
+                (self.scale[self.layout.nx:] * radius)
+            at_boundary = step_ratio.max(initial=0) > 0.99
+            now = step.candidate if accepted else traj
+            end_err = float(np.abs(self.end_error(now)).max())
+            max_def = float(np.abs(step.defects if accepted else lin[0]).max())
+            record(IterationRecord(it, now.mass, end_err, max_def, change, abs(dm), radius, float(ratio),
+                                   bool(accepted), sol.status, step.solution.solve_time, t_lin, t_build))
+            radius = _new_radius(radius, ratio, accepted, at_boundary)
+            t_lin = 0.0
+            if accepted:
+                traj, phi = step.candidate, step.merit
+                feasible = max_def <= tol.defect and end_err <= tol.eps1
+                if feasible and (best is None or traj.mass >= best.mass):
+                    best = traj
+                reason = self.converged(traj, feasible, change, dm, at_boundary)
+                if reason:
+                    out.converged, out.reason = True, reason
+                    break
+                t2 = time.perf_counter()
+                lin = self.transcription.linearize(traj)
+                t_lin = time.perf_counter() - t2
+            elif predicted <= 1e-3 * tol.eps3 and self.feasible(traj, lin[0]):
+                out.converged = True
+                out.reason = (f"stationary: no step within the trust region improves the payload by more "
+                              f"than {1e-3 * tol.eps3:g} kg, and the dynamics are met")
+                break
+            history.append(phi)
+            penalty = phi + traj.mass - self.torque_rate_cost(traj.tau)  # what the end error and defects cost
+            stalled = len(history) > STALL_WINDOW and history[-STALL_WINDOW - 1] - phi < tol.eps3 + 1e-3 * penalty
+            if stalled and not self.feasible(traj, lin[0]) and self.defect_weight < DEFECT_WEIGHT_MAX:
+                # An exact penalty needs a weight above the defects' multipliers: raise it and go on.
+                self.defect_weight *= 10.0
+                phi = self.merit(traj, lin[0])
+                history = [phi]
+                if log:
+                    print(f"      defect weight raised to {self.defect_weight:g}", file=log, flush=True)
+                continue
+            if stalled:
+                out.converged = self.feasible(traj, lin[0])
+                out.reason = (f"eq 49: the payload improved by less than {tol.eps3:g} kg over the last "
+                              f"{STALL_WINDOW} iterations, and the dynamics are met" if out.converged else
+                              f"stalled: the merit improved by less than {tol.eps3:g} over the last "
+                              f"{STALL_WINDOW} iterations while the goal or the dynamics are still missed")
+                break
+            if radius < RADIUS_MIN:
+                out.converged = self.feasible(traj, lin[0])
+                out.reason = ("the trust region shrank below 1e-6 of the variable scales: no step improves "
+                              "the merit, so the trajectory is stationary"
+                              if out.converged else
+                              "the trust region collapsed before the dynamics could be met")
+                break
+        out.last = traj
+        if out.converged or best is None:
+            out.trajectory, out.feasible = traj, out.converged
+        else:  # never less than found: the best iterate that meets the dynamics
+            out.trajectory, out.feasible = best, True
+        return out
+
+    def converged(self, traj: Trajectory, feasible: bool, change: float, dm: float, at_boundary: bool) -> str:
+        """Why an accepted iterate ends the iteration, or '' to go on."""
+        tol = self.task.tolerances
+        if feasible and change <= tol.eps2 and abs(dm) <= tol.eps3 and not at_boundary:   # eq 47-49
+            return "eq 47-49 hold and the dynamics are met"
+        if feasible and not self.relax and traj.mass >= self.problem.payload_bound - 1e-9:
+            return ("the payload reached the static capacity of the end points (the final constraint of "
+                    "section 4) and the dynamics are met")
+        return ""
+
+
+def _ratio(actual: float, predicted: float, phi: float) -> float:
+    """Actual over predicted decrease of the merit, guarded where both vanish."""
+    scale = 1e-12 * max(1.0, abs(phi))
+    return actual / predicted if predicted > scale else (1.0 if actual >= -scale else 0.0)
+
+
+def _new_radius(radius: float, ratio: float, accepted: bool, at_boundary: bool) -> float:
+    """The trust region after a step: shrunk on a rejected or poor step, grown on a good one
+    that reached its boundary."""
+    if not accepted:
+        return radius * REJECT_FACTOR
+    if ratio < POOR:
+        return radius * POOR_FACTOR
+    if ratio > GOOD and at_boundary:
+        return min(GROW_FACTOR * radius, RADIUS_MAX)
+    return radius
+
+
+def record_dict(r: IterationRecord) -> dict:
+    return asdict(r)

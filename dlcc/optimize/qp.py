@@ -1,0 +1,84 @@
+"""The regularized step: the paper's LP with a torque-rate price and a proximal term, as a QP.
+
+The LP of one iteration (eq 28-46) picks a vertex; where a joint hardly matters to the payload
+its optimal face is flat, and the LP leaves that joint's torque anywhere on it, so the torque
+zigzags from knot to knot between its bounds (a drive cannot follow it, and between the knots
+the motion breaks the torque-speed line) and every step wanders along the face. Two quadratic
+terms, solved by Clarabel with the same rows, remove both:
+
+    min  -dm + R'(tau) dtau + 1/2 dtau' R'' dtau + rho/2 |dz / s|^2 + W e + w_d sum nu
+
+- ``R(tau) = w/2 sum ((tau_{j+1} - tau_j)/K1)^2`` prices each torque's changes between knots; it is
+  part of the merit, so it moves the optimum by a measured, small share of the payload;
+- ``rho/2 |dz / s|^2`` (``s`` the trust-region scales) damps the step along flat directions; it
+  vanishes at a fixed point, so it changes the path, not the answer.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..problem import Problem
+from ..trajectory import Trajectory
+from .method import Method
+from .transcription import StepBounds, build_lp
+
+TORQUE_RATE_WEIGHT = 1e-4   # w per (K1)^2 of torque change between neighbouring knots, per kg of capacity
+PROXIMAL_WEIGHT = 1e-4      # rho, per squared trust-region scale of each step variable
+
+
+def torque_rate_terms(tau: np.ndarray, K1: np.ndarray, weight: float, column0: int, size: int):
+    """Gradient and Hessian of ``R(tau) = w/2 sum ((tau_{j+1} - tau_j)/K1)^2`` over the layout's
+    torque columns (knot-major from ``column0``).
+
+    Returns:
+        (size,) gradient and (size x size) CSC Hessian (tridiagonal per joint).
+    """
+    K, n = tau.shape
+    w = weight / K1**2
+    d = np.diff(tau, axis=0) * w
+    g = np.zeros_like(tau)
+    g[:-1] -= d
+    g[1:] += d
+    grad = np.zeros(size)
+    grad[column0: column0 + K * n] = g.ravel()
+    col = column0 + np.arange(K * n).reshape(K, n)
+    ends = np.full(K, 2.0)
+    ends[[0, -1]] = 1.0
+    diag = (ends[:, None] * w).ravel()
+    off = np.broadcast_to(-w, (K - 1, n)).ravel()
+    rows = np.r_[col.ravel(), col[:-1].ravel(), col[1:].ravel()]
+    cols = np.r_[col.ravel(), col[1:].ravel(), col[:-1].ravel()]
+    H = sp.csc_matrix((np.r_[diag, off, off], (rows, cols)), shape=(size, size))
+    return grad, H
+
+
+class RegularizedQP(Method):
+    """The regularized method on one :class:`Problem` (the default, ``--method qp``).
+
+    Args:
+        torque_rate_weight: ``w`` of ``R`` per (K1)^2 and kg of capacity; None for the default.
+        proximal_weight: ``rho``; None for the default.
+    """
+
+    name = "qp"
+
+    def __init__(self, problem: Problem, torque_rate_weight: float | None = None,
+                 proximal_weight: float | None = None):
+        super().__init__(problem)
+        weight = TORQUE_RATE_WEIGHT if torque_rate_weight is None else torque_rate_weight
+        self.torque_rate_weight = weight * self.scale[-1]
+        rho = PROXIMAL_WEIGHT if proximal_weight is None else proximal_weight
+        step_scale = np.ones(self.layout.size)
+        step_scale[: self.layout.e] = self.scale
+        self.proximal = sp.diags(np.where(np.arange(self.layout.size) < self.layout.e,
+                                          rho / step_scale**2, 0.0), format="csc")
+
+    def subproblem(self, traj: Trajectory, lin, bounds: StepBounds, radius: float):
+        lp = build_lp(self.layout, traj, lin, bounds, radius)
+        grad, H = torque_rate_terms(traj.tau, self.K1, self.torque_rate_weight, self.layout.tau,
+                                    self.layout.size)
+        lp.c = lp.c + grad
+        lp.P = sp.triu(H + self.proximal, format="csc")
+        return lp, lambda sol: sol

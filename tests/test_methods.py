@@ -1,0 +1,89 @@
+"""The methods on the dynamics-limited PUMA task: smooth torques that verify, and a run stopped
+early that reports the best motion it found that meets the dynamics (never 0 kg)."""
+
+import numpy as np
+import pytest
+
+from dlcc import solve
+from dlcc.optimize import make_method
+from dlcc.optimize.qp import torque_rate_terms
+from dlcc.problem import resolve
+from dlcc.robot import load_robot
+from dlcc.task import load_task
+from dlcc.verify import verify
+
+from conftest import PUMA, TASKS
+
+
+def _variation(result, joint):
+    """Sum over the knots of a joint's torque changes, in units of its K1."""
+    tau = np.asarray(result.trajectory[f"tau_{joint}"])
+    return np.abs(np.diff(tau)).sum() / result.problem["actuators"][joint]["K1"]
+
+
+@pytest.fixture(scope="module")
+def dynamics_limited():
+    return solve(str(PUMA), TASKS / "puma_dynamics.yaml", log=None)
+
+
+def test_torques_do_not_chatter_and_verify_between_knots(dynamics_limited):
+    """Each planned joint's torque changes sum to at most 8 K1, and the torque the motion needs
+    between the knots stays within 0.5% of K1 of its torque-speed line."""
+    r = dynamics_limited
+    assert r.converged and r.problem["method"] == "qp"
+    for joint in r.problem["planned"]:
+        assert _variation(r, joint) <= 8.0, joint
+    assert r.verification["torque_violation"]["percent_of_K1"] <= 0.5
+    assert r.verification["interval_position_error"] < 1e-6
+
+
+def test_the_torque_rate_price_costs_little_payload(dynamics_limited):
+    """The regularized method's payload is within 0.5% of the paper's ILP's on the same task,
+    and the track still decides it: the payload stays below the static capacity."""
+    ilp = solve(str(PUMA), TASKS / "puma_dynamics.yaml", log=None, check=False, method="ilp")
+    assert ilp.converged
+    assert dynamics_limited.payload_kg == pytest.approx(ilp.payload_kg, rel=5e-3)
+    assert dynamics_limited.payload_kg < 0.8 * min(dynamics_limited.static_capacity_kg.values())
+
+
+def test_torque_rate_terms_match_the_function():
+    """Gradient and Hessian of R against finite differences of R itself."""
+    rng = np.random.default_rng(3)
+    tau, K1, w = rng.normal(size=(6, 2)), np.array([2.0, 5.0]), 0.7
+    R = lambda t: 0.5 * w * np.sum((np.diff(t, axis=0) / K1) ** 2)
+    g, H = torque_rate_terms(tau, K1, w, 3, 3 + tau.size + 2)
+    step = rng.normal(size=tau.shape)
+    x = np.zeros(H.shape[0])
+    x[3: 3 + tau.size] = step.ravel()
+    assert g @ x == pytest.approx((R(tau + 1e-6 * step) - R(tau - 1e-6 * step)) / 2e-6, rel=1e-6)
+    assert x @ (H @ x) == pytest.approx(2 * (R(tau + step) - R(tau) - g @ x), rel=1e-9)
+
+
+@pytest.mark.parametrize("method, cap", [("qp", 30), ("ilp", 50)])
+def test_a_capped_run_reports_its_best_feasible_payload(method, cap):
+    """Stopped by the iteration cap, a run is not converged (exit 1) and reports the largest
+    payload among its iterates that meet the dynamics and the goal, verified by re-simulation."""
+    task = load_task(TASKS / "puma_dynamics.yaml")
+    task.max_iterations = cap
+    r = solve(str(PUMA), task, log=None, method=method)
+    assert r.status == "not_converged" and not r.converged and r.exit_code == 1
+    tol = task.tolerances
+    feasible = [it["payload_kg"] for it in r.iterations
+                if it["accepted"] and it["max_defect"] <= tol.defect and it["end_error"] <= tol.eps1]
+    assert feasible, "the test needs a run that meets the dynamics within the cap"
+    assert r.payload_kg == pytest.approx(max(feasible), rel=1e-12) and r.payload_kg > 5.0
+    assert r.verification["interval_position_error"] < 1e-6
+    assert r.verification["torque_violation"]["percent_of_K1"] <= 1.0
+    assert "not converged" in r.message and f"{r.payload_kg:.4f} kg" in r.message
+    again = verify(r)  # the saved trajectory carries that payload
+    assert again["torque_violation"]["percent_of_K1"] <= 1.0
+
+
+def test_unknown_method_is_refused():
+    """A method name that does not exist is an input error naming the ones that do."""
+    from dlcc.errors import InputError
+
+    task = load_task(TASKS / "puma_shoulder_origin.yaml")
+    problem = resolve(load_robot(str(PUMA), task), task)
+    with pytest.raises(InputError, match="qp, ilp"):
+        make_method(problem, "newton")
