@@ -94,6 +94,11 @@ def solve_lp(lp: LP, tol: float = 1e-9) -> LPSolution:
     settings.verbose = False
     settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = tol
     settings.max_iter = 400
+    if lp.P is not None:
+        # Ruiz equilibration of the KKT matrix mixes the tiny quadratic terms with the rows of
+        # weight 1e4 and stalls the QP (270 iterations, AlmostSolved, on the UR5 task); the rows
+        # are already scaled as rates, and without it the QP takes about 22.
+        settings.equilibrate_enable = False
     n = lp.A.shape[1]
     cones = [clarabel.ZeroConeT(lp.n_eq), clarabel.NonnegativeConeT(lp.n_ineq)]
     P = lp.P if lp.P is not None else sp.csc_matrix((n, n))
