@@ -82,15 +82,15 @@ def _solve(args) -> int:
 
 def _verify(out: Path) -> int:
     from .result import load_result
-    from .verify import summary, verify
+    from .verify import record_verification, summary, verify
 
     result = load_result(out)
     if not result.trajectory:
         raise _usage(f'"{out}" holds a result without a trajectory ({result.status}); nothing to verify.')
-    result.verification = verify(result)
+    record_verification(result, verify(result))
     result.save(out)
     print(summary(result.verification))
-    return EXIT_OK
+    return EXIT_OK if result.verified else EXIT_INFEASIBLE
 
 
 class _UsageError(DlccError):

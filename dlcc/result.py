@@ -23,7 +23,10 @@ class Result:
 
     Attributes:
         payload_kg: The largest payload found (0 when infeasible).
-        status: "converged", "infeasible" or "not_converged".
+        status: "converged", "not_verified" (converged, but a verification check fails),
+            "infeasible" or "not_converged".
+        verified: Whether every check of :mod:`dlcc.verify` passes (None when not verified).
+        failed_checks: The checks that fail, one sentence each.
         message: One paragraph: what was found, or the diagnosis.
         trajectory: Optimal trajectory table, column name -> values at the knots.
         initial_trajectory: The initial guess in the same columns.
@@ -44,16 +47,19 @@ class Result:
     trajectory: dict = field(default_factory=dict)
     initial_trajectory: dict = field(default_factory=dict)
     verification: dict | None = None
+    verified: bool | None = None
+    failed_checks: list = field(default_factory=list)
 
     @property
     def exit_code(self) -> int:
-        return 0 if self.converged else 1
+        """0 only for a converged result that is not known to fail verification."""
+        return 0 if self.converged and self.verified is not False else 1
 
     def summary(self) -> dict:
         """Everything but the trajectory tables (the content of result.json)."""
         keys = ("payload_kg", "initial_payload_kg", "initial_violation", "static_capacity_kg",
                 "converged", "status", "message", "diagnosis", "iterations", "wall_time_s", "lp",
-                "problem", "verification")
+                "problem", "verification", "verified", "failed_checks")
         return {k: getattr(self, k) for k in keys}
 
     def save(self, out_dir) -> Path:
@@ -115,6 +121,7 @@ def load_result(out_dir) -> Result:
     init = read_table(out / INITIAL_FILE) if (out / INITIAL_FILE).is_file() else {}
     fields = {k: data.get(k) for k in Result.__dataclass_fields__ if k not in ("trajectory", "initial_trajectory")}
     fields["lp"] = fields["lp"] or {}
+    fields["failed_checks"] = fields["failed_checks"] or []
     return Result(**fields, trajectory=traj, initial_trajectory=init)
 
 

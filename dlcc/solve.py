@@ -16,7 +16,7 @@ from .result import Result
 from .robot import load_robot
 from .task import Task, load_task
 from .trajectory import Trajectory
-from .verify import summary, verify
+from .verify import record_verification, summary, verify
 
 
 def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: str | None = None,
@@ -100,8 +100,13 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
         diagnosis=diagnosis, trajectory=trajectory_table(problem, traj),
         initial_trajectory=initial_table(problem, guess))
     if check and outcome.feasible:
-        result.verification = verify(result, problem)
+        record_verification(result, verify(result, problem))
         say(summary(result.verification))
+        if result.converged and not result.verified:
+            result.status = "not_verified"
+            result.message += (". It does not verify, so it is not called solved: "
+                               + "; ".join(result.failed_checks))
+            say(f"not verified: {'; '.join(result.failed_checks)}")
     return result
 
 

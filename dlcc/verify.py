@@ -28,6 +28,10 @@ from .robot import load_robot
 
 SAMPLES = 8          # evaluation points per interval for the torque check
 RTOL = ATOL = 1e-10  # re-simulation tolerances
+TORQUE_TOLERANCE = 0.5     # % of K1 a torque may leave its torque-speed line along the motion
+LIMIT_TOLERANCE = 1e-6     # m or rad past a joint limit
+DRIFT_TOLERANCE = 1e-3       # m or rad: the intervals' misses of the next knot, summed over the motion
+DRIFT_RATE_TOLERANCE = 1e-2  # m/s or rad/s, the same for the velocities
 
 
 def problem_of(result: Result) -> Problem:
@@ -127,6 +131,8 @@ def resimulate(result: Result, problem: Problem) -> dict:
         "payload_position_error_m": float(np.linalg.norm(ee)),
         "interval_position_error": float(np.abs(local[:, :n]).max()),
         "interval_velocity_error": float(np.abs(local[:, n:]).max()),
+        "interval_position_drift": float(np.abs(local[:, :n]).max(axis=1).sum()),
+        "interval_velocity_drift": float(np.abs(local[:, n:]).max(axis=1).sum()),
         "open_loop_rate_per_s": growth,
         "open_loop_growth": float(np.exp(growth * problem.task.time)),
         "samples_per_interval": SAMPLES,
@@ -204,6 +210,36 @@ def verify(result: Result, problem: Problem | None = None) -> dict:
     return {**resimulate(result, problem), **interpolated_check(result, problem)}
 
 
+def failed_checks(v: dict) -> list[str]:
+    """The checks a verification fails, one sentence each (empty: the robot can do it).
+
+    The open-loop end error is not among them: on an open-loop unstable arm it grows like
+    ``open_loop_growth`` whatever the transcription. The intervals' misses of the next knot,
+    summed without that growth, say whether the returned knots are a motion the torques produce.
+    """
+    failed = []
+    tv, jl = v["torque_violation"], v["joint_limit_violation"]
+    if tv["percent_of_K1"] > TORQUE_TOLERANCE:
+        failed.append(f"torque: the {tv['joint']} joint needs {tv['percent_of_K1']:.2f}% of K1 more than its "
+                      f"torque-speed line allows at t = {tv['time_s']:.3f} s (tolerance {TORQUE_TOLERANCE:g}%)")
+    if jl["max"] > LIMIT_TOLERANCE:
+        failed.append(f"limits: the {jl['joint']} joint passes its limit by {jl['max']:.3g} at t = "
+                      f"{jl['time_s']:.3f} s")
+    drift, rate = v["interval_position_drift"], v["interval_velocity_drift"]
+    if drift > DRIFT_TOLERANCE or rate > DRIFT_RATE_TOLERANCE:
+        failed.append(f"dynamics: the torques do not produce the returned knots; each interval's flow misses the "
+                      f"next knot, by {drift:.2g} m or rad and {rate:.2g} m/s or rad/s summed over the motion "
+                      f"(tolerances {DRIFT_TOLERANCE:g} and {DRIFT_RATE_TOLERANCE:g}); use more knots or rk4")
+    return failed
+
+
+def record_verification(result: Result, v: dict) -> None:
+    """Store a verification in ``result`` with its verdict."""
+    result.verification = v
+    result.failed_checks = failed_checks(v)
+    result.verified = not result.failed_checks
+
+
 def summary(v: dict) -> str:
     """Three lines for the terminal."""
     tv, jl = v["torque_violation"], v["joint_limit_violation"]
@@ -218,4 +254,9 @@ def summary(v: dict) -> str:
             f"over the motion)\n"
             f"verification: per interval, the re-simulation departs from the returned knots by "
             f"{v['interval_position_error']:.2e} (positions) and {v['interval_velocity_error']:.2e} (velocities)\n"
-            f"verification: along the motion the torques produce, {torque}; {limits}")
+            f"verification: along the motion the torques produce, {torque}; {limits}\n"
+            + (f"verification failed: {'; '.join(failed_checks(v))}" if failed_checks(v) else
+               "verification passed: the torques drive the robot along the returned knots within its "
+               "torque-speed lines and joint limits"
+               + (" (the open-loop end error only reflects the arm's instability)"
+                  if v["open_loop_growth"] > 1e3 else "")))

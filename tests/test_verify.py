@@ -49,3 +49,42 @@ def test_default_transcription_meets_the_paper_task(solved):
     assert v["max_position_error"] < 1e-3 and v["payload_position_error_m"] < 1e-3
     assert v["torque_violation"]["percent_of_K1"] < 0.5
     assert v["interval_position_error"] < 1e-6
+
+
+def test_exit_zero_only_for_a_verified_result(solved):
+    """The feasible paper task verifies (verified, no failed check); dlcc verify exits 0 on it."""
+    import json
+
+    from dlcc.cli import main
+
+    r = json.loads((solved / "result.json").read_text())
+    assert r["verified"] is True and r["failed_checks"] == [] and r["status"] == "converged"
+    assert main(["verify", str(solved)]) == 0
+
+
+def test_a_result_that_does_not_verify_exits_one(tmp_path):
+    """Explicit Euler on the paper task at 25 knots converges, but the torques it returns do not
+    produce its own knots (each interval's flow misses the next knot): exit 1, the check named."""
+    from dlcc.cli import main
+
+    from conftest import PUMA, TASKS
+
+    code = main(["solve", str(PUMA), str(TASKS / "puma_shoulder_origin.yaml"), "--transcription", "euler",
+                 "--knots", "25", "--out", str(tmp_path), "--quiet", "--no-plots", "--no-html"])
+    import json
+
+    r = json.loads((tmp_path / "result.json").read_text())
+    assert code == 1 and r["converged"] and r["status"] == "not_verified" and r["verified"] is False
+    assert any(c.startswith("dynamics:") for c in r["failed_checks"])
+    assert r["verification"]["interval_position_error"] > 1e-3
+    assert main(["verify", str(tmp_path)]) == 1
+
+
+def test_dlcc_verify_exits_one_on_an_overstated_payload(cart, tmp_path):
+    """A saved cart result whose payload was raised from 10 to 15 kg fails dlcc verify (exit 1)."""
+    from dlcc.cli import main
+
+    wrong = copy.deepcopy(cart)
+    wrong.payload_kg = 15.0
+    wrong.save(tmp_path)
+    assert main(["verify", str(tmp_path)]) == 1
