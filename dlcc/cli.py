@@ -9,11 +9,12 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import tempfile
 from pathlib import Path
 
 from .errors import DlccError
 from .optimize import METHODS
-from .task import TRANSCRIPTIONS
+from .task import TRANSCRIPTIONS, check_knots
 
 EXIT_OK, EXIT_INFEASIBLE, EXIT_INPUT = 0, 1, 2
 
@@ -55,11 +56,17 @@ def _parser() -> argparse.ArgumentParser:
 def _solve(args) -> int:
     from .solve import solve
 
-    if args.knots is not None and args.knots < 2:
-        raise _usage(f"--knots must be at least 2, found {args.knots}.")
+    if args.knots is not None:
+        check_knots(args.knots, "--knots")
+    created = _writable_folder(Path(args.out))
     log = None if args.quiet else sys.stdout
-    result = solve(args.model, args.task, log=log, knots=args.knots, transcription=args.transcription,
-                   formulation=args.formulation, method=args.method)
+    try:
+        result = solve(args.model, args.task, log=log, knots=args.knots, transcription=args.transcription,
+                       formulation=args.formulation, method=args.method)
+    except BaseException:
+        if created and not any(created.iterdir()):
+            created.rmdir()  # bad input writes nothing
+        raise
     if args.quiet:
         print(result.message)
     out = result.save(Path(args.out))
@@ -78,6 +85,21 @@ def _solve(args) -> int:
 
         serve(out, open_browser=args.open)
     return result.exit_code
+
+
+def _writable_folder(out: Path) -> Path | None:
+    """Check before solving that ``out`` is a folder dlcc can write; returns it if it was created."""
+    if out.exists() and not out.is_dir():
+        raise _usage(f'output path "{out}" exists and is not a folder; pass a folder for --out.')
+    created = None if out.exists() else out
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = tempfile.NamedTemporaryFile(dir=out, prefix=".dlcc-probe-")
+        probe.close()
+    except OSError as exc:
+        raise _usage(f'cannot write the output folder "{out}" ({exc.strerror}); pass a folder you can '
+                     "write with --out.") from None
+    return created
 
 
 def _verify(out: Path) -> int:

@@ -21,6 +21,8 @@ from .errors import InputError
 AXES = ("x", "y", "z")
 PROFILES = ("quintic", "cubic")
 TRANSCRIPTIONS = ("rk4", "trapezoidal", "euler")
+MAX_MAGNITUDE = 1e9   # no time, torque, weight or position of a task comes near it
+MAX_KNOTS = 10000     # 800 knots resolve the dynamics-limited payload to 0.01%
 TOP_KEYS = {"description", "xacro_args", "payload_frame", "time", "knots", "joints", "start", "goal",
             "actuators", "limits", "tolerances", "weights", "max_iterations", "trust_region",
             "initial_guess", "transcription"}
@@ -90,6 +92,15 @@ _OPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
         ast.Div: operator.truediv, ast.Pow: operator.pow, ast.USub: operator.neg, ast.UAdd: operator.pos}
 
 
+def check_knots(knots, where: str) -> None:
+    """A knot count m: a whole number from 2 to MAX_KNOTS."""
+    if isinstance(knots, bool) or not isinstance(knots, int) or knots < 2:
+        raise InputError(f"{where}: expected a whole number of at least 2, found {knots!r}.")
+    if knots > MAX_KNOTS:
+        raise InputError(f"{where}: {knots} knots is more than {MAX_KNOTS}; the LP and its linearization grow "
+                         f"with the knots, and 800 already resolve the payload to 0.01%. Use fewer knots.")
+
+
 def number(value, where: str) -> float:
     """A float from a YAML scalar: a number or an arithmetic expression in ``pi`` ("2*pi/5 - pi")."""
     if isinstance(value, bool):
@@ -102,6 +113,9 @@ def number(value, where: str) -> float:
         raise InputError(f"{where}: expected a number, found {value!r}.")
     if not math.isfinite(x):
         raise InputError(f"{where}: expected a finite number, found {value!r}; give a real value.")
+    if abs(x) > MAX_MAGNITUDE:
+        raise InputError(f"{where}: {value!r} is beyond any physical value this task can hold (at most "
+                         f"{MAX_MAGNITUDE:g} in SI units); give the real value.")
     return x
 
 
@@ -183,8 +197,7 @@ def parse_task(raw, source: str = "<task>") -> Task:
     if T <= 0:
         raise InputError(f"time: the motion time must be positive, found {T} s.")
     knots = raw["knots"]
-    if isinstance(knots, bool) or not isinstance(knots, int) or knots < 2:
-        raise InputError(f"knots: expected a whole number of at least 2, found {knots!r}.")
+    check_knots(knots, "knots")
 
     joints = _mapping(raw["joints"], "joints")
     bad = set(joints) - {"planned", "prescribed", "locked"}

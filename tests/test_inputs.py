@@ -35,6 +35,9 @@ CASES = {
     "unknown key": (lambda t: edited(t, speed=3), "unknown key"),
     "bad expression": (lambda t: edited(t, time="2*pie"), "not a number"),
     "bad W length": (lambda t: edited(t, weights={"W": [1.0, 2.0]}), "give one number, or 6"),
+    "huge time": (lambda t: edited(t, time=1e308), "beyond any physical value"),
+    "huge K1": (lambda t: edited(t, actuators={"track": {"K1": 1e308, "K2": 6.15}}), "beyond any physical value"),
+    "too many knots": (lambda t: edited(t, knots=100_000_000), "more than 10000"),
 }
 
 
@@ -76,3 +79,22 @@ def test_cartesian_axes_must_match_planned_joints(tmp_path, capsys):
             "start": {"joints": {"rail": 0.0}}, "goal": {"position": [1.0, 0.0, 0.1]}}
     code, err, out = run(tmp_path, capsys, MODELS / "cart.urdf", write_task(tmp_path, task))
     assert code == 2 and "J_a must be square" in err and not out.exists()
+
+
+def test_unwritable_output_folder_is_refused_before_solving(tmp_path, capsys):
+    """An --out folder that cannot be made is named before any work is done (exit 2)."""
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    code = main(["solve", str(PUMA), str(TASKS / "puma_shoulder_origin.yaml"), "--out", str(blocker / "x"),
+                 "--quiet"])
+    captured = capsys.readouterr()
+    assert code == 2 and "cannot write the output folder" in captured.err and "Traceback" not in captured.err
+    assert "payload" not in captured.out  # refused before the solve
+
+
+def test_too_many_knots_on_the_command_line(tmp_path, capsys):
+    """--knots beyond the cap is refused with the reason (exit 2), and no folder is left."""
+    out = tmp_path / "out"
+    code = main(["solve", str(PUMA), str(TASKS / "puma_shoulder_origin.yaml"), "--knots", "100000000",
+                 "--out", str(out), "--quiet"])
+    assert code == 2 and "more than 10000" in capsys.readouterr().err and not out.exists()
