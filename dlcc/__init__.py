@@ -2,11 +2,44 @@
 
 ``dlcc.solve(model, task) -> Result`` computes the heaviest payload a robot carries between two
 rest states in a given time within its actuators' torque-speed lines, and the trajectory.
+
+``solve``, ``Result`` and ``load_result`` load on first use (PEP 562), so ``import dlcc`` and the
+command line's argument parsing do not import Pinocchio, SciPy or the solvers.
 """
 
+import sys
+import types
+
 from .errors import DlccError, InputError, SolverError
-from .result import Result, load_result
-from .solve import solve
 
 __all__ = ["solve", "Result", "load_result", "DlccError", "InputError", "SolverError"]
 __version__ = "0.1.0"
+
+_LAZY = {"solve": "solve", "Result": "result", "load_result": "result"}  # name -> submodule
+
+
+def __getattr__(name):
+    if name not in _LAZY:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))
+
+
+class _Package(types.ModuleType):
+    """The package module: ``dlcc.solve`` stays the function when the submodule of the same
+    name is imported (which binds the submodule on its package)."""
+
+    def __setattr__(self, name, value):
+        if name == "solve" and isinstance(value, types.ModuleType):
+            value = value.solve
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package
