@@ -6,11 +6,14 @@ import os
 import xml.dom.minidom
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pinocchio as pin
 
 from .errors import InputError
+
+if TYPE_CHECKING:
+    import pinocchio as pin
 
 #: Joint types whose configuration is a plain scalar (so a box limit is linear in it).
 SCALAR_JOINTS = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned",
@@ -123,6 +126,8 @@ def load_robot(model_path, task) -> Robot:
         model_path: Path of the ``.urdf`` or ``.xacro`` file.
         task: A validated :class:`dlcc.task.Task`.
     """
+    import pinocchio as pin  # here: the viewers read URDFs through this module without Pinocchio
+
     urdf = render_urdf(model_path, task.xacro_args)
     try:
         full = pin.buildModelFromXML(urdf)

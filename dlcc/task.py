@@ -13,9 +13,6 @@ import operator
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
-import yaml
-
 from .errors import InputError
 
 AXES = ("x", "y", "z")
@@ -182,6 +179,8 @@ def _endpoint(raw, where: str) -> Endpoint:
 
 def parse_task(raw, source: str = "<task>") -> Task:
     """Validate a task given as a mapping (parsed YAML) and return a :class:`Task`."""
+    import numpy as np  # here, not at the top: the command line imports this module to parse arguments
+
     if not isinstance(raw, dict):
         raise InputError(f"{source}: a task file must be a YAML mapping, found {type(raw).__name__}.")
     extra = set(raw) - TOP_KEYS
@@ -289,6 +288,8 @@ def parse_task(raw, source: str = "<task>") -> Task:
 
 def load_task(path) -> Task:
     """Read and validate a task YAML file."""
+    import yaml  # here, not at the top: the command line imports this module to parse arguments
+
     path = Path(path)
     if not path.is_file():
         raise InputError(f'task file "{path}" does not exist; pass the path of a task YAML file.')
