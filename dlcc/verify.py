@@ -18,8 +18,6 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
-from scipy.integrate import solve_ivp
-from scipy.interpolate import CubicHermiteSpline
 
 from .kinematics import payload_position, set_joint
 from .problem import Problem, resolve, task_from_description
@@ -61,11 +59,62 @@ class _Motion:
 
 
 def _torque_function(result: Result, problem: Problem):
-    t = np.asarray(result.trajectory["time"])
-    tau = np.column_stack([result.trajectory[f"tau_{n}"] for n in problem.robot.planned])
+    """The returned planned torques at any time (scalar or array): held over each interval for
+    Euler, linear between the knots otherwise."""
+    t = np.asarray(result.trajectory["time"], float)
+    tau = np.column_stack([result.trajectory[f"tau_{n}"] for n in problem.robot.planned]).astype(float)
+    last = len(t) - 2
     if result.problem.get("transcription", "euler") == "euler":
-        return lambda s: tau[min(np.searchsorted(t, s, side="right") - 1, len(t) - 2)]
-    return lambda s: np.array([np.interp(s, t, tau[:, i]) for i in range(tau.shape[1])])
+        return lambda s: tau[np.minimum(np.searchsorted(t, s, side="right") - 1, last)]
+    slope = (tau[1:] - tau[:-1]) / (t[1:] - t[:-1])[:, None]
+
+    def linear(s):  # np.interp of each column, to the bit, for all columns at once
+        if np.ndim(s) == 0:
+            if s >= t[-1] or s < t[0]:
+                return tau[-1] if s >= t[-1] else tau[0]
+            j = int(np.searchsorted(t, s, side="right")) - 1
+            return slope[j] * (s - t[j]) + tau[j]
+        j = np.clip(np.searchsorted(t, s, side="right") - 1, 0, last)
+        value = slope[j] * (s - t[j])[:, None] + tau[j]
+        value[s >= t[-1]], value[s < t[0]] = tau[-1], tau[0]
+        return value
+
+    return linear
+
+
+class _Rates:
+    """The integrator's right-hand side: planned ``(qd, qdd)`` at time ``s`` and planned state
+    ``y = (q_p - q_p(0), qd_p)``, prescribed joints on their profile, the returned torques
+    applied. One state per call (the accelerations as :meth:`Dynamics.accelerations` computes
+    them, without its batching), or a batch of states through :meth:`many`."""
+
+    def __init__(self, result: Result, problem: Problem):
+        robot = problem.robot
+        self.motion, self.dyn = _Motion(problem), problem.dynamics
+        self.torque = _torque_function(result, problem)
+        self.mass = float(result.payload_kg)
+        self.n, self.vp, self.vr, self.nv = robot.n, robot.vp, robot.vr, robot.model.nv
+        self.ix = np.ix_(self.vp, self.vp)
+
+    def __call__(self, s, y):
+        n, dyn = self.n, self.dyn
+        qr, vr, ar = (a[0] for a in self.motion.prescribed(np.array([s])))
+        q = self.motion.configuration(y[:n], qr)
+        v, a0 = np.zeros(self.nv), np.zeros(self.nv)
+        v[self.vp], v[self.vr], a0[self.vr] = y[n:], vr, ar
+        dyn.set_payload(self.mass)
+        M = pin.crba(dyn.model, dyn.data, q)[self.ix]
+        bias = pin.rnea(dyn.model, dyn.data, q, v, a0)[self.vp]
+        return np.concatenate((y[n:], np.linalg.solve(M, self.torque(s) - bias)))
+
+    def many(self, s, Y):
+        """Rates at times ``s`` (N,) and states ``Y`` (N, 2n), as rows of :meth:`__call__`."""
+        n = self.n
+        qr, vr, ar = self.motion.prescribed(s)
+        Q = np.array([self.motion.configuration(y[:n], r) for y, r in zip(Y, qr)])
+        V = np.zeros((len(s), self.nv))
+        V[:, self.vp], V[:, self.vr] = Y[:, n:], vr
+        return np.hstack([Y[:, n:], self.dyn.accelerations(Q, V, self.torque(s), ar, self.mass)])
 
 
 def _planned_state(result: Result, problem: Problem):
@@ -83,19 +132,13 @@ def resimulate(result: Result, problem: Problem) -> dict:
     ``exp(lambda_max * T)``, so the per-interval check (each interval started from the returned
     knot state) measures the transcription's own accuracy.
     """
-    robot, dyn = problem.robot, problem.dynamics
+    from scipy.integrate import solve_ivp  # here: SciPy's integrators take a while to import
+
+    robot = problem.robot
     motion = _Motion(problem)
-    torque = _torque_function(result, problem)
+    rhs = _Rates(result, problem)
     n = robot.n
     mass = float(result.payload_kg)
-
-    def rhs(s, y):
-        qr, vr, ar = (a[0] for a in motion.prescribed(np.array([s])))
-        q = motion.configuration(y[:n], qr)
-        v = np.zeros(robot.model.nv)
-        v[robot.vp], v[robot.vr] = y[n:], vr
-        a = dyn.accelerations(q[None], v[None], torque(s)[None], ar[None], mass)[0]
-        return np.r_[y[n:], a]
 
     def step(j, y, dense=False):  # interval by interval: the torque may jump at the knots
         return solve_ivp(rhs, (t[j], t[j + 1]), y, method="DOP853", rtol=RTOL, atol=ATOL, dense_output=dense)
@@ -113,7 +156,7 @@ def resimulate(result: Result, problem: Problem) -> dict:
         times.append(s)
         states.append(own.sol(s).T)
     times, states = np.concatenate(times + [t[-1:]]), np.vstack(states + [X[-1:]])
-    rates = np.array([rhs(si, yi) for si, yi in zip(times, states)])
+    rates = rhs.many(times, states)
     flown = _bounds_check(problem, mass, times, states[:, :n] + _start(result, problem), states[:, n:],
                           rates[:, n:])
     qr, _, _ = (a[0] for a in motion.prescribed(np.array([t[-1]])))
@@ -194,6 +237,8 @@ def _bounds_check(problem: Problem, mass: float, s, q_p, v_p, a_p) -> dict:
 
 def interpolated_check(result: Result, problem: Problem, samples: int = SAMPLES) -> dict:
     """The same check on the knots joined by cubic Hermite splines (positions and velocities)."""
+    from scipy.interpolate import CubicHermiteSpline  # here: slow to import, used only here
+
     tr, robot = result.trajectory, problem.robot
     t = np.asarray(tr["time"])
     spline = CubicHermiteSpline(t, np.column_stack([tr[f"q_{n}"] for n in robot.planned]),
