@@ -2,7 +2,8 @@
 
 :func:`write_html` writes a self-contained page (the viewer's JavaScript and the scene are
 inlined, so it opens offline from disk); :func:`serve` plays the same scene from a local Meshcat
-server. Both draw through :func:`draw`, so they show the same thing.
+server. Both draw through :func:`draw`, so they show the same thing. The page needs no server:
+:class:`StaticWindow` keeps the scene as Meshcat's server would and writes the page it would.
 """
 
 from __future__ import annotations
@@ -21,7 +22,10 @@ import meshcat.geometry as mg
 import meshcat.transformations as mtf
 import numpy as np
 import pinocchio as pin
+import umsgpack  # Meshcat's own message packer (one of its dependencies)
 from meshcat.animation import Animation
+from meshcat.servers.tree import SceneTree, find_node, walk
+from meshcat.servers.zmqserver import VIEWER_ROOT, create_command
 
 from ..errors import InputError
 from ..result import Result, load_result, write_atomic
@@ -267,6 +271,79 @@ def _place_camera(vis: meshcat.Visualizer, size: np.ndarray) -> None:
     camera.set_property("position", [float(x), float(z), float(-y)])
 
 
+# The page Meshcat's server returns for "get_scene" (meshcat/servers/zmqserver.py), verbatim.
+PAGE = """
+                <!DOCTYPE html>
+                <html>
+                    <head> <meta charset=utf-8> <title>MeshCat</title> </head>
+                    <body>
+                        <div id="meshcat-pane">
+                        </div>
+                        <script>
+                            {mainminjs}
+                        </script>
+                        <script>
+                            var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+                            {commands}
+                        </script>
+                         <style>
+                            body {{margin: 0; }}
+                            #meshcat-pane {{
+                                width: 100vw;
+                                height: 100vh;
+                                overflow: hidden;
+                            }}
+                        </style>
+                        <script id="embedded-json"></script>
+                    </body>
+                </html>
+            """
+
+
+class StaticWindow:
+    """A Meshcat viewer window without a server, for writing a page.
+
+    ``meshcat.Visualizer(window=StaticWindow())`` draws as usual; the window keeps the scene tree
+    the Meshcat server would keep from the same commands, and :meth:`get_scene` returns the
+    self-contained page the server would return, with no server process to start and stop.
+    """
+
+    def __init__(self):
+        self.tree = SceneTree()
+
+    def send(self, command) -> None:
+        data = command.lower()
+        packed = umsgpack.packb(data)
+        kind, path = data["type"], [p for p in data["path"].split("/") if p]
+        if kind == "delete":
+            if not path:
+                self.tree = SceneTree()
+            elif path[-1] in (parent := find_node(self.tree, path[:-1])):
+                del parent[path[-1]]
+            return
+        node = find_node(self.tree, path)
+        if kind == "set_transform":
+            node.transform = packed
+        elif kind == "set_object":
+            node.object, node.properties = packed, []
+        elif kind == "set_property":
+            node.properties.append(packed)
+        elif kind == "set_animation":
+            node.animation = packed
+        else:
+            raise ValueError(f"a static Meshcat page cannot hold a {kind!r} command")
+
+    def get_scene(self) -> str:
+        """The page: the viewer's JavaScript and every drawing command, inlined."""
+        commands = []
+        for node in walk(self.tree):
+            blobs = [node.object, *node.properties, node.transform, node.animation]
+            commands.extend(create_command(b) for b in blobs if b is not None)
+        with open(Path(VIEWER_ROOT) / "main.min.js") as f:
+            script = f.read()
+        return PAGE.format(mainminjs=script, commands="".join(commands))
+
+
 @contextlib.contextmanager
 def _visualizer():
     """A Meshcat visualizer on its own local server, stopped on exit."""
@@ -293,9 +370,9 @@ def write_html(out_dir: Path, html_path: Path, at_time: float | None = None) -> 
         ``html_path``.
     """
     scene = load_scene(out_dir)
-    with _visualizer() as vis:
-        draw(vis, scene, at_time)
-        html = vis.static_html()
+    vis = meshcat.Visualizer(window=StaticWindow())
+    draw(vis, scene, at_time)
+    html = vis.static_html()
     html_path = Path(html_path)
     html_path.parent.mkdir(parents=True, exist_ok=True)
     write_atomic(html_path, html)
