@@ -3,7 +3,9 @@
 The figures follow Korayem, Ghariblu and Basu: fig 3 (payload per ILP iteration), fig 4 (joint
 positions and velocities), fig 5 (load and base paths) and figs 6-8 (torques within their
 torque-speed lines). Figures are drawn on bare :class:`matplotlib.figure.Figure` objects with
-the Agg canvas, so no window ever opens and the pyplot state is left alone.
+the Agg canvas, so no window ever opens and the pyplot state is left alone. Each figure is laid
+out and saved at its final resolution on its own canvas, so the layout's text measurements are
+reused when it is drawn.
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..errors import DlccError
@@ -18,6 +21,7 @@ from ..result import Result, load_result
 from .model import PRISMATIC, guess_joint_types, joint_types, require_trajectory, result_urdf
 
 DPI = 120
+PNG_OPTIONS = {"compress_level": 1}  # zlib level: the figures are mostly flat colour, level 1 is enough
 OPTIMAL, INITIAL = dict(ls="-", lw=1.8), dict(ls="--", lw=1.2)
 
 
@@ -44,7 +48,7 @@ def write_plots(out_dir: Path) -> list[Path]:
         figures[f"torque_{joint}.png"] = torque_figure(result, joint, kinds)
     paths = []
     for name, fig in figures.items():
-        fig.savefig(out / name, dpi=DPI)
+        fig.savefig(out / name, dpi=DPI, pil_kwargs=PNG_OPTIONS)
         paths.append(out / name)
     return paths
 
@@ -86,13 +90,20 @@ def joint_kinds(result: Result, out: Path) -> dict[str, str]:
     return {n: types.get(n, guess_joint_types([n])[n]) for n in names}
 
 
+def new_figure(figsize) -> Figure:
+    """A figure at the resolution it is saved at, on an Agg canvas of its own."""
+    fig = Figure(figsize=figsize, dpi=DPI)
+    FigureCanvasAgg(fig)
+    return fig
+
+
 def payload_figure(result: Result) -> Figure:
     """Payload of the iterate per ILP iteration, iteration 0 being the initial guess (fig 3)."""
     it = result.iterations
     k = np.array([0] + [r["iteration"] for r in it])
     kg = np.array([result.initial_payload_kg] + [r["payload_kg"] for r in it])
     rejected = np.array([False] + [not r["accepted"] for r in it])
-    fig = Figure(figsize=(7, 4))
+    fig = new_figure((7, 4))
     ax = fig.subplots()
     ax.plot(k, kg, "o-", color="tab:blue", ms=4, label="payload of the iterate")
     if rejected.any():
@@ -112,7 +123,7 @@ def joints_figure(result: Result, kinds: dict[str, str]) -> Figure:
     """Joint positions and velocities, initial guess dashed and optimum solid (fig 4)."""
     names = joint_names(result)
     opt, ini = result.trajectory, result.initial_trajectory
-    fig = Figure(figsize=(10, 2.3 * len(names) + 0.6))
+    fig = new_figure((10, 2.3 * len(names) + 0.6))
     axes = fig.subplots(len(names), 2, sharex=True, squeeze=False)
     for row, n in zip(axes, names):
         pos_unit, vel_unit = ("m", "m/s") if kinds[n] == PRISMATIC else ("rad", "rad/s")
@@ -139,7 +150,7 @@ def joints_figure(result: Result, kinds: dict[str, str]) -> Figure:
 def paths_figure(result: Result) -> Figure:
     """Load and base paths, top view (x-y) and side view (x-z), initial and optimal (fig 5)."""
     opt, ini = result.trajectory, result.initial_trajectory
-    fig = Figure(figsize=(11, 4.2))
+    fig = new_figure((11, 4.2))
     top, side = fig.subplots(1, 2)
     for ax, (a, b) in ((top, "xy"), (side, "xz")):
         for table, style, tag in ((ini, INITIAL, "initial"), (opt, OPTIMAL, "optimal")):
@@ -169,7 +180,7 @@ def torque_figure(result: Result, joint: str, kinds: dict[str, str]) -> Figure:
     t, lower, upper = torque_bounds(result, joint)
     tau = result.trajectory[f"tau_{joint}"]
     unit = torque_unit(kinds[joint])
-    fig = Figure(figsize=(7, 4.4))
+    fig = new_figure((7, 4.4))
     ax = fig.subplots()
     bound = dict(lw=1.2, ls="--")
     held = result.problem.get("transcription") == "euler"
