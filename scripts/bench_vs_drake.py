@@ -26,7 +26,7 @@ the Drake dynamics with dlcc's at random states (to 1e-8) and exits.
 
 Needs the ``bench`` extra (``pip install -e .[bench]``, i.e. drake).
 
-Usage: python scripts/bench_vs_drake.py [--tasks MODEL:TASK ...] [--knots M] [--method sqp|ilp]
+Usage: python scripts/bench_vs_drake.py [--tasks MODEL:TASK ...] [--knots M] [--method qp|ilp]
            [--solver snopt|ipopt] [--warm-start-from-dlcc] [--resimulate] [--selfcheck]
            [--study puma|ur5 --count N --seed S]
 """
@@ -510,7 +510,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--tasks", nargs="+", metavar="MODEL:TASK", help="default: the shipped tasks")
     ap.add_argument("--knots", type=int, help="override the tasks' knots m")
-    ap.add_argument("--method", choices=["sqp", "ilp"], help="dlcc.solve's method (if it has one)")
+    ap.add_argument("--method", choices=["qp", "ilp"], help="dlcc.solve's method (if it has one)")
     ap.add_argument("--solver", choices=["snopt", "ipopt"], default="snopt")
     ap.add_argument("--solver-option", nargs=2, action="append", default=[], metavar=("KEY", "VALUE"),
                     type=str, help="an extra SNOPT/IPOPT option, e.g. 'Scale option' 0")
