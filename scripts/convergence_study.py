@@ -48,7 +48,8 @@ converged, reason, iterations, wall time, payload, static capacity, and ``iterat
 the first iteration whose payload is within 1e-4 (relative) of the method's own fully converged
 answer with the dynamics met (defects within the task's tolerance, end error within eps1). With
 ``--reference`` that answer is a second run of the same method with eps2 = eps3 = 1e-7 and
-max_iterations 3000; without it, the run's own final payload.
+max_iterations 1000 (if it ends unconverged, its last iterate with the dynamics met stands in,
+flagged ``reference_converged: false``); without it, the run's own final payload.
 
 This replaces the former ``--pairs/--times`` study (random PUMA pairs, each solved at several
 times, mostly statics-limited).
@@ -94,7 +95,7 @@ DYNAMICS_RATIO = 0.9  # payload at most this share of the static capacity
 BOUND_FACTOR = 1.05   # T at least this multiple of the track's bang-bang minimum time
 LOADED_FACTOR = 1.1   # PUMA: T at most this multiple of it with the static capacity aboard
 TIGHT = {"eps2": 1e-7, "eps3": 1e-7}
-TIGHT_ITERATIONS = 3000
+TIGHT_ITERATIONS = 1000
 WITHIN = 1e-4
 
 PUMA_MODEL = "models/puma_track.urdf.xacro"
@@ -413,6 +414,14 @@ def write_dir(folder, seed: int, selections: dict) -> None:
     (folder / "index.yaml").write_text(yaml.safe_dump(index, sort_keys=False, width=100000))
 
 
+def _first(entries: list, count: int, examined: int):
+    """The first ``count`` entries, and the candidates examined up to the last of them."""
+    if count >= len(entries):
+        return entries, examined
+    last = entries[count - 1].get("candidate") if count else -1
+    return entries[:count], (last + 1 if last is not None else examined)
+
+
 def _selection(robot: str, count: int, seed: int, folder=STUDY_DIR, fresh=False, log=None):
     """(entries, examined): from ``folder`` when it holds this seed's selection, drawn on if short."""
     cached, examined = [], 0
@@ -421,7 +430,7 @@ def _selection(robot: str, count: int, seed: int, folder=STUDY_DIR, fresh=False,
         if data["seed"] == seed and robot in data:
             cached, examined = data[robot]["entries"], data[robot]["examined"]
     if len(cached) >= count:
-        return cached[:count], examined
+        return _first(cached, count, examined)
     return select(robot, count, seed, cached, examined, log=log)
 
 
@@ -464,6 +473,14 @@ def _within(iterations, reference: float, tol) -> int | None:
     return None
 
 
+def _last_feasible(iterations, tol) -> float | None:
+    """The payload of the last iterate with the dynamics met (an unconverged run's best answer)."""
+    for r in reversed(iterations):
+        if r["max_defect"] <= tol.defect and r["end_error"] <= tol.eps1:
+            return float(r["payload_kg"])
+    return None
+
+
 def run_task(entry: dict, robot: str, kwargs: dict, knots=None, transcription=None, reference=False) -> dict:
     raw = entry["task"]
     task = parse_task(raw, entry["name"])
@@ -483,7 +500,9 @@ def run_task(entry: dict, robot: str, kwargs: dict, knots=None, transcription=No
         row.update(reference="tight run", reference_converged=ref.converged,
                    reference_kg=round(ref.payload_kg, 8), reference_iterations=len(ref.iterations),
                    reference_wall_time_s=round(ref.wall_time_s, 3))
-        ref_kg = ref.payload_kg if ref.converged else None
+        ref_kg = ref.payload_kg if ref.converged else _last_feasible(ref.iterations, task.tolerances)
+        if not ref.converged:
+            row["reference_kg"] = round(ref_kg, 8) if ref_kg is not None else None
         ref_iterations = ref.iterations
     else:
         row.update(reference="final iterate")
@@ -555,7 +574,7 @@ def main(argv=None):
                     sys.exit(f"{args.source} holds {len(block['entries'])} {robot} tasks, not {n}.")
                 selections[robot] = select(robot, n, data["seed"], block["entries"], block["examined"])
             else:
-                selections[robot] = (block["entries"][:n], block["examined"])
+                selections[robot] = _first(block["entries"], n, block["examined"])
         seed = data["seed"]
     else:
         seed = args.seed
