@@ -74,11 +74,14 @@ class RegularizedQP(Method):
         step_scale[: self.layout.e] = self.scale
         self.proximal = sp.diags(np.where(np.arange(self.layout.size) < self.layout.e,
                                           rho / step_scale**2, 0.0), format="csc")
+        self.P = None  # the quadratic term does not depend on the iterate: built once
 
     def subproblem(self, traj: Trajectory, lin, bounds: StepBounds, radius: float):
         lp = build_lp(self.layout, traj, lin, bounds, radius)
         grad, H = torque_rate_terms(traj.tau, self.K1, self.torque_rate_weight, self.layout.tau,
                                     self.layout.size)
+        if self.P is None:
+            self.P = sp.triu(H + self.proximal, format="csc")
         lp.c = lp.c + grad
-        lp.P = sp.triu(H + self.proximal, format="csc")
+        lp.P = self.P
         return lp, lambda sol: sol
