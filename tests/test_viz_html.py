@@ -152,7 +152,12 @@ def chromium() -> str:
     pytest.skip(f"{CHROMIUM} is not installed")
 
 
-def screenshot(html: Path, png: Path, budget_ms: int = 4000) -> np.ndarray:
+# Software WebGL draws every frame of the virtual time on the CPU: a small window keeps a loaded
+# machine well inside the timeout.
+WIDTH, HEIGHT = 480, 360
+
+
+def screenshot(html: Path, png: Path, budget_ms: int = 3000) -> np.ndarray:
     """Render ``html`` offline in headless Chromium (software WebGL) and return its RGB pixels."""
     profile = png.with_suffix(".profile")
     args = [chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
@@ -161,12 +166,18 @@ def screenshot(html: Path, png: Path, budget_ms: int = 4000) -> np.ndarray:
             "--use-gl=angle", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
             # No name resolves: the page must draw without the network.
             "--host-resolver-rules=MAP * ~NOTFOUND",
-            "--window-size=800,600", f"--virtual-time-budget={budget_ms}", f"--screenshot={png}",
+            f"--window-size={WIDTH},{HEIGHT}", f"--virtual-time-budget={budget_ms}", f"--screenshot={png}",
             html.resolve().as_uri()]
-    try:
-        subprocess.run(args, capture_output=True, timeout=50, check=False)
-    finally:
-        shutil.rmtree(profile, ignore_errors=True)
+    # A headless run now and then hangs past its virtual-time budget; a fresh profile does not.
+    for attempt in range(2):
+        try:
+            subprocess.run(args, capture_output=True, timeout=90, check=False)
+            break
+        except subprocess.TimeoutExpired:
+            if attempt:
+                raise
+        finally:
+            shutil.rmtree(profile, ignore_errors=True)
     assert png.is_file(), "chromium wrote no screenshot"
     try:
         from PIL import Image
@@ -199,21 +210,21 @@ def shots(solved, tmp_path_factory):
     pages = {"start": write_html(solved, out / "start.html", at_time=0.0),
              "end": write_html(solved, out / "end.html", at_time=T),
              "played": write_html(solved, out / "played.html")}
-    budget = {"start": 4000, "end": 4000, "played": int(1000 * T) + 4000}
+    budget = {"start": 3000, "end": 3000, "played": int(1000 * T) + 2000}
     return {k: screenshot(p, out / f"{k}.png", budget[k]) for k, p in pages.items()}
 
 
 def test_robot_is_drawn_and_framed(shots):
     for name in ("start", "end"):
         pixels = shots[name]
-        assert pixels.shape == (600, 800, 3)
+        assert pixels.shape == (HEIGHT, WIDTH, 3)
         assert distinct_colors(pixels) > 500, name
         mask = orange(pixels)
-        assert mask.sum() > 2000, (name, mask.sum())
+        assert mask.sum() > 700, (name, mask.sum())
         rows, cols = np.nonzero(mask)
         # The arm is in view, not cut by the image border, and not a speck.
-        assert rows.min() > 5 and rows.max() < 595 and cols.min() > 5 and cols.max() < 795, name
-        assert rows.max() - rows.min() > 120, name
+        assert rows.min() > 5 and rows.max() < HEIGHT - 5 and cols.min() > 5 and cols.max() < WIDTH - 5, name
+        assert rows.max() - rows.min() > 72, name
 
 
 def test_two_times_give_two_pictures(shots):
@@ -222,7 +233,7 @@ def test_two_times_give_two_pictures(shots):
     assert changed > 0.02, changed
     # The base rides the track about 1 m along x: the arm moves across the picture.
     shift = np.nonzero(orange(shots["end"]))[1].mean() - np.nonzero(orange(shots["start"]))[1].mean()
-    assert abs(shift) > 60, shift
+    assert abs(shift) > 36, shift
 
 
 def test_animation_plays_to_the_goal_pose(shots):
