@@ -1,4 +1,5 @@
-"""Augmented Jacobian (eq 5), inverse kinematics of the endpoints, singularities (eq 7, 52)."""
+"""Augmented Jacobian (eq 5), inverse kinematics of the endpoints, singularities (eq 7, 52), and
+the pose of the payload frame at a free end (its residual and Jacobian)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ import pinocchio as pin
 
 from .errors import InputError
 from .robot import Robot
-from .task import AXES, Endpoint
+from .task import AXES, Endpoint, Orientation
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 SINGULAR_RATIO = 1e-6  # smallest / largest singular value of J_a below which an endpoint is refused
@@ -96,6 +97,104 @@ def newton_ik(robot: Robot, q: np.ndarray, axes, target: np.ndarray, iterations:
     return q, float(np.linalg.norm(data.oMf[robot.payload_frame_id].translation[rows] - target))
 
 
+class PoseTarget:
+    """The payload frame's pose at a free rest state: a position on some axes, and optionally a
+    rotation or one axis kept along a world direction.
+
+    Its residual vanishes on the pose; with more planned joints than task rows the end
+    configuration is left to the optimizer, tied to the pose by the residual's linearization.
+    """
+
+    def __init__(self, position: dict[str, float], orientation: Orientation | None):
+        self.axes = [AXES.index(a) for a in position]
+        self.position = np.array(list(position.values()), float)
+        self.rotation = pin.rpy.rpyToMatrix(*orientation.rpy) if orientation and orientation.rpy else None
+        self.axis = AXES.index(orientation.axis) if orientation and orientation.axis else None
+        self.along = np.array(orientation.along) if self.axis is not None else None
+
+    @property
+    def rows(self) -> int:
+        return len(self.axes) + (3 if self.rotation is not None or self.axis is not None else 0)
+
+    @property
+    def rank(self) -> int:
+        """Independent rows: an axis kept along a direction fixes two of the three rotations."""
+        return len(self.axes) + (3 if self.rotation is not None else 2 if self.axis is not None else 0)
+
+    def residual_and_jacobian(self, robot: Robot, q: np.ndarray):
+        """The residual (rows,) at ``q`` and its Jacobian (rows, nv) over all velocity coordinates."""
+        model, data = robot.model, robot.model.createData()
+        pin.framesForwardKinematics(model, data, q)
+        J = pin.computeFrameJacobian(model, data, q, robot.payload_frame_id, LWA)
+        pose = data.oMf[robot.payload_frame_id]
+        r, G = [pose.translation[self.axes] - self.position], [J[:3][self.axes]]
+        if self.rotation is not None:   # log3(R_t^T R); its rate is Jlog3 times the local angular rate
+            error = self.rotation.T @ pose.rotation
+            r.append(pin.log3(error))
+            G.append(pin.Jlog3(error) @ pose.rotation.T @ J[3:])
+        elif self.axis is not None:      # u = R e_axis - along; u' = omega x u
+            u = pose.rotation[:, self.axis]
+            r.append(u - self.along)
+            G.append(-pin.skew(u) @ J[3:])
+        return np.concatenate(r), np.vstack(G)
+
+
+def is_free(robot: Robot, end: Endpoint) -> bool:
+    """A Cartesian end leaves its configuration free when the pose does not fix every planned joint
+    (more planned joints than position axes, or an orientation given)."""
+    return end.position is not None and (end.orientation is not None or len(end.position) != robot.n)
+
+
+def pose_ik(robot: Robot, q: np.ndarray, target: PoseTarget, iterations: int = 500):
+    """Planned joints bringing the payload frame onto ``target`` from ``q``: damped least squares,
+    the redundant joints drawn back towards ``q`` in the null space of the pose, planned joints
+    kept inside their limits. Returns the configuration and the remaining residual norm."""
+    model = robot.model
+    dq = np.zeros(model.nv)
+    limited = [n for n in robot.planned if n in robot.limits]
+    reference = q.copy()
+    for _ in range(iterations):
+        r, G = target.residual_and_jacobian(robot, q)
+        if np.linalg.norm(r) < 1e-12:
+            break
+        J = G[:, robot.vp]
+        pinv = J.T @ np.linalg.inv(J @ J.T + 1e-8 * np.eye(len(r)))
+        back = pin.difference(model, q, reference)[robot.vp]
+        step = -pinv @ r + 0.5 * (back - pinv @ (J @ back))
+        dq[:] = 0.0
+        dq[robot.vp] = step * min(1.0, 0.3 / max(np.abs(step).max(), 1e-300))
+        q = pin.integrate(model, q, dq)
+        for n in limited:
+            lo, hi = robot.limits[n]
+            set_joint(robot, q, n, np.clip(joint_values(robot, q, n), lo, hi))
+    r, _ = target.residual_and_jacobian(robot, q)
+    return q, float(np.linalg.norm(r))
+
+
+def _solve_free_endpoint(robot: Robot, q: np.ndarray, end: Endpoint, where: str) -> np.ndarray:
+    """The IK guess of a free end: the pose reached with the least joint motion from ``q``."""
+    target = PoseTarget(end.position, end.orientation)
+    if target.rank > robot.n:
+        raise InputError(
+            f"{where}: the pose fixes {target.rank} coordinates of the payload frame but only {robot.n} joints "
+            f"are planned ({', '.join(robot.planned)}); plan more joints or constrain fewer axes.")
+    q, miss = pose_ik(robot, q, target)
+    if miss > 1e-8:
+        raise InputError(
+            f"the {where} pose (position {end.position} m{', with its orientation' if end.orientation else ''}) "
+            f"is not reachable within the joint limits: the closest the payload frame came is {miss:.3g} "
+            "(m and rad) away. Move the point, change the orientation, or give a 'guess' near the "
+            "intended configuration.")
+    _, G = target.residual_and_jacobian(robot, q)
+    s = np.linalg.svd(G[:, robot.vp], compute_uv=False)
+    if s[target.rank - 1] <= SINGULAR_RATIO * s[0]:
+        raise InputError(
+            f"the {where} pose is singular: the planned joints move the payload frame in fewer than "
+            f"{target.rank} independent directions there (singular values {np.round(s, 6).tolist()}). "
+            "Move the point or give a 'guess' for another configuration.")
+    return q
+
+
 def solve_endpoint(robot: Robot, end: Endpoint, prescribed: dict[str, float], where: str) -> np.ndarray:
     """Configuration of a rest endpoint: prescribed joints set, planned joints by IK through J_a.
 
@@ -120,12 +219,9 @@ def solve_endpoint(robot: Robot, end: Endpoint, prescribed: dict[str, float], wh
         if missing:
             raise InputError(f"{where}.joints: give a value for every planned joint; missing {', '.join(missing)}.")
         return q
+    if is_free(robot, end):
+        return _solve_free_endpoint(robot, q, end, where)
     axes = list(end.position)
-    if len(axes) != robot.n:
-        raise InputError(
-            f"{where}: {len(axes)} Cartesian axes ({', '.join(axes)}) for {robot.n} planned joints "
-            f"({', '.join(robot.planned)}); J_a must be square (eq 5-7). Prescribe a joint (a redundancy "
-            "variable, eq 6), lock one, or give joint values instead of a position.")
     target = np.array([end.position[a] for a in axes])
     q, miss = newton_ik(robot, q, axes, target)
     if miss > 1e-9:

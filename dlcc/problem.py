@@ -9,7 +9,7 @@ import numpy as np
 import pinocchio as pin
 
 from .dynamics import Dynamics
-from .kinematics import joint_values, rest_to_rest, set_joint, solve_endpoint
+from .kinematics import PoseTarget, is_free, joint_values, pose_ik, rest_to_rest, set_joint, solve_endpoint
 from .robot import Robot
 from .task import Task
 from .trajectory import Trajectory, bound_violation, payload_interval
@@ -51,6 +51,7 @@ class Problem:
     profile_v: np.ndarray
     profile_a: np.ndarray
     capacity: dict[str, StaticCapacity] = field(default_factory=dict)
+    targets: dict[str, PoseTarget | None] = field(default_factory=dict)
 
     @property
     def m(self) -> int:
@@ -117,6 +118,53 @@ def static_capacity(dyn: Dynamics, q, names) -> StaticCapacity:
     return StaticCapacity(float(kg), names[k], float(g0[idx][k]), float(K1[k]))
 
 
+def strongest_configuration(dyn: Dynamics, q: np.ndarray, target: PoseTarget, iterations: int = 100):
+    """The configuration on a free end's pose with the largest static capacity, from ``q``.
+
+    Sequential LP on the end alone: maximize m_L subject to the linearized pose, the linearized
+    holding torques ``|g + dg/dq dq + gL dm| <= K1`` and the joint limits, within a trust region;
+    each step is projected back onto the pose and kept if its capacity (closed form) is larger.
+    """
+    from scipy.optimize import linprog  # here: slow to import, used only for free ends
+
+    robot = dyn.robot
+    n, vp, ix = robot.n, robot.vp, np.ix_(robot.vp, robot.vp)
+    K1 = robot.K1(robot.planned)
+    values = lambda q: np.array([float(joint_values(robot, q, name)) for name in robot.planned])
+    lo = np.array([robot.limits.get(name, (-np.inf, np.inf))[0] for name in robot.planned])
+    hi = np.array([robot.limits.get(name, (-np.inf, np.inf))[1] for name in robot.planned])
+    best = static_capacity(dyn, q, robot.planned).kg
+    if not np.isfinite(best):
+        return q
+    radius = 0.2
+    for _ in range(iterations):
+        m = max(best, 0.0)
+        r, G = target.residual_and_jacobian(robot, q)
+        g0, gL = dyn.static_torques(q)
+        dyn.set_payload(m)
+        dg = pin.computeGeneralizedGravityDerivatives(dyn.model, dyn.data, q)[ix]
+        g = (g0 + m * gL)[vp]
+        block = np.hstack([dg, gL[vp, None]])
+        x = values(q)
+        bounds = [(max(-radius, a - b), min(radius, c - b)) for a, b, c in zip(lo, x, hi)] + [(None, None)]
+        lp = linprog(np.r_[np.zeros(n), -1.0], A_ub=np.vstack([block, -block]), b_ub=np.r_[K1 - g, K1 + g],
+                     A_eq=np.hstack([G[:, vp], np.zeros((len(r), 1))]), b_eq=-r, bounds=bounds, method="highs")
+        if lp.status != 0:
+            break
+        step = np.zeros(robot.model.nv)
+        step[vp] = lp.x[:n]
+        trial, miss = pose_ik(robot, pin.integrate(robot.model, q, step), target, iterations=50)
+        kg = static_capacity(dyn, trial, robot.planned).kg if miss < 1e-9 else -np.inf
+        if kg > best + 1e-6:
+            q, best = trial, kg
+            radius = min(2 * radius, 0.5)
+        else:
+            radius *= 0.5
+            if radius < 1e-3:
+                break
+    return q
+
+
 def resolve(robot: Robot, task: Task) -> Problem:
     """Endpoints by IK, prescribed profiles at the knots, static capacities."""
     dyn = Dynamics(robot)
@@ -124,13 +172,30 @@ def resolve(robot: Robot, task: Task) -> Problem:
     goals = {n: task.prescribed[n].goal for n in robot.prescribed}
     q_start = solve_endpoint(robot, task.start, starts, "start")
     q_goal = solve_endpoint(robot, task.goal, goals, "goal")
+    targets = {where: PoseTarget(end.position, end.orientation) if is_free(robot, end) else None
+               for where, end in (("start", task.start), ("goal", task.goal))}
+    # A free end's guess: the configuration on its pose that holds the most at rest.
+    if targets["start"] is not None:
+        q_start = strongest_configuration(dyn, q_start, targets["start"])
+    if targets["goal"] is not None:
+        q_goal = strongest_configuration(dyn, q_goal, targets["goal"])
     t = np.linspace(0.0, task.time, task.knots + 1)
     problem = Problem(robot, task, dyn, q_start, q_goal, t, None, None, None)
     pq, pv, pa = problem.prescribed_motion(t)
     problem.profile_q, problem.profile_v, problem.profile_a = pq, pv, pa
     problem.capacity = {"start": static_capacity(dyn, q_start, robot.planned),
                         "goal": static_capacity(dyn, q_goal, robot.planned)}
+    problem.targets = targets
     return problem
+
+
+def choose_ends(problem: Problem, q_start: np.ndarray, q_goal: np.ndarray) -> None:
+    """Make the configurations the optimizer chose at free ends the problem's endpoints, with the
+    static capacities there."""
+    problem.q_start, problem.q_goal = np.array(q_start), np.array(q_goal)
+    planned = problem.robot.planned
+    problem.capacity = {"start": static_capacity(problem.dynamics, problem.q_start, planned),
+                        "goal": static_capacity(problem.dynamics, problem.q_goal, planned)}
 
 
 @dataclass

@@ -11,7 +11,7 @@ from .kinematics import joint_values
 from .optimize import make_method
 from .optimize.diagnosis import describe_shortfall, shortfall, static_infeasibility, torque_needed
 from .optimize.method import record_dict
-from .problem import Problem, initial_guess, resolve
+from .problem import Problem, choose_ends, initial_guess, resolve
 from .result import Result
 from .robot import load_robot
 from .task import Task, load_task
@@ -68,6 +68,15 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
     optimizer = make_method(problem, method, formulation)
     outcome = optimizer.run(guess.trajectory, log=log)
     traj = outcome.trajectory
+    if optimizer.ends.free:  # the configurations chosen at the free ends become the endpoints
+        choose_ends(problem, traj.Q[0], traj.Q[-1])
+        capacity = {k: c.kg for k, c in problem.capacity.items()}
+        chosen = problem.describe()
+        described.update(q_start=chosen["q_start"], q_goal=chosen["q_goal"],
+                         free_ends=[k for k, v in problem.targets.items() if v is not None])
+        say("end configurations chosen: " + "; ".join(
+            f"{where} " + ", ".join(f"{n} {v:.4f}" for n, v in chosen[f"q_{where}"].items())
+            for where in described["free_ends"]))
     wall = time.perf_counter() - start
     diagnosis = None
     count = len(outcome.iterations)

@@ -26,18 +26,35 @@ TOP_KEYS = {"description", "xacro_args", "payload_frame", "time", "knots", "join
 
 
 @dataclass
+class Orientation:
+    """The payload frame's orientation at a rest state: a full rotation, or one axis kept.
+
+    Attributes:
+        rpy: Roll, pitch, yaw [rad] of the full rotation (world frame), or None.
+        axis: For one axis kept: the frame's own axis ("x", "y" or "z") ...
+        along: ... and the world direction it points along (a unit vector).
+    """
+
+    rpy: tuple[float, float, float] | None = None
+    axis: str | None = None
+    along: tuple[float, float, float] | None = None
+
+
+@dataclass
 class Endpoint:
-    """A rest state: a Cartesian position of the payload frame, or joint values.
+    """A rest state: a Cartesian pose of the payload frame, or joint values.
 
     Attributes:
         position: ``axis: value`` [m] for the axes the task constrains (None for joint-space).
         joints: ``name: value`` of planned joints when given in joint space (else empty).
         guess: ``name: value`` of planned joints to start the IK from (picks the branch).
+        orientation: The payload frame's orientation, if the task constrains it.
     """
 
     position: dict[str, float] | None
     joints: dict[str, float]
     guess: dict[str, float]
+    orientation: Orientation | None = None
 
 
 @dataclass
@@ -152,14 +169,42 @@ def _names(value, where: str) -> list[str]:
     return list(value)
 
 
+def _vector3(value, where: str) -> tuple[float, float, float]:
+    if not isinstance(value, list) or len(value) != 3:
+        raise InputError(f"{where}: expected three numbers [x, y, z], found {value!r}.")
+    return tuple(number(v, f"{where}[{k}]") for k, v in enumerate(value))
+
+
+def _orientation(raw, where: str) -> Orientation:
+    raw = _mapping(raw, where)
+    if set(raw) == {"rpy"}:
+        return Orientation(rpy=_vector3(raw["rpy"], f"{where}.rpy"))
+    if set(raw) == {"axis", "along"}:
+        if raw["axis"] not in AXES:
+            raise InputError(f"{where}.axis: the payload frame's axis must be x, y or z, found {raw['axis']!r}.")
+        along = _vector3(raw["along"], f"{where}.along")
+        norm = math.hypot(*along)
+        if norm < 1e-9:
+            raise InputError(f"{where}.along: the direction must not be zero, found {list(along)}.")
+        return Orientation(axis=raw["axis"], along=tuple(a / norm for a in along))
+    raise InputError(f"{where}: give either 'rpy: [roll, pitch, yaw]' (the full rotation of the payload "
+                     "frame in the world, rad) or 'axis: z' with 'along: [0, 0, 1]' (one axis of the frame "
+                     f"kept along a world direction, e.g. a load kept upright); found {sorted(raw)}.")
+
+
 def _endpoint(raw, where: str) -> Endpoint:
     raw = _mapping(raw, where)
-    extra = set(raw) - {"position", "joints", "guess"}
+    extra = set(raw) - {"position", "orientation", "joints", "guess"}
     if extra:
-        raise InputError(f"{where}: unknown key(s) {sorted(extra)}; allowed: position, joints, guess.")
+        raise InputError(f"{where}: unknown key(s) {sorted(extra)}; allowed: position, orientation, joints, "
+                         "guess.")
     if ("position" in raw) == ("joints" in raw):
         raise InputError(f"{where}: give exactly one of 'position' (Cartesian [x, y, z] of the payload "
-                         "frame, or a mapping of some axes) or 'joints' (planned joint values).")
+                         "frame, or a mapping of some axes such as {x: 1.0, z: 0.5}; optionally with "
+                         "'orientation') or 'joints' (planned joint values).")
+    if "orientation" in raw and "position" not in raw:
+        raise InputError(f"{where}: 'orientation' goes with a Cartesian 'position'; with 'joints' the "
+                         "orientation follows from the joint values.")
     position = None
     if "position" in raw:
         p = raw["position"]
@@ -174,7 +219,8 @@ def _endpoint(raw, where: str) -> Endpoint:
         position = {a: number(p[a], f"{where}.position.{a}") for a in AXES if a in p}
     joints = {k: number(v, f"{where}.joints.{k}") for k, v in _mapping(raw.get("joints"), where).items()}
     guess = {k: number(v, f"{where}.guess.{k}") for k, v in _mapping(raw.get("guess"), where).items()}
-    return Endpoint(position, joints, guess)
+    orientation = _orientation(raw["orientation"], f"{where}.orientation") if "orientation" in raw else None
+    return Endpoint(position, joints, guess, orientation)
 
 
 def parse_task(raw, source: str = "<task>") -> Task:

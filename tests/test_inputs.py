@@ -73,12 +73,12 @@ def test_missing_model_file(tmp_path, capsys):
     assert code == 2 and "does not exist" in err and not out.exists()
 
 
-def test_cartesian_axes_must_match_planned_joints(tmp_path, capsys):
-    """A Cartesian goal for a 1-joint cart cannot make J_a square: say so and how to fix it."""
+def test_a_pose_needs_as_many_planned_joints(tmp_path, capsys):
+    """A 3-axis Cartesian goal for a 1-joint cart fixes more than it can move: say so and how to fix it."""
     task = {"payload_frame": "deck", "time": 2.0, "knots": 10, "joints": {"planned": ["rail"]},
             "start": {"joints": {"rail": 0.0}}, "goal": {"position": [1.0, 0.0, 0.1]}}
     code, err, out = run(tmp_path, capsys, MODELS / "cart.urdf", write_task(tmp_path, task))
-    assert code == 2 and "J_a must be square" in err and not out.exists()
+    assert code == 2 and "only 1 joints are planned" in err and "plan more joints" in err and not out.exists()
 
 
 def test_unwritable_output_folder_is_refused_before_solving(tmp_path, capsys):

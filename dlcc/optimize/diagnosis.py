@@ -59,10 +59,10 @@ def shortfall(problem: Problem, method, traj: Trajectory) -> dict:
     k, i = np.unravel_index(np.argmax(np.abs(torque)), torque.shape)
     end = method.end_error(traj)
     e = int(np.argmax(np.abs(end)))
+    name, kind = method.ends.labels()[e]
     return {"kind": "dynamics", "joint": robot.planned[i], "time_s": float(problem.t[k]),
             "short_by": float(abs(torque[k, i])), "max_defect": float(np.abs(d).max()),
-            "end_error": float(abs(end[e])), "end_joint": robot.planned[e % n],
-            "end_error_kind": "position" if e < n else "velocity"}
+            "end_error": float(abs(end[e])), "end_joint": name, "end_error_kind": kind}
 
 
 def torque_needed(problem: Problem, formulation: str, traj: Trajectory) -> dict:
@@ -88,10 +88,15 @@ def describe_shortfall(robot, d: dict, eps1: float) -> str:
                 "other end points may make the task feasible.")
     parts = []
     if d["end_error"] > eps1:
-        unit = ("m" if torque_unit(robot, d["end_joint"]) == "N" else "rad") + \
-            ("/s" if d["end_error_kind"] == "velocity" else "")
-        parts.append(f"The closest motion found ends with the {d['end_joint']} joint {d['end_error']:.3g} {unit} "
-                     f"off its goal {d['end_error_kind']}.")
+        name, kind = d["end_joint"], d["end_error_kind"]
+        if name.startswith("payload frame"):  # a free end's pose row
+            unit = "rad" if "orientation" in kind else "m"
+            parts.append(f"The closest motion found misses its {kind} by {d['end_error']:.3g} {unit} "
+                         f"({name}).")
+        else:
+            unit = ("m" if torque_unit(robot, name) == "N" else "rad") + ("/s" if kind == "velocity" else "")
+            parts.append(f"The closest motion found ends with the {name} joint {d['end_error']:.3g} {unit} "
+                         f"off its goal {kind}.")
     if d["short_by"] > 1e-3:
         parts.append(f"It breaks the dynamics most at the {d['joint']} joint at t = {d['time_s']:.3f} s, which "
                      f"would need {d['short_by']:.3g} {torque_unit(robot, d['joint'])} more than its "

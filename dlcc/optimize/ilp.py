@@ -27,6 +27,12 @@ class ILP(Method):
     def __init__(self, problem: Problem, formulation: str = "sparse", relax: bool = False):
         super().__init__(problem, relax)
         self.formulation = formulation
+        if formulation == "condensed" and self.ends.free:
+            from ..errors import InputError
+
+            raise InputError("the condensed formulation (eq 20-45) fixes both end states in joint space; this "
+                             "task leaves an end configuration free (a Cartesian pose with redundant joints). "
+                             "Use the sparse formulation.")
 
     def subproblem(self, traj: Trajectory, lin, bounds: StepBounds, radius: float):
         if self.formulation == "condensed":

@@ -27,6 +27,7 @@ from ..kinematics import joint_values
 from ..problem import Problem
 from ..trajectory import Trajectory
 from .lp import LPSolution, solve_lp
+from .endpoints import EndConditions
 from .transcription import Layout, StepBounds, linear_defects, make_transcription
 
 RADIUS_MAX, RADIUS_MIN = 1.0, 1e-6
@@ -120,7 +121,9 @@ class Method(ABC):
         self.model = robot.model
         self.n, self.m = robot.n, problem.m
         self.transcription = make_transcription(problem)
-        self.layout = Layout(self.n, self.m, self.transcription.tau_knots, self.n if relax else 0)
+        self.ends = EndConditions(problem)
+        self.layout = Layout(self.n, self.m, self.transcription.tau_knots, self.n if relax else 0,
+                             self.ends.size)
         self.K1, self.K2 = robot.K1(robot.planned), robot.K2(robot.planned)
         limited = [i for i, n in enumerate(robot.planned) if n in robot.limits]
         self.limited = np.array(limited, dtype=int)
@@ -128,7 +131,10 @@ class Method(ABC):
         self.upper = np.array([robot.limits[robot.planned[i]][1] for i in limited])
         self.scale = self._scales()
         self.defect_weight = task.defect_weight  # raised when the iteration stalls on broken dynamics
-        self.end_weight = np.broadcast_to(np.asarray(task.end_weight, float), (2 * self.n,))
+        self.end_weight = self.ends.weights(task.end_weight)
+        # The final constraint of section 4 bounds m_L by the static capacity at fixed ends; at free
+        # ends the holding-torque rows (endpoints.EndConditions.holding_rows) take its place.
+        self.capacity = np.inf if self.ends.free else problem.payload_bound
 
     # -- the problem's figures -------------------------------------------------------------
 
@@ -145,9 +151,9 @@ class Method(ABC):
         return np.r_[sX, stau, sm]
 
     def end_error(self, traj: Trajectory) -> np.ndarray:
-        """``X(m) - X_f`` of the planned joints (positions in the tangent space, then velocities)."""
-        dq = pin.difference(self.model, self.problem.q_goal, traj.Q[-1])[self.robot.vp]
-        return np.r_[dq, traj.V[-1, self.robot.vp]]
+        """Residual of the end conditions: ``X(m) - X_f`` of the planned joints at a fixed goal
+        (positions in the tangent space, then velocities), the pose and rest errors at free ends."""
+        return self.ends.residual(traj)
 
     def torque_excess(self, traj: Trajectory) -> np.ndarray:
         """How far each planned joint's torque leaves its torque-speed line, at worst [N*m or N]."""
@@ -176,10 +182,14 @@ class Method(ABC):
     def bounds(self, traj: Trajectory) -> StepBounds:
         q = np.stack([joint_values(self.robot, traj.Q, self.robot.planned[i]) for i in self.limited], 1) \
             if len(self.limited) else np.zeros((self.m + 1, 0))
+        end_error, G0, Gm = self.ends.linearize(traj)
+        free = self.ends.free
         return StepBounds(K1=self.K1, K2=self.K2, limited=self.limited, lower=self.lower,
                           upper=self.upper, position=q, velocity=traj.V[:, self.robot.vp],
-                          end_error=self.end_error(traj),
-                          capacity=0.0 if self.relax else self.problem.payload_bound,
+                          end_error=end_error, end_jacobian=(G0, Gm) if free else None,
+                          start_fixed=self.ends.fixed_start() if free else None,
+                          holding=self.ends.holding_rows(traj) if free and not self.relax else (),
+                          capacity=0.0 if self.relax else self.capacity,
                           scale=self.scale, end_weight=self.end_weight,
                           defect_weight=self.defect_weight,
                           relax_weight=RELAX_WEIGHT / self.K1 if self.relax else None)
@@ -210,6 +220,8 @@ class Method(ABC):
         if phi - step.merit >= GOOD * predicted:
             return step
         soc_lin = (step.defects - linear_defects(self.layout, lin, step.x),) + tuple(lin[1:])
+        if self.ends.free:  # the pose and holding rows are nonlinear too: correct them alike
+            bounds = self.ends.corrected_bounds(bounds, step.candidate, step.x, self.layout)
         program, expand = self.subproblem(traj, soc_lin, bounds, radius)
         soc = expand(solve_lp(program))
         step.solution.solve_time += soc.solve_time  # the iteration's LP time covers both solves
@@ -264,8 +276,7 @@ class Method(ABC):
             ratio = _ratio(phi - step.merit, predicted, phi)
             accepted = ratio > ACCEPT
             change = float(max(np.abs(dq).max(initial=0), np.abs(dv).max(initial=0)))
-            step_ratio = np.abs(np.r_[np.c_[dq, dv][1:].ravel(), dtau.ravel(), dm]) / \
-                (self.scale[self.layout.nx:] * radius)
+            step_ratio = np.abs(step.x[: self.layout.e]) / (self.scale * radius)
             at_boundary = step_ratio.max(initial=0) > 0.99
             now = step.candidate if accepted else traj
             end_err = float(np.abs(self.end_error(now)).max())
@@ -328,7 +339,7 @@ class Method(ABC):
         tol = self.task.tolerances
         if feasible and change <= tol.eps2 and abs(dm) <= tol.eps3 and not at_boundary:   # eq 47-49
             return "eq 47-49 hold and the dynamics are met"
-        if feasible and not self.relax and traj.mass >= self.problem.payload_bound - 1e-9:
+        if feasible and not self.relax and traj.mass >= self.capacity - 1e-9:
             return ("the payload reached the static capacity of the end points (the final constraint of "
                     "section 4) and the dynamics are met")
         return ""

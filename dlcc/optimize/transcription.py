@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
+import scipy.sparse as sp
 
 from ..dynamics import Dynamics
 from ..kinematics import set_joint
@@ -41,6 +42,7 @@ class Layout:
     m: int          # intervals (the paper's m); knots 0..m
     tau_knots: int  # knots that carry a torque: m (Euler) or m+1 (trapezoidal)
     relax: int = 0  # torque-bound relaxations sigma (one per planned joint) when diagnosing
+    end_rows: int = 0  # rows of the end conditions (endpoints.EndConditions); 0: the goal state's 2n
 
     @property
     def nx(self):
@@ -63,8 +65,12 @@ class Layout:
         return self.mass + 1
 
     @property
+    def n_end(self):
+        return self.end_rows or self.nx
+
+    @property
     def nu_pos(self):
-        return self.e + self.nx
+        return self.e + self.n_end
 
     @property
     def nu_neg(self):
@@ -336,12 +342,15 @@ class StepBounds:
     upper: np.ndarray
     position: np.ndarray      # (m+1, n_limited) current values of the limited joints
     velocity: np.ndarray      # (m+1, n) current planned velocities
-    end_error: np.ndarray     # (2n,) X(m) - X_f of the current iterate
-    capacity: float           # static capacity: m_L upper bound
+    end_error: np.ndarray     # (rows,) residual of the end conditions (X(m) - X_f for a fixed goal)
+    capacity: float           # static capacity: m_L upper bound (inf when the ends are free)
     scale: np.ndarray         # (size of dX, dtau, dm) trust-region scale per variable
     end_weight: np.ndarray    # (2n,) W of eq 46
     defect_weight: float
     relax_weight: np.ndarray | None = None  # (n,) cost of widening each joint's torque bound
+    end_jacobian: tuple | None = None  # (G0, Gm) of the end residual on dX_0, dX_m; None: X(m) - X_f
+    start_fixed: np.ndarray | None = None  # indices of dX_0 held at zero; None: all (eq 28)
+    holding: list = ()        # (knot, g, dg_dq, gL) static torques at free ends (endpoints.holding_rows)
 
 
 def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: float) -> LP:
@@ -351,8 +360,9 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
     K = layout.tau_knots
     eq, ineq = RowBlocks(), RowBlocks()
 
-    # eq 28: the start state is fixed.
-    eq.add_identity(layout.X + np.arange(nx), 1.0, np.zeros(nx))
+    # eq 28: the start state is fixed (at a free start, only its velocity).
+    fixed = np.arange(nx) if bounds.start_fixed is None else bounds.start_fixed
+    eq.add_identity(layout.X + fixed, 1.0, np.zeros(len(fixed)))
 
     # eq 14: linearized dynamics, one block row per interval, with the virtual control.
     j = np.arange(m)
@@ -369,12 +379,27 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
     vals = np.concatenate([p[2] for p in parts] + [-np.ones(m * nx), np.ones(m * nx)])
     eq.add(rows, cols, vals, -np.ravel(d))
 
-    # eq 32-33: |X(m) - X_f| <= e.
-    xm = layout.X + m * nx + np.arange(nx)
-    ev = layout.e + np.arange(nx)
-    r = np.arange(nx)
-    ineq.add(np.r_[r, r], np.r_[xm, ev], np.r_[np.ones(nx), -np.ones(nx)], -bounds.end_error)
-    ineq.add(np.r_[r, r], np.r_[xm, ev], np.r_[-np.ones(nx), -np.ones(nx)], bounds.end_error)
+    # eq 32-33: |X(m) - X_f| <= e; at a free end |r + G dX| <= e, the pose linearized.
+    ne = layout.n_end
+    ev = layout.e + np.arange(ne)
+    if bounds.end_jacobian is None:
+        G = sp.coo_matrix((np.ones(nx), (np.arange(nx), layout.X + m * nx + np.arange(nx))), (ne, layout.size))
+    else:
+        G0, Gm = bounds.end_jacobian
+        G = sp.hstack([sp.coo_matrix(G0), sp.coo_matrix((ne, (m - 1) * nx)), sp.coo_matrix(Gm),
+                       sp.coo_matrix((ne, layout.size - (m + 1) * nx))]).tocoo()
+    r = np.arange(ne)
+    for sign in (1.0, -1.0):
+        ineq.add(np.r_[G.row, r], np.r_[G.col, ev], np.r_[sign * G.data, -np.ones(ne)],
+                 -sign * bounds.end_error)
+
+    # The final constraint of section 4 at a free end: the configuration chosen holds the payload.
+    for knot, g, dg, gL in bounds.holding:
+        rows, cols = np.nonzero(np.ones((n, n + 1)))
+        block = np.hstack([dg, gL[:, None]])
+        cols = np.where(cols < n, layout.X + knot * nx + cols, layout.mass)
+        for sign in (1.0, -1.0):
+            ineq.add(rows, cols, sign * block.ravel(), bounds.K1 - sign * g)
 
     # eq 36-37, exact in the velocity variables: -K1 <= tau + K2*qd <= K1 at the torque knots.
     jj, ii = np.meshgrid(np.arange(K), np.arange(n), indexing="ij")
@@ -393,11 +418,12 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
         ineq.add(np.r_[rr, rr], np.r_[tcol, vcol], np.r_[np.ones(K * n), K2], K1 - current)
         ineq.add(np.r_[rr, rr], np.r_[tcol, vcol], np.r_[-np.ones(K * n), -K2], K1 + current)
 
-    # eq 29: joint limits at knots 1..m.
+    # eq 29: joint limits at knots 1..m (and at a free start).
     if len(bounds.limited):
-        jj, ll = np.meshgrid(np.arange(1, m + 1), np.arange(len(bounds.limited)), indexing="ij")
+        first = 0 if bounds.start_fixed is not None and bounds.start_fixed[0] >= n else 1
+        jj, ll = np.meshgrid(np.arange(first, m + 1), np.arange(len(bounds.limited)), indexing="ij")
         qcol = (layout.X + jj * nx + bounds.limited[ll]).ravel()
-        pos = bounds.position[1:]
+        pos = bounds.position[first:]
         ineq.add_identity(qcol, 1.0, (bounds.upper - pos).ravel())
         ineq.add_identity(qcol, -1.0, (pos - bounds.lower).ravel())
 
@@ -409,10 +435,10 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
     # Slacks and virtual controls are nonnegative.
     ineq.add_identity(np.arange(layout.e, layout.size), -1.0, np.zeros(layout.size - layout.e))
 
-    # Trust region on the step (the start state is already fixed).
-    tr = np.arange(nx, layout.e)
-    ineq.add_identity(tr, 1.0, radius * bounds.scale[nx:])
-    ineq.add_identity(tr, -1.0, radius * bounds.scale[nx:])
+    # Trust region on the step (the fixed part of the start state excluded).
+    tr = np.setdiff1d(np.arange(layout.e), layout.X + fixed)
+    ineq.add_identity(tr, 1.0, radius * bounds.scale[tr])
+    ineq.add_identity(tr, -1.0, radius * bounds.scale[tr])
 
     # eq 46: maximize m_L, penalize end-state slack and virtual control.
     c = np.zeros(layout.size)
