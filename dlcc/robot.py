@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .errors import InputError
+from .urdf import build_model, declare_world, frame_id
 
 if TYPE_CHECKING:
     import pinocchio as pin
@@ -70,6 +71,7 @@ class Robot:
         limits: ``name: (lower, upper)`` for every scalar moving joint with finite limits.
         urdf: The URDF text the model was built from (for viewers).
         model_path: The file the URDF came from.
+        defaulted: Names of the locked joints the task does not list (held at their default).
     """
 
     model: pin.Model
@@ -81,12 +83,13 @@ class Robot:
     limits: dict[str, tuple[float, float]]
     urdf: str
     model_path: str
+    defaulted: list[str] = field(default_factory=list)
     payload_frame_id: int = field(init=False)
     vp: np.ndarray = field(init=False)
     vr: np.ndarray = field(init=False)
 
     def __post_init__(self):
-        self.payload_frame_id = self.model.getFrameId(self.payload_frame)
+        self.payload_frame_id = frame_id(self.model, self.payload_frame)
         self.vp = np.array([self.v_index(n) for n in self.planned], dtype=int)
         self.vr = np.array([self.v_index(n) for n in self.prescribed], dtype=int)
 
@@ -106,6 +109,13 @@ class Robot:
     def n(self) -> int:
         """Number of planned joints."""
         return len(self.planned)
+
+    def held(self) -> str:
+        """One line naming the locked joints and the values they are held at."""
+        if not self.locked:
+            return "held joints: none"
+        tag = lambda n: " (default)" if n in self.defaulted else ""
+        return "held joints: " + ", ".join(f"{n} {v:.4g}{tag(n)}" for n, v in self.locked.items())
 
     def K1(self, names) -> np.ndarray:
         return np.array([self.actuators[n].K1 for n in names])
@@ -128,12 +138,8 @@ def load_robot(model_path, task) -> Robot:
     """
     import pinocchio as pin  # here: the viewers read URDFs through this module without Pinocchio
 
-    urdf = render_urdf(model_path, task.xacro_args)
-    try:
-        full = pin.buildModelFromXML(urdf)
-    except Exception as exc:
-        raise InputError(f'Pinocchio could not build a model from "{model_path}": {exc}. '
-                         "Fix the URDF (every joint needs a parent and a child link).") from None
+    urdf = declare_world(render_urdf(model_path, task.xacro_args))
+    full = build_model(urdf, str(model_path))
     names = moving_joints(full)
     if not names:
         raise InputError(f'"{model_path}" has no moving joint; a mobile manipulator needs at least '
@@ -145,20 +151,16 @@ def load_robot(model_path, task) -> Robot:
         raise InputError(f"joint(s) {', '.join(repr(u) for u in unknown)} named in the task are not "
                          f"moving joints of the model; moving joints: {', '.join(names)}.")
     if not full.existFrame(task.payload_frame):
-        frames = ", ".join(f.name for f in full.frames if f.name != "universe")
+        frames = ", ".join(dict.fromkeys(f.name for f in full.frames if f.name != "universe"))
         raise InputError(f'payload frame "{task.payload_frame}" not in model; frames: {frames}.')
 
-    # Unlisted joints are welded at their neutral value (or the task's locked value).
-    locked = {n: float(task.locked.get(n, 0.0)) for n in names if roles.get(n, "locked") == "locked"}
+    # Locked joints are welded at the task's value; unlisted ones at the neutral pose within limits.
+    held = [n for n in names if roles.get(n, "locked") == "locked"]
+    locked = {n: held_value(full, n, task) for n in held}
     q_ref = pin.neutral(full)
-    lock_ids = []
     for n, value in locked.items():
-        j = full.joints[full.getJointId(n)]
-        if j.nq != 1:
-            raise InputError(f'joint "{n}" has {j.nq} configuration coordinates and cannot be locked at '
-                             "a single value; make it planned instead.")
-        q_ref[j.idx_q] = value
-        lock_ids.append(full.getJointId(n))
+        set_value(full, q_ref, n, value)
+    lock_ids = [full.getJointId(n) for n in locked]
     model = pin.buildReducedModel(full, lock_ids, q_ref) if lock_ids else full
 
     order = moving_joints(model)
@@ -189,4 +191,41 @@ def load_robot(model_path, task) -> Robot:
                 limits[n] = (float(lo), float(hi))
     return Robot(model=model, planned=planned, prescribed=prescribed, locked=locked,
                  payload_frame=task.payload_frame, actuators=actuators, limits=limits,
-                 urdf=urdf, model_path=str(model_path))
+                 urdf=urdf, model_path=str(model_path), defaulted=[n for n in held if n not in task.locked])
+
+
+def set_value(model: pin.Model, q: np.ndarray, name: str, value: float) -> None:
+    """Write one joint's value (distance, or angle also for a continuous joint's cos/sin) into ``q``."""
+    j = model.joints[model.getJointId(name)]
+    if j.nq == 1:
+        q[j.idx_q] = value
+    elif j.nq == 2 and j.nv == 1:  # continuous: (cos, sin) of the angle
+        q[j.idx_q], q[j.idx_q + 1] = np.cos(value), np.sin(value)
+    else:
+        raise InputError(f'joint "{name}" has {j.nq} configuration coordinates and cannot be held at '
+                         "a single value; make it planned instead.")
+
+
+def joint_limits(model: pin.Model, name: str, task) -> tuple[float, float]:
+    """Position limits of a joint: the task's, else the URDF's (infinite for continuous joints and
+    when the URDF gives no range)."""
+    if name in task.limits:
+        return task.limits[name]
+    j = model.joints[model.getJointId(name)]
+    lo, hi = (float(model.lowerPositionLimit[j.idx_q]), float(model.upperPositionLimit[j.idx_q])) \
+        if j.shortname() in SCALAR_JOINTS else (-np.inf, np.inf)
+    return (lo, hi) if hi > lo else (-np.inf, np.inf)  # no range given: unlimited
+
+
+def held_value(model: pin.Model, name: str, task) -> float:
+    """The value a locked joint is welded at: the task's, checked against the joint's limits, or
+    for an unlisted joint the neutral pose (0) clamped into its limits."""
+    lo, hi = joint_limits(model, name, task)
+    if name not in task.locked:
+        return float(np.clip(0.0, lo, hi))
+    value = float(task.locked[name])
+    if not lo - 1e-9 <= value <= hi + 1e-9:
+        raise InputError(f'joints.locked.{name}: {value:g} is outside the joint\'s limits [{lo:g}, {hi:g}]; '
+                         f"lock it at a value within them, widen them under limits in the task, or leave "
+                         f"it out to hold it at {float(np.clip(0.0, lo, hi)):g}.")
+    return value

@@ -29,7 +29,9 @@ from meshcat.servers.zmqserver import VIEWER_ROOT, create_command
 
 from ..errors import InputError
 from ..result import Result, load_result, write_atomic
-from .model import absolute_meshes, require_trajectory, result_urdf
+from ..robot import set_value
+from ..urdf import build_model, declare_world, frame_id
+from .model import absolute_meshes, missing_meshes_message, model_file, require_trajectory, result_urdf
 
 FPS = 30.0  # animation frame rate [1/s]
 PAYLOAD_DENSITY = 7850.0  # [kg/m^3]: the payload is drawn as a steel ball of its mass
@@ -93,13 +95,11 @@ def load_scene(out_dir: Path) -> Scene:
     result = load_result(out)
     require_trajectory(result, out, "animate")
     urdf, model_dir = result_urdf(result, out)
-    urdf, missing = absolute_meshes(urdf, model_dir)
+    urdf, missing = absolute_meshes(declare_world(urdf), model_dir)
     if missing:
-        warnings.warn(f"mesh file(s) {', '.join(missing)} not found from \"{model_dir}\" (relative paths, "
-                      "its parent folders as package roots and ROS_PACKAGE_PATH); those visuals are left "
-                      "out.", stacklevel=2)
+        warnings.warn(missing_meshes_message(missing, model_dir), stacklevel=2)
+    model = build_model(urdf, str(model_file(result, out)))
     try:
-        model = pin.buildModelFromXML(urdf)
         geometry = pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.VISUAL)
     except Exception as exc:  # pinocchio raises RuntimeError/ValueError for any bad file
         raise InputError(f"the robot of the result could not be built for viewing: {exc}. Check the model "
@@ -110,10 +110,9 @@ def load_scene(out_dir: Path) -> Scene:
                          "changed after the solve?")
     q_ref = pin.neutral(model)
     for name, value in (result.problem.get("locked") or {}).items():
-        j = model.joints[model.getJointId(name)]
-        if j.nq == 1:
-            q_ref[j.idx_q] = value
-    return Scene(result, model, geometry, visuals(geometry), q_ref, model.getFrameId(frame))
+        if model.existJointName(name):
+            set_value(model, q_ref, name, value)
+    return Scene(result, model, geometry, visuals(geometry), q_ref, frame_id(model, frame))
 
 
 def visuals(geometry: pin.GeometryModel) -> list[Visual]:

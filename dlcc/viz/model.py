@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-import os
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+from .. import packages
 from ..errors import InputError
 from ..result import Result
 from ..robot import render_urdf
@@ -60,41 +60,25 @@ def guess_joint_types(names) -> dict[str, str]:
     return {n: PRISMATIC if n.startswith("track") else REVOLUTE for n in names}
 
 
-def package_dirs(model_dir: Path) -> list[Path]:
-    """Folders that may hold ROS packages: the model's ancestors and ROS_PACKAGE_PATH."""
-    env = [Path(p) for p in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep) if p]
-    return [model_dir, *model_dir.parents, *env]
-
-
 def resolve_mesh(filename: str, model_dir: Path) -> Path | None:
-    """Local file of a URDF mesh reference, or None when no candidate exists.
+    """Local file of a URDF mesh reference, or None when no candidate exists (see :mod:`dlcc.packages`).
 
     Args:
         filename: ``package://pkg/rel``, ``file:///abs``, an absolute or a relative path.
         model_dir: Folder of the model file; relative paths are relative to it.
     """
-    if filename.startswith("file://"):
-        filename = filename[len("file://"):]
-    if filename.startswith("package://"):
-        pkg, _, rel = filename[len("package://"):].partition("/")
-        roots = package_dirs(model_dir)
-        # A package is either a folder named pkg inside a root, or a root that is itself pkg.
-        candidates = [r / pkg / rel for r in roots] + [r / rel for r in roots if r.name == pkg]
-    else:
-        p = Path(filename)
-        candidates = [p if p.is_absolute() else model_dir / p]
-    return next((c.resolve() for c in candidates if c.is_file()), None)
+    return packages.resolve(filename, model_dir)
 
 
 def absolute_meshes(urdf: str, model_dir: Path) -> tuple[str, list[str]]:
     """The URDF with every visual mesh filename made an absolute path.
 
     Returns:
-        The rewritten URDF text and the references that were not found (their visuals are
-        dropped, so the rest of the robot can still be drawn).
+        The rewritten URDF text and the references that were not found, each once (their visuals
+        are dropped, so the rest of the robot can still be drawn).
     """
     root = ET.fromstring(urdf)
-    missing = []
+    missing: list[str] = []
     for link in root.iter("link"):
         for visual in list(link.findall("visual")):
             mesh = visual.find("geometry/mesh")
@@ -102,8 +86,16 @@ def absolute_meshes(urdf: str, model_dir: Path) -> tuple[str, list[str]]:
                 continue
             path = resolve_mesh(mesh.get("filename", ""), model_dir)
             if path is None:
-                missing.append(mesh.get("filename", ""))
+                if mesh.get("filename", "") not in missing:
+                    missing.append(mesh.get("filename", ""))
                 link.remove(visual)
             else:
                 mesh.set("filename", str(path))
     return ET.tostring(root, encoding="unicode"), missing
+
+
+def missing_meshes_message(missing: list[str], model_dir: Path) -> str:
+    """One line naming the mesh files not found and where each was looked for."""
+    where = "; ".join(f"{m} ({packages.searched(m, model_dir)})" for m in missing)
+    return (f"{len(missing)} mesh file(s) not found, their visuals left out: {where}. Install the package "
+            "that holds them or add its folder to ROS_PACKAGE_PATH.")

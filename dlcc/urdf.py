@@ -1,0 +1,131 @@
+"""URDF text -> Pinocchio model: the world link, frame names, and faults named with their cause."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import logging
+import os
+import tempfile
+import xml.etree.ElementTree as ET
+from typing import TYPE_CHECKING
+
+from .errors import InputError
+
+if TYPE_CHECKING:
+    import pinocchio as pin
+
+WORLD = "world"
+
+
+def declare_world(urdf: str) -> str:
+    """The URDF with ``<link name="world"/>`` added when a joint hangs from an undeclared world link.
+
+    Pinocchio keeps a declared ``world`` root link as a body frame on its universe (welded); a
+    ``world`` that joints name but no ``<link>`` declares (common in arm descriptions meant to be
+    attached to something) makes urdfdom refuse the whole file. Declared, it is the universe.
+    """
+    root = ET.fromstring(urdf)
+    links = {link.get("name") for link in root.iter("link")}
+    parents = {p.get("link") for p in root.findall("joint/parent")}
+    if WORLD in links or WORLD not in parents:
+        return urdf
+    root.insert(0, ET.Element("link", name=WORLD))
+    return ET.tostring(root, encoding="unicode")
+
+
+def tree_faults(urdf: str) -> list[str]:
+    """What makes a URDF's links and joints not a tree, in words (empty when it is one)."""
+    root = ET.fromstring(urdf)
+    faults, links, children = [], [], {}
+    for link in root.findall("link"):
+        name = link.get("name")
+        if name in links:
+            faults.append(f'link "{name}" is declared twice')
+        links.append(name)
+    for joint in root.findall("joint"):
+        name = joint.get("name")
+        parent, child = joint.find("parent"), joint.find("child")
+        for tag, end in (("parent", parent), ("child", child)):
+            if end is None or not end.get("link"):
+                faults.append(f'joint "{name}" has no <{tag} link="..."/>')
+            elif end.get("link") not in links:
+                faults.append(f'joint "{name}" names {tag} link "{end.get("link")}", which no <link> declares')
+        if child is not None and child.get("link"):
+            if child.get("link") in children:
+                faults.append(f'link "{child.get("link")}" is the child of two joints '
+                              f'("{children[child.get("link")]}" and "{name}")')
+            children[child.get("link")] = name
+    roots = [n for n in links if n not in children]
+    if len(links) > 0 and len(roots) != 1 and not faults:
+        faults.append(f"{len(roots)} root links ({', '.join(roots) or 'none: the joints form a loop'}); "
+                      "a URDF needs exactly one")
+    return faults
+
+
+def attribute_faults(urdf: str) -> list[str]:
+    """yourdfpy's validation of a URDF's elements and attributes (missing names, types, limits)."""
+    import yourdfpy
+
+    logging.getLogger("yourdfpy").setLevel(logging.ERROR)
+    try:
+        robot = yourdfpy.URDF.load(io.StringIO(urdf), build_scene_graph=False, load_meshes=False)
+    except Exception as exc:  # yourdfpy fails on some faults (e.g. a joint without child) with no message
+        return [f"yourdfpy cannot read it ({type(exc).__name__}: {exc})"]
+    robot.validate()
+    return [str(e) for e in robot.errors]
+
+
+@contextlib.contextmanager
+def _stderr_captured(sink: list[str]):
+    """Collect what C++ code writes on file descriptor 2 (urdfdom prints its reasons there)."""
+    with tempfile.TemporaryFile(mode="w+b") as tmp:
+        saved = os.dup(2)
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            tmp.seek(0)
+            sink.append(tmp.read().decode(errors="replace"))
+
+
+def build_model(urdf: str, where: str) -> pin.Model:
+    """Pinocchio model of a URDF text; a file urdfdom refuses is named with the reason.
+
+    Args:
+        urdf: URDF text, as :func:`declare_world` returns it.
+        where: The model file, for messages.
+    """
+    import pinocchio as pin
+
+    captured: list[str] = []
+    try:
+        with _stderr_captured(captured):
+            return pin.buildModelFromXML(urdf)
+    except Exception as exc:
+        causes = tree_faults(urdf) or attribute_faults(urdf)
+        if not causes:  # urdfdom's own words: "Error: <reason>\n at line ... in model.cpp"
+            lines = [s.strip() for s in "".join(captured).splitlines()]
+            causes = [s.removeprefix("Error:").strip() for s in lines if s.startswith("Error:")] or [str(exc)]
+        raise InputError(f'"{where}" is not a URDF Pinocchio can build: {"; ".join(causes)}. Fix the URDF '
+                         "(each joint needs a declared parent and child link, and the links one root).") from None
+
+
+# Frame types in the order a name shared by several frames is read: a link first.
+def frame_id(model: pin.Model, name: str) -> int:
+    """Id of the frame ``name``, the link's when a joint and a link share the name.
+
+    Pinocchio's ``getFrameId(name)`` refuses a name several frames carry ("Several frames match
+    the filter"); URDFs often name a joint and its child link alike.
+    """
+    import pinocchio as pin
+
+    order = (pin.FrameType.BODY, pin.FrameType.OP_FRAME, pin.FrameType.FIXED_JOINT, pin.FrameType.JOINT,
+             pin.FrameType.SENSOR)
+    ids = {model.frames[i].type: i for i in range(len(model.frames)) if model.frames[i].name == name}
+    for kind in order:
+        if kind in ids:
+            return ids[kind]
+    raise KeyError(name)
