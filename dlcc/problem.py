@@ -217,6 +217,8 @@ def guess_from_motion(problem: Problem, Q, V, A) -> InitialGuess:
     lower, upper = -K1 - K2 * V[:, vp], K1 - K2 * V[:, vp]
     lo, hi = payload_interval(tau0, tauL, lower, upper)
     hi = min(hi, problem.payload_bound)
+    if np.isinf(hi):
+        raise unbounded_payload(problem)
     payload, violation = (hi, None) if lo <= hi else (0.0, None)
     excess, k, i = bound_violation(tau0, lower, upper)
     if lo > hi and excess > 0:
@@ -226,6 +228,21 @@ def guess_from_motion(problem: Problem, Q, V, A) -> InitialGuess:
     tau = tau0 + payload * tauL
     tau = np.clip(tau, lower, upper)  # at every knot; Euler's ILP drops the last
     return InitialGuess(Trajectory(Q, V, tau, payload), payload, violation, A)
+
+
+def unbounded_payload(problem: Problem):
+    """The error for a payload no bounded joint carries (its capacity would be infinite)."""
+    from .errors import InputError
+
+    robot = problem.robot
+    model = robot.model
+    chain = [model.names[i] for i in model.supports[model.frames[robot.payload_frame_id].parentJoint][1:]]
+    hangs = (f"it hangs from {', '.join(chain)}" if chain else "it hangs from no moving joint")
+    return InputError(
+        f'no torque-bounded joint limits the payload at "{robot.payload_frame}": the static capacity is '
+        f"unbounded at the start and at the goal, and along the initial guess the payload adds no torque to "
+        f"the planned joints ({', '.join(robot.planned)}), the only ones with torque-speed lines; {hangs}. "
+        "Plan the joints the payload frame hangs from, or choose a payload frame they carry.")
 
 
 def task_from_description(desc: dict) -> Task:

@@ -43,6 +43,7 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
     robot = load_robot(model, task)
     problem = resolve(robot, task)
     say = (lambda *a: print(*a, file=log, flush=True)) if log else (lambda *a: None)
+    say(robot.held())
     capacity = {k: c.kg for k, c in problem.capacity.items()}
     described = {**problem.describe(), "formulation": formulation, "method": method}
 

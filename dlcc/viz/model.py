@@ -95,7 +95,10 @@ def absolute_meshes(urdf: str, model_dir: Path) -> tuple[str, list[str]]:
 
 
 def missing_meshes_message(missing: list[str], model_dir: Path) -> str:
-    """One line naming the mesh files not found and where each was looked for."""
-    where = "; ".join(f"{m} ({packages.searched(m, model_dir)})" for m in missing)
+    """One line naming the mesh files not found and where they were looked for."""
+    by_place: dict[str, list[str]] = {}
+    for m in missing:
+        by_place.setdefault(packages.searched(m, model_dir), []).append(m)
+    where = "; ".join(f"{', '.join(ms)} ({place})" for place, ms in by_place.items())
     return (f"{len(missing)} mesh file(s) not found, their visuals left out: {where}. Install the package "
             "that holds them or add its folder to ROS_PACKAGE_PATH.")
