@@ -1,0 +1,234 @@
+"""Stock URDFs load as they are: world links, shared names, continuous joints, held values."""
+
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+import yaml
+
+from dlcc.cli import main
+from dlcc.packages import example_robot_data_share
+from dlcc.robot import load_robot
+from dlcc.task import parse_task
+
+from conftest import ROOT, write_task
+
+INERTIA = '<inertial><mass value="{m}"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/>' \
+          '</inertial>'
+PANDA = ROOT / "models" / "panda_rail.urdf"
+PANDA_TASK = Path(__file__).resolve().parent / "tasks" / "panda_rail_joints.yaml"
+
+
+def link(name, mass=1.0):
+    return f'<link name="{name}">{INERTIA.format(m=mass)}</link>'
+
+
+def joint(name, kind, parent, child, xyz="0 0 0", axis="0 0 1", limit='lower="-1" upper="1"'):
+    body = f'<parent link="{parent}"/><child link="{child}"/><origin xyz="{xyz}"/>'
+    if kind != "fixed":
+        body += f'<axis xyz="{axis}"/><limit {limit} effort="100" velocity="2"/>'
+    return f'<joint name="{name}" type="{kind}">{body}</joint>'
+
+
+def write_urdf(tmp_path, *parts, name="robot.urdf"):
+    path = Path(tmp_path) / name
+    path.write_text('<robot name="r">' + "".join(parts) + "</robot>")
+    return path
+
+
+def task(payload_frame, planned, start, goal, **extra):
+    return parse_task({"payload_frame": payload_frame, "time": 1.0, "knots": 10,
+                       "joints": {"planned": planned, **extra}, "start": {"joints": start},
+                       "goal": {"joints": goal}})
+
+
+def run(tmp_path, capsys, model, task_path):
+    out = tmp_path / "out"
+    code = main(["solve", str(model), str(task_path), "--out", str(out), "--quiet", "--no-plots", "--no-html"])
+    return code, capsys.readouterr(), out
+
+
+# An arm: base on the world, a slide along x and a revolute shoulder about y, a 0.5 m link.
+ARM = [link("base"), joint("slide", "prismatic", "base", "cart", axis="1 0 0", limit='lower="0" upper="2"'),
+       link("cart", 5.0), joint("shoulder", "revolute", "cart", "upper", axis="0 1 0", limit='lower="-2" upper="2"'),
+       link("upper", 2.0), joint("tip_fixed", "fixed", "upper", "tip", xyz="0.5 0 0"), link("tip", 0.0)]
+ARM_TASK = ({"slide": 0.2, "shoulder": 0.1}, {"slide": 0.6, "shoulder": -0.1})
+
+
+def test_declared_world_link_is_the_universe(tmp_path):
+    """A declared world root link is welded: it stays at the origin and adds no joint."""
+    path = write_urdf(tmp_path, '<link name="world"/>', joint("world_joint", "fixed", "world", "base",
+                                                               xyz="0 0 0.3"), *ARM)
+    robot = load_robot(path, task("tip", ["slide", "shoulder"], *ARM_TASK))
+    model = robot.model
+    assert model.nq == 2 and robot.planned == ["slide", "shoulder"]
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, pin.neutral(model))
+    world = model.frames[model.getFrameId("world", pin.FrameType.BODY)]
+    assert world.parentJoint == 0
+    np.testing.assert_allclose(data.oMf[robot.payload_frame_id].translation, [0.5, 0, 0.3], atol=1e-12)
+
+
+def test_undeclared_world_link_is_declared(tmp_path, capsys):
+    """A joint hanging from a world no <link> declares loads (urdfdom alone refuses the file)."""
+    path = write_urdf(tmp_path, joint("world_joint", "fixed", "world", "base", xyz="0 0 0.3"), *ARM)
+    with pytest.raises(ValueError):
+        pin.buildModelFromUrdf(str(path))  # what urdfdom makes of it
+    robot = load_robot(path, task("tip", ["slide", "shoulder"], *ARM_TASK))
+    assert robot.model.existFrame("world") and robot.model.nq == 2
+    code, io, out = run(tmp_path, capsys, path, write_task(tmp_path, {
+        "payload_frame": "tip", "time": 1.0, "knots": 10, "joints": {"planned": ["slide", "shoulder"]},
+        "start": {"joints": ARM_TASK[0]}, "goal": {"joints": ARM_TASK[1]}}))
+    assert code in (0, 1) and "Traceback" not in io.err, io.err  # 1: solved, not verified between knots
+    assert "payload " in io.out and (out / "result.json").is_file()
+
+
+def test_example_robot_data_ur10_solves(tmp_path, capsys):
+    """example-robot-data's UR10 (its world link and world_joint included) solves as shipped."""
+    ur10 = example_robot_data_share() / "example-robot-data/robots/ur_description/urdf/ur10_robot.urdf"
+    t = {"payload_frame": "tool0", "time": 2.0, "knots": 10,
+         "joints": {"planned": ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint"]},
+         "start": {"joints": {"shoulder_pan_joint": 0.0, "shoulder_lift_joint": -1.0, "elbow_joint": 1.0}},
+         "goal": {"joints": {"shoulder_pan_joint": 1.0, "shoulder_lift_joint": -1.0, "elbow_joint": 1.0}}}
+    code, io, out = run(tmp_path, capsys, ur10, write_task(tmp_path, t))
+    assert code == 0, io.err
+    assert "payload 20.66" in io.out
+
+
+@pytest.mark.parametrize("fault, parts, needle", [
+    ("two roots", [link("base"), link("stray"), *ARM[1:]], "2 root links (base, stray)"),
+    ("undeclared link", [*ARM, joint("j2", "revolute", "tip", "hand")], 'child link "hand", which no <link>'),
+    ("no child", [*ARM, '<joint name="j3" type="fixed"><parent link="tip"/></joint>'],
+     'joint "j3" has no <child'),
+])
+def test_malformed_tree_names_the_fault(tmp_path, capsys, fault, parts, needle):
+    """What urdfdom only prints on stderr is the message: which link or joint, and how to fix it."""
+    path = write_urdf(tmp_path, *parts)
+    t = write_task(tmp_path, {"payload_frame": "tip", "time": 1.0, "knots": 10,
+                              "joints": {"planned": ["slide", "shoulder"]},
+                              "start": {"joints": ARM_TASK[0]}, "goal": {"joints": ARM_TASK[1]}})
+    code, io, out = run(tmp_path, capsys, path, t)
+    assert code == 2 and needle in io.err, io.err
+    assert io.err.startswith("dlcc: error:") and io.err.strip().count("\n") == 0 and "Traceback" not in io.err
+    assert "Error:" not in io.err and not out.exists()
+
+
+def test_joint_and_link_with_one_name(tmp_path, capsys):
+    """A joint named like its child link: the payload frame by that name is the link."""
+    parts = [link("base"), joint("slide", "prismatic", "base", "slide", axis="1 0 0", limit='lower="0" upper="2"'),
+             link("slide", 5.0), joint("arm", "revolute", "slide", "arm", axis="0 1 0", limit='lower="-2" upper="2"'),
+             link("arm", 2.0), joint("tip", "fixed", "arm", "tip", xyz="0.5 0 0"), link("tip", 0.0)]
+    path = write_urdf(tmp_path, *parts)
+    robot = load_robot(path, task("tip", ["slide", "arm"], {"slide": 0.2, "arm": 0.1}, {"slide": 0.6, "arm": 0}))
+    assert robot.model.frames[robot.payload_frame_id].type == pin.FrameType.BODY
+    t = write_task(tmp_path, {"payload_frame": "tip", "time": 1.0, "knots": 10,
+                              "joints": {"planned": ["slide", "arm"]},
+                              "start": {"joints": {"slide": 0.2, "arm": 0.1}},
+                              "goal": {"joints": {"slide": 0.6, "arm": 0.0}}})
+    code, io, out = run(tmp_path, capsys, path, t)
+    assert code in (0, 1) and "Traceback" not in io.err, io.err
+    assert "payload " in io.out and (out / "result.json").is_file()
+
+
+# A cart on a rail with a continuous wrist, a continuous turntable and a revolute elbow.
+SPINNER = [link("base"), joint("slide", "prismatic", "base", "cart", axis="1 0 0", limit='lower="0" upper="2"'),
+           link("cart", 5.0), joint("turn", "continuous", "cart", "table", axis="0 0 1"), link("table", 1.0),
+           joint("elbow", "revolute", "table", "upper", axis="0 1 0", limit='lower="0.2" upper="1.5"'),
+           link("upper", 2.0), joint("wrist", "continuous", "upper", "hand", xyz="0.5 0 0", axis="1 0 0"),
+           link("hand", 0.5), joint("tip_fixed", "fixed", "hand", "tip", xyz="0 0.1 0"), link("tip", 0.0)]
+
+
+def test_continuous_joint_locked_at_an_angle(tmp_path):
+    """A continuous joint held at an angle is welded there (cos, sin), and its value is kept."""
+    path = write_urdf(tmp_path, *SPINNER)
+    t = task("tip", ["slide", "elbow"], {"slide": 0.2, "elbow": 0.5}, {"slide": 0.8, "elbow": 0.6},
+             locked={"turn": np.pi / 2, "wrist": "pi/3"})
+    robot = load_robot(path, t)
+    assert robot.locked == {"turn": pytest.approx(np.pi / 2), "wrist": pytest.approx(np.pi / 3)}
+    assert robot.model.nq == 2
+    data = robot.model.createData()
+    q = np.array([0.0, 0.0])
+    pin.framesForwardKinematics(robot.model, data, q)
+    # Turned +90 deg about z: the 0.5 m upper arm points along +y; the wrist's 60 deg turns the
+    # tip's 0.1 m offset from +y towards +z, and the turntable maps +y to -x.
+    np.testing.assert_allclose(data.oMf[robot.payload_frame_id].translation,
+                               [-0.1 * np.cos(np.pi / 3), 0.5, 0.1 * np.sin(np.pi / 3)], atol=1e-12)
+
+
+def test_continuous_joints_planned_and_prescribed(tmp_path, capsys):
+    """A continuous joint planned and one prescribed: the motion goes from start to goal angle."""
+    path = write_urdf(tmp_path, *SPINNER)
+    t = {"payload_frame": "tip", "time": 1.5, "knots": 12,
+         "joints": {"planned": ["slide", "turn", "elbow"], "prescribed": {"wrist": {"start": 0.0, "goal": 2.5}}},
+         "start": {"joints": {"slide": 0.2, "turn": -0.5, "elbow": 0.5}},
+         "goal": {"joints": {"slide": 0.8, "turn": 2.8, "elbow": 0.6}}}
+    out = tmp_path / "out"
+    code = main(["solve", str(path), str(write_task(tmp_path, t)), "--out", str(out), "--quiet", "--no-plots",
+                 "--no-html"])
+    assert code in (0, 1), capsys.readouterr().err
+    import csv
+
+    rows = list(csv.DictReader((out / "trajectory.csv").open()))
+    assert float(rows[0]["q_turn"]) == pytest.approx(-0.5, abs=1e-6)
+    assert float(rows[-1]["q_turn"]) == pytest.approx(2.8, abs=1e-4)
+    assert float(rows[-1]["q_wrist"]) == pytest.approx(2.5, abs=1e-9)
+
+
+def test_unlisted_joint_defaults_into_its_limits_and_is_printed(tmp_path, capsys):
+    """An unlisted joint whose limits exclude 0 is held at the nearest limit; the log says so."""
+    path = write_urdf(tmp_path, *SPINNER)
+    t = task("tip", ["slide", "turn"], {"slide": 0.2, "turn": 0.1}, {"slide": 0.6, "turn": 0.3},
+             locked={"wrist": 0.25})
+    robot = load_robot(path, t)
+    assert robot.locked == {"elbow": 0.2, "wrist": 0.25} and robot.defaulted == ["elbow"]
+    assert robot.held() == "held joints: elbow 0.2 (default), wrist 0.25"
+    code = main(["solve", str(path), str(write_task(tmp_path, {
+        "payload_frame": "tip", "time": 1.0, "knots": 10, "joints": {"planned": ["slide", "turn"],
+                                                                      "locked": {"wrist": 0.25}},
+        "start": {"joints": {"slide": 0.2, "turn": 0.1}}, "goal": {"joints": {"slide": 0.6, "turn": 0.3}}})),
+        "--out", str(tmp_path / "out"), "--no-plots", "--no-html"])
+    log = capsys.readouterr().out
+    assert code in (0, 1) and "held joints: elbow 0.2 (default), wrist 0.25" in log.splitlines()
+
+
+def test_locked_value_outside_limits_is_refused(tmp_path, capsys):
+    path = write_urdf(tmp_path, *SPINNER)
+    t = write_task(tmp_path, {"payload_frame": "tip", "time": 1.0, "knots": 10,
+                              "joints": {"planned": ["slide", "turn"], "locked": {"elbow": 2.0}},
+                              "start": {"joints": {"slide": 0.2, "turn": 0.1}},
+                              "goal": {"joints": {"slide": 0.6, "turn": 0.3}}})
+    code, io, out = run(tmp_path, capsys, path, t)
+    assert code == 2 and not out.exists() and "Traceback" not in io.err
+    assert "joints.locked.elbow: 2 is outside the joint's limits [0.2, 1.5]" in io.err
+    assert "leave it out to hold it at 0.2" in io.err and io.err.strip().count("\n") == 0
+
+
+def test_payload_no_bounded_joint_carries_is_refused(tmp_path, capsys):
+    """Wheels that do not carry the payload frame cannot bound it: refused, not iterated upward."""
+    parts = [link("base", 10.0),
+             joint("wheel_l", "continuous", "base", "wl", xyz="0 0.2 0", axis="0 1 0"), link("wl", 1.0),
+             joint("wheel_r", "continuous", "base", "wr", xyz="0 -0.2 0", axis="0 1 0"), link("wr", 1.0),
+             joint("mast", "fixed", "base", "tray", xyz="0 0 0.5"), link("tray", 0.0)]
+    path = write_urdf(tmp_path, *parts)
+    t = write_task(tmp_path, {"payload_frame": "tray", "time": 1.0, "knots": 10,
+                              "joints": {"planned": ["wheel_l", "wheel_r"]},
+                              "start": {"joints": {"wheel_l": 0.0, "wheel_r": 0.0}},
+                              "goal": {"joints": {"wheel_l": 1.0, "wheel_r": 1.0}}})
+    code, io, out = run(tmp_path, capsys, path, t)
+    assert code == 2 and not out.exists() and "Traceback" not in io.err, io.err
+    assert 'no torque-bounded joint limits the payload at "tray"' in io.err
+    assert "wheel_l, wheel_r" in io.err and "it hangs from no moving joint" in io.err
+
+
+def test_panda_rail_solves(tmp_path, capsys, monkeypatch):
+    """The shipped Panda on its rail: eight joints, stock meshes, solved end to end."""
+    monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
+    monkeypatch.delenv("AMENT_PREFIX_PATH", raising=False)
+    robot = load_robot(PANDA, parse_task(yaml.safe_load(PANDA_TASK.read_text())))
+    assert robot.planned == ["rail"] + [f"panda_joint{k}" for k in range(1, 8)] and robot.locked == {}
+    assert robot.limits["rail"] == (0.0, 3.0) and robot.actuators["rail"].K1 == 400.0
+    assert robot.actuators["rail"].K2 == 400.0
+    code, io, out = run(tmp_path, capsys, PANDA, PANDA_TASK)
+    assert code == 0, io.err
+    assert "mesh" not in io.err
