@@ -240,3 +240,91 @@ def test_animation_plays_to_the_goal_pose(shots):
     played, end, start = (shots[k].astype(int) for k in ("played", "end", "start"))
     assert (np.abs(played - end).max(axis=2) > 40).mean() < 0.002
     assert (np.abs(played - start).max(axis=2) > 40).mean() > 0.02
+
+
+# --- stock meshes found with no environment set up ----------------------------------------------
+
+PANDA = ROOT / "models" / "panda_rail.urdf"
+PANDA_TASK = ROOT / "tests" / "tasks" / "panda_rail_joints.yaml"
+
+
+def test_package_paths_from_ros_and_ament(tmp_path, monkeypatch):
+    """A package is found on ROS_PACKAGE_PATH (<root>/pkg) and AMENT_PREFIX_PATH (<prefix>/share/pkg)."""
+    ros, ament = tmp_path / "ros", tmp_path / "ament"
+    write_cube_meshes(ros / "ros_pkg" / "meshes")
+    write_cube_meshes(ament / "share" / "ament_pkg" / "meshes")
+    model_dir = tmp_path / "elsewhere"
+    model_dir.mkdir()
+    monkeypatch.setenv("ROS_PACKAGE_PATH", str(ros))
+    monkeypatch.setenv("AMENT_PREFIX_PATH", str(ament))
+    assert resolve_mesh("package://ros_pkg/meshes/cube.stl", model_dir) == ros / "ros_pkg/meshes/cube.stl"
+    assert resolve_mesh("package://ament_pkg/meshes/cube.obj", model_dir) == \
+        ament / "share/ament_pkg/meshes/cube.obj"
+    monkeypatch.delenv("ROS_PACKAGE_PATH")
+    monkeypatch.delenv("AMENT_PREFIX_PATH")
+    assert resolve_mesh("package://ros_pkg/meshes/cube.stl", model_dir) is None
+    # example-robot-data's meshes, by its own package name and by a robot's description package.
+    link0 = resolve_mesh("package://example-robot-data/robots/panda_description/meshes/visual/link0.dae",
+                         model_dir)
+    assert link0 is not None and link0.is_file()
+    assert resolve_mesh("package://panda_description/meshes/visual/link0.dae", model_dir) == link0
+
+
+def test_a_missing_mesh_is_named_once(tmp_path):
+    """Two visuals of one absent mesh: one warning line, naming it once and where it was sought."""
+    pkg = tmp_path / "ws" / "cube_description"
+    write_cube_meshes(pkg / "meshes")
+    urdf = """<robot name="cubes">
+      <link name="a"><visual><geometry><mesh filename="package://cube_description/meshes/absent.stl"/>
+        </geometry></visual></link>
+      <link name="b"><visual><geometry><mesh filename="package://cube_description/meshes/absent.stl"/>
+        </geometry></visual></link>
+      <joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint>
+    </robot>"""
+    from dlcc.viz.model import missing_meshes_message
+
+    _, missing = absolute_meshes(urdf, pkg / "urdf")
+    assert missing == ["package://cube_description/meshes/absent.stl"]
+    line = missing_meshes_message(missing, pkg / "urdf")
+    assert "\n" not in line and line.count("absent.stl") == 1 and str(pkg) in line
+
+
+@pytest.fixture(scope="module")
+def panda_page(tmp_path_factory):
+    """The Panda rail solved and drawn with neither ROS_PACKAGE_PATH nor AMENT_PREFIX_PATH set."""
+    import warnings
+
+    from dlcc import solve
+
+    saved = {k: os.environ.pop(k) for k in ("ROS_PACKAGE_PATH", "AMENT_PREFIX_PATH") if k in os.environ}
+    try:
+        out = tmp_path_factory.mktemp("panda")
+        result = solve(str(PANDA), PANDA_TASK, log=None, knots=10, check=False)
+        assert result.trajectory
+        folder = result.save(out / "result")
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # a missing mesh would warn
+            return write_html(folder, out / "still.html", at_time=0.0)
+    finally:
+        os.environ.update(saved)
+
+
+def test_panda_page_embeds_the_stock_meshes(panda_page):
+    cmds = commands(panda_page.read_text())
+    meshes = [c["object"]["geometries"][0] for c in cmds if c["type"] == "set_object"
+              and c["path"].startswith("/meshcat/dlcc/robot/")]
+    dae = [g for g in meshes if g.get("format") == "dae"]
+    assert len(dae) == 11  # link0-7, the hand and the two fingers
+    assert all(len(g["data"]) > 10_000 for g in dae)
+
+
+def test_panda_meshes_are_drawn(panda_page, tmp_path):
+    """The Panda's white links fill a large area of the picture, below the bright top of the sky."""
+    pixels = screenshot(panda_page, tmp_path / "panda.png", 4000)
+    assert distinct_colors(pixels) > 800
+    rgb = pixels.astype(int)
+    white = (rgb.max(axis=2) - rgb.min(axis=2) <= 5) & (rgb.min(axis=2) >= 225)
+    white[: HEIGHT // 4] = False  # the background's top is near white too; lower down it is blue-grey
+    assert white.sum() > 600, white.sum()
+    rows = np.nonzero(white)[0]
+    assert rows.max() - rows.min() > 40
