@@ -73,7 +73,7 @@ def attribute_faults(urdf: str) -> list[str]:
     except Exception as exc:  # yourdfpy fails on some faults (e.g. a joint without child) with no message
         return [f"yourdfpy cannot read it ({type(exc).__name__}: {exc})"]
     robot.validate()
-    return [str(e) for e in robot.errors]
+    return [str(e).removeprefix(f"{type(e).__name__}: ").rstrip(".") for e in robot.errors]
 
 
 @contextlib.contextmanager
@@ -110,7 +110,7 @@ def build_model(urdf: str, where: str) -> pin.Model:
             lines = [s.strip() for s in "".join(captured).splitlines()]
             causes = [s.removeprefix("Error:").strip() for s in lines if s.startswith("Error:")] or [str(exc)]
         raise InputError(f'"{where}" is not a URDF Pinocchio can build: {"; ".join(causes)}. Fix the URDF '
-                         "(each joint needs a declared parent and child link, and the links one root).") from None
+                         "file accordingly.") from None
 
 
 # Frame types in the order a name shared by several frames is read: a link first.

@@ -101,6 +101,8 @@ def test_example_robot_data_ur10_solves(tmp_path, capsys):
     ("undeclared link", [*ARM, joint("j2", "revolute", "tip", "hand")], 'child link "hand", which no <link>'),
     ("no child", [*ARM, '<joint name="j3" type="fixed"><parent link="tip"/></joint>'],
      'joint "j3" has no <child'),
+    ("joint type", [*ARM, '<joint name="j4" type="rotational"><parent link="tip"/><child link="x"/></joint>',
+                    link("x")], "The <joint> tag misses a 'type' attribute or value is not part of allowed"),
 ])
 def test_malformed_tree_names_the_fault(tmp_path, capsys, fault, parts, needle):
     """What urdfdom only prints on stderr is the message: which link or joint, and how to fix it."""
@@ -111,7 +113,7 @@ def test_malformed_tree_names_the_fault(tmp_path, capsys, fault, parts, needle):
     code, io, out = run(tmp_path, capsys, path, t)
     assert code == 2 and needle in io.err, io.err
     assert io.err.startswith("dlcc: error:") and io.err.strip().count("\n") == 0 and "Traceback" not in io.err
-    assert "Error:" not in io.err and not out.exists()
+    assert "model.cpp" not in io.err and not out.exists()
 
 
 def test_joint_and_link_with_one_name(tmp_path, capsys):
