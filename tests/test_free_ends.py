@@ -1,0 +1,130 @@
+"""Free end configurations: a Cartesian pose with redundant planned joints, the configuration the
+optimizer's to choose. Checked against finite differences and a closed-form statics search."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from conftest import MODELS, write_task
+from dlcc.kinematics import PoseTarget, pose_ik
+from dlcc.optimize import make_method
+from dlcc.problem import quintic_guess, resolve
+from dlcc.robot import load_robot
+from dlcc.solve import solve
+from dlcc.task import Orientation, parse_task
+
+ROOT = MODELS.parent.parent
+RAIL_ARM = MODELS / "rail_arm.urdf"
+G = 9.81
+
+
+def rail_arm_task(**changes) -> dict:
+    """The rail arm carries a load 0.1 m down at x = 0.9 m, its rail free (one redundant joint)."""
+    guess = {"rail": 1.2, "shoulder": 2.78, "elbow": 2.24}
+    task = {"payload_frame": "tool", "time": 3.0, "knots": 30,
+            "joints": {"planned": ["rail", "shoulder", "elbow"]},
+            "start": {"position": {"x": 0.9, "z": 0.6}, "guess": guess},
+            "goal": {"position": {"x": 0.9, "z": 0.5}, "guess": guess}}
+    task.update(changes)
+    return task
+
+
+def strongest_by_geometry(x: float, z: float, branch: int) -> float:
+    """The largest payload the rail arm holds at rest with its tool at (x, z), over every rail
+    position, from the link geometry alone (no Pinocchio): gravity torques are weights times
+    horizontal lever arms, the elbow where circles of the two link lengths meet."""
+    L, H, masses, K1 = 0.5, 0.3, (2.0, 1.0), {"shoulder": 60.0, "elbow": 25.0}
+    s = np.linspace(0.0, 1.5, 200001)
+    d = np.stack([x - s, np.full_like(s, z - H)], 1)
+    D = np.linalg.norm(d, axis=1)
+    h = np.sqrt(np.maximum(L**2 - (D / 2) ** 2, 0.0))
+    perp = np.stack([-d[:, 1], d[:, 0]], 1) / D[:, None]
+    shoulder_x = s
+    elbow_x = shoulder_x + d[:, 0] / 2 + branch * h * perp[:, 0]
+    c1, c2 = (shoulder_x + elbow_x) / 2, (elbow_x + x) / 2
+    joints = {"shoulder": (G * (masses[0] * (c1 - shoulder_x) + masses[1] * (c2 - shoulder_x)), G * (x - shoulder_x)),
+              "elbow": (G * masses[1] * (c2 - elbow_x), G * (x - elbow_x))}
+    cap = np.full_like(s, np.inf)
+    for name, (a, b) in joints.items():
+        cap = np.minimum(cap, np.where(np.abs(a) > K1[name], -np.inf, (K1[name] - np.sign(b) * a) / np.abs(b)))
+    cap[D > 2 * L] = -np.inf
+    return float(cap.max())
+
+
+def test_pose_jacobian_matches_finite_differences():
+    """The residual's Jacobian (position, rotation log, axis kept) against central differences."""
+    task = parse_task(yaml_of(ROOT / "tasks" / "panda_rail.yaml"))
+    robot = load_robot(ROOT / "models" / "panda_rail.urdf", task)
+    rng = np.random.default_rng(3)
+    q = pin.randomConfiguration(robot.model)
+    targets = [PoseTarget({"x": 1.0, "y": 0.1, "z": 0.5}, Orientation(rpy=(2.9, 0.2, -0.4))),
+               PoseTarget({"x": 1.0, "z": 0.5}, Orientation(axis="z", along=(0.0, 0.0, -1.0))),
+               PoseTarget({"y": 0.3}, None)]
+    for target in targets:
+        r, J = target.residual_and_jacobian(robot, q)
+        assert J.shape == (target.rows, robot.model.nv)
+        eps = 1e-6
+        for k in rng.choice(robot.model.nv, 4, replace=False):
+            dq = np.zeros(robot.model.nv)
+            dq[k] = eps
+            plus = target.residual_and_jacobian(robot, pin.integrate(robot.model, q, dq))[0]
+            minus = target.residual_and_jacobian(robot, pin.integrate(robot.model, q, -dq))[0]
+            np.testing.assert_allclose((plus - minus) / (2 * eps), J[:, k], atol=1e-6)
+
+
+def yaml_of(path):
+    import yaml
+
+    return yaml.safe_load(path.read_text())
+
+
+def test_free_ends_take_the_strongest_configuration(tmp_path):
+    """Statics decide (3 s for 0.1 m): the payload is the largest any rail position can hold at the
+    start, from the geometry alone; the chosen ends sit on their poses and the result verifies."""
+    truth = min(strongest_by_geometry(0.9, 0.6, 1), strongest_by_geometry(0.9, 0.5, 1))
+    result = solve(RAIL_ARM, write_task(tmp_path, rail_arm_task()), log=None)
+    assert result.status == "converged" and result.verified
+    assert result.payload_kg == pytest.approx(truth, rel=2e-3)
+    problem = result.problem
+    assert problem["free_ends"] == ["start", "goal"]
+    tr = result.trajectory
+    for k, (x, z) in ((0, (0.9, 0.6)), (-1, (0.9, 0.5))):
+        assert abs(tr["payload_x"][k] - x) < 1e-6 and abs(tr["payload_z"][k] - z) < 1e-6
+        assert problem["q_start" if k == 0 else "q_goal"]["rail"] == pytest.approx(tr["q_rail"][k])
+
+
+def test_holding_rows_move_an_end_to_its_strongest_configuration(tmp_path):
+    """From the plain IK solution (not the strongest one) the iteration itself moves the free start
+    along the rail until it holds what the geometry says."""
+    task = parse_task(rail_arm_task())
+    robot = load_robot(RAIL_ARM, task)
+    problem = resolve(robot, task)
+    q0 = problem.q_start.copy()
+    q0[:] = [1.0, 2.78, 2.24]  # the IK lands at rail 1.17, where the arm holds 11.7 kg
+    problem.q_start, miss = pose_ik(robot, q0, problem.targets["start"])
+    assert miss < 1e-9
+    guess = quintic_guess(problem)
+    method = make_method(problem, "qp")
+    outcome = method.run(guess.trajectory, log=None)
+    truth = min(strongest_by_geometry(0.9, 0.6, 1), strongest_by_geometry(0.9, 0.5, 1))
+    assert guess.payload < 0.75 * truth
+    assert outcome.feasible and outcome.trajectory.mass == pytest.approx(truth, rel=5e-3)
+
+
+def test_free_ends_carry_at_least_the_fixed_ones(tmp_path):
+    """When the dynamics decide (0.5 m in 0.5 s), ends left free carry at least as much as the same
+    ends held at the guess's configurations, which the free problem also admits."""
+    moved = {"time": 0.5, "goal": {"position": {"x": 0.4, "z": 0.6}, "guess": {"rail": 0.7, "shoulder": 2.78,
+                                                                                "elbow": 2.24}}}
+    free = solve(RAIL_ARM, write_task(tmp_path, rail_arm_task(**moved), "free.yaml"), log=None)
+    task = parse_task(rail_arm_task(**moved))
+    problem = resolve(load_robot(RAIL_ARM, task), task)
+    values = lambda q: {"rail": float(q[0]), "shoulder": float(q[1]), "elbow": float(q[2])}
+    fixed_task = rail_arm_task(time=0.5, start={"joints": values(problem.q_start)},
+                               goal={"joints": values(problem.q_goal)})
+    fixed = solve(RAIL_ARM, write_task(tmp_path, fixed_task, "fixed.yaml"), log=None)
+    assert fixed.payload_kg > 1.0
+    assert free.payload_kg >= fixed.payload_kg - 1e-3
+    assert free.payload_kg < free.static_capacity_kg["start"] - 0.1  # the dynamics decide
