@@ -66,6 +66,23 @@ class Dynamics:
         bias = np.array([pin.rnea(model, data, q, v, a) for q, v, a in zip(Q, V, A0)])[:, self.vp]
         return np.linalg.solve(M, (tau_p - bias)[..., None])[..., 0]
 
+    def _rnea_derivatives(self, Q, V, A, rows):
+        """Rows ``rows`` of Pinocchio's RNEA derivatives at each knot, on the planned columns.
+
+        Returns:
+            dtau_dq, dtau_dv (N, r, n); M (N, r, n), the mass matrix, both triangles; the payload's
+            generalized force per kg (N, r) (:meth:`payload_torque`).
+        """
+        N, nv = len(Q), self.model.nv
+        dq, dv, M = (np.empty((N, nv, nv)) for _ in range(3))
+        load = np.empty((N, nv))
+        for k in range(N):  # Pinocchio per knot; the linear algebra is batched below
+            dq[k], dv[k], M[k] = pin.computeRNEADerivatives(self.model, self.data, Q[k], V[k], A[k])
+            load[k] = self.payload_torque(Q[k], V[k], A[k])
+        M = np.triu(M) + np.swapaxes(np.triu(M, 1), 1, 2)  # Pinocchio may fill only the upper triangle
+        ix = np.ix_(np.arange(N), rows, self.vp)
+        return dq[ix], dv[ix], M[ix], load[:, rows]
+
     def linearize(self, Q, V, tau_p, A_r, m):
         """``f`` and its Jacobians at each knot, from Pinocchio's analytic RNEA derivatives.
 
@@ -77,19 +94,39 @@ class Dynamics:
             f (N, n), df_dq (N, n, n), df_dv (N, n, n), df_dtau (N, n, n), df_dm (N, n).
         """
         f = self.accelerations(Q, V, tau_p, A_r, m)
+        return (f,) + self._acceleration_jacobians(Q, V, f, A_r, self.vp)[:4]
+
+    def _acceleration_jacobians(self, Q, V, f, A_r, rows):
+        """The planned accelerations' Jacobians (fq, fv, ftau, fm) and the RNEA derivatives of
+        ``rows`` at the motion with planned accelerations ``f``."""
         N, n = f.shape
-        vp, ix = self.vp, np.ix_(self.vp, self.vp)
         A = self._full_accelerations(f, A_r)
-        M, rhs = np.empty((N, n, n)), np.empty((N, n, 3 * n + 1))
+        planned = np.array_equal(rows, self.vp)
+        dq, dv, M, load = self._rnea_derivatives(Q, V, A, self.vp if planned else np.r_[self.vp, rows])
+        rhs = np.empty((N, n, 3 * n + 1))
+        rhs[:, :, :n], rhs[:, :, n: 2 * n] = -dq[:, :n], -dv[:, :n]
         rhs[:, :, 2 * n: 3 * n] = np.eye(n)
-        for k in range(N):  # Pinocchio per knot; the linear algebra is batched below
-            dtau_dq, dtau_dv, Mk = pin.computeRNEADerivatives(self.model, self.data, Q[k], V[k], A[k])
-            M[k] = Mk[ix]
-            rhs[k, :, :n], rhs[k, :, n: 2 * n] = -dtau_dq[ix], -dtau_dv[ix]
-            rhs[k, :, -1] = -self.payload_torque(Q[k], V[k], A[k])[vp]
-        M = np.triu(M) + np.swapaxes(np.triu(M, 1), 1, 2)  # Pinocchio may fill only the upper triangle
-        X = np.linalg.solve(M, rhs)
-        return f, X[:, :, :n], X[:, :, n: 2 * n], X[:, :, 2 * n: 3 * n], X[:, :, -1]
+        rhs[:, :, -1] = -load[:, :n]
+        X = np.linalg.solve(M[:, :n], rhs)
+        rest = (dq, dv, M, load) if planned else (dq[:, n:], dv[:, n:], M[:, n:], load[:, n:])
+        return (X[:, :, :n], X[:, :, n: 2 * n], X[:, :, 2 * n: 3 * n], X[:, :, -1]) + rest
+
+    def torque_linearize(self, Q, V, tau_p, A_r, m, rows):
+        """Torques of the joints at velocity indices ``rows`` along the motion the planned torques
+        produce (planned accelerations ``f``, prescribed ``A_r``), and their Jacobians.
+
+        ``tau_r = rnea(q, qd, [f, A_r])_r``, so by the chain rule through ``f``:
+        ``dtau_r/dx = d rnea_r/dx + M_rp df/dx`` for x in (q_p, qd_p), ``dtau_r/dtau_p = M_rp df/dtau``
+        and ``dtau_r/dm_L = (J_L^T (a_L - g))_r + M_rp df/dm_L``.
+
+        Returns:
+            tau_r (N, r), dtau_dq (N, r, n), dtau_dv (N, r, n), dtau_dtau (N, r, n), dtau_dm (N, r).
+        """
+        rows = np.asarray(rows, dtype=int)
+        f = self.accelerations(Q, V, tau_p, A_r, m)
+        fq, fv, ftau, fm, dq, dv, M, load = self._acceleration_jacobians(Q, V, f, A_r, rows)
+        tau = self.inverse_dynamics(Q, V, self._full_accelerations(f, A_r), m)[:, rows]
+        return (tau, dq + M @ fq, dv + M @ fv, M @ ftau, load + np.einsum("kri,ki->kr", M, fm))
 
     def inverse_dynamics(self, Q, V, A, m) -> np.ndarray:
         """Joint torques of all moving joints along a motion, shape (N, nv)."""

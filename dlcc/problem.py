@@ -73,6 +73,18 @@ class Problem:
         return out
 
     @property
+    def bounded_prescribed(self) -> list[str]:
+        """Prescribed joints whose torque-speed line is enforced: every one with an actuator, unless
+        the task says ``bounded: false``."""
+        r = self.robot
+        return [n for n in r.prescribed if n in r.actuators and n not in self.task.unbounded]
+
+    @property
+    def bounded(self) -> list[str]:
+        """Every joint whose torque-speed line is enforced: the planned, then the bounded prescribed."""
+        return self.robot.planned + self.bounded_prescribed
+
+    @property
     def payload_bound(self) -> float:
         """The final constraint of section 4: m_L at most the static capacity at both ends."""
         return min(c.kg for c in self.capacity.values())
@@ -94,7 +106,8 @@ class Problem:
             "locked": r.locked,
             "q_start": {n: value(self.q_start, n) for n in r.planned + r.prescribed},
             "q_goal": {n: value(self.q_goal, n) for n in r.planned + r.prescribed},
-            "actuators": {n: {"K1": a.K1, "K2": a.K2} for n, a in r.actuators.items()},
+            "actuators": {n: {"K1": a.K1, "K2": a.K2, **({"bounded": False} if n in task.unbounded else {})}
+                          for n, a in r.actuators.items()},
             "limits": {n: list(v) for n, v in r.limits.items()},
             "gravity": self.dynamics.gravity.tolist(),
             "tolerances": vars(task.tolerances),
@@ -128,8 +141,8 @@ def resolve(robot: Robot, task: Task) -> Problem:
     problem = Problem(robot, task, dyn, q_start, q_goal, t, None, None, None)
     pq, pv, pa = problem.prescribed_motion(t)
     problem.profile_q, problem.profile_v, problem.profile_a = pq, pv, pa
-    problem.capacity = {"start": static_capacity(dyn, q_start, robot.planned),
-                        "goal": static_capacity(dyn, q_goal, robot.planned)}
+    problem.capacity = {"start": static_capacity(dyn, q_start, problem.bounded),
+                        "goal": static_capacity(dyn, q_goal, problem.bounded)}
     return problem
 
 
@@ -210,21 +223,24 @@ def initial_guess(problem: Problem) -> InitialGuess:
 def guess_from_motion(problem: Problem, Q, V, A) -> InitialGuess:
     """A motion's inverse-dynamics torques and the largest payload it allows (closed form)."""
     robot, dyn = problem.robot, problem.dynamics
-    vp = robot.vp
-    tau0 = dyn.inverse_dynamics(Q, V, A, 0.0)[:, vp]
-    tauL = np.array([dyn.payload_torque(Q[j], V[j], A[j]) for j in range(len(Q))])[:, vp]
-    K1, K2 = robot.K1(robot.planned), robot.K2(robot.planned)
-    lower, upper = -K1 - K2 * V[:, vp], K1 - K2 * V[:, vp]
+    n, names = robot.n, problem.bounded  # the planned joints first, then the bounded prescribed
+    vb = np.array([robot.v_index(j) for j in names], dtype=int)
+    tau0 = dyn.inverse_dynamics(Q, V, A, 0.0)[:, vb]
+    tauL = np.array([dyn.payload_torque(Q[j], V[j], A[j]) for j in range(len(Q))])[:, vb]
+    K1, K2 = robot.K1(names), robot.K2(names)
+    lower, upper = -K1 - K2 * V[:, vb], K1 - K2 * V[:, vb]
     lo, hi = payload_interval(tau0, tauL, lower, upper)
     hi = min(hi, problem.payload_bound)
     payload, violation = (hi, None) if lo <= hi else (0.0, None)
     excess, k, i = bound_violation(tau0, lower, upper)
     if lo > hi and excess > 0:
-        violation = {"joint": robot.planned[i], "time_s": float(problem.t[k]), "excess": excess,
+        violation = {"joint": names[i], "time_s": float(problem.t[k]), "excess": excess,
                      "torque": float(tau0[k, i]),
                      "bound": float(upper[k, i] if tau0[k, i] > upper[k, i] else lower[k, i])}
-    tau = tau0 + payload * tauL
-    tau = np.clip(tau, lower, upper)  # at every knot; Euler's ILP drops the last
+    tau = tau0[:, :n] + payload * tauL[:, :n]
+    # At every knot (Euler's ILP drops the last); a prescribed joint has no torque to clip: the
+    # LP's relaxation of its line absorbs what the guess breaks.
+    tau = np.clip(tau, lower[:, :n], upper[:, :n])
     return InitialGuess(Trajectory(Q, V, tau, payload), payload, violation, A)
 
 

@@ -72,6 +72,7 @@ class Task:
     start: Endpoint
     goal: Endpoint
     actuators: dict[str, tuple[float, float]] = field(default_factory=dict)
+    unbounded: list[str] = field(default_factory=list)  # prescribed joints whose torque-speed line is not enforced
     limits: dict[str, tuple[float, float]] = field(default_factory=dict)
     xacro_args: dict[str, str] = field(default_factory=dict)
     tolerances: Tolerances = field(default_factory=Tolerances)
@@ -224,9 +225,24 @@ def parse_task(raw, source: str = "<task>") -> Task:
                 raise InputError(f'joint "{n}" is both {seen[n]} and {role}; give each joint one role.')
             seen[n] = role
 
-    actuators = {}
+    actuators, unbounded = {}, []
     for name, spec in _mapping(raw.get("actuators"), "actuators").items():
         spec = _mapping(spec, f"actuators.{name}")
+        extra = set(spec) - {"K1", "K2", "bounded"}
+        if extra:
+            raise InputError(f"actuators.{name}: unknown key(s) {sorted(extra)}; allowed: K1, K2, bounded.")
+        bounded = spec.get("bounded", True)
+        if not isinstance(bounded, bool):
+            raise InputError(f"actuators.{name}.bounded: expected true or false, found {bounded!r}.")
+        if not bounded:
+            if name not in prescribed:
+                role = "planned" if name in planned else "not a prescribed joint"
+                raise InputError(f"actuators.{name}.bounded: only a prescribed joint's torque-speed line may be "
+                                 f"left unenforced, and {name} is {role}; remove 'bounded: false' (the LP "
+                                 "bounds every planned joint).")
+            unbounded.append(name)
+            if "K1" not in spec:  # the URDF's constants, reported but not enforced
+                continue
         if "K1" not in spec:
             raise InputError(f"actuators.{name}: give K1 (stall torque [N*m] or force [N]) and K2.")
         K1, K2 = number(spec["K1"], f"actuators.{name}.K1"), number(spec.get("K2", 0.0), f"actuators.{name}.K2")
@@ -280,7 +296,7 @@ def parse_task(raw, source: str = "<task>") -> Task:
     xargs = {str(k): str(v) for k, v in _mapping(raw.get("xacro_args"), "xacro_args").items()}
     return Task(payload_frame=raw["payload_frame"], time=T, knots=knots, planned=planned,
                 prescribed=prescribed, locked=locked, start=_endpoint(raw["start"], "start"),
-                goal=_endpoint(raw["goal"], "goal"), actuators=actuators, limits=limits,
+                goal=_endpoint(raw["goal"], "goal"), actuators=actuators, unbounded=unbounded, limits=limits,
                 xacro_args=xargs, tolerances=tol, end_weight=W, defect_weight=Wd, max_iterations=iters,
                 initial_radius=radius, initial_guess=guess, transcription=transcription,
                 description=str(raw.get("description", "")), source=source)

@@ -10,7 +10,8 @@ Checks that do not trust the transcription the LP used:
    next knot).
 2. Torque-speed lines and joint limits along the motion the torques produce (the per-interval
    flow, sampled between the knots): the torque it needs by inverse dynamics against
-   ``|tau + K2*qd| <= K1`` (eq 36-37) and the limits (eq 29). The same check on the knots joined
+   ``|tau + K2*qd| <= K1`` (eq 36-37) at every joint whose line is enforced (the planned ones
+   and the bounded prescribed ones) and the limits (eq 29). The same check on the knots joined
    by cubic Hermite splines is reported beside it.
 """
 
@@ -216,13 +217,18 @@ def _bounds_check(problem: Problem, mass: float, s, q_p, v_p, a_p) -> dict:
     V = np.zeros((len(s), robot.model.nv))
     A = np.zeros_like(V)
     V[:, robot.vp], V[:, robot.vr], A[:, robot.vp], A[:, robot.vr] = v_p, vr, a_p, ar
-    tau = dyn.inverse_dynamics(Q, V, A, mass)[:, robot.vp]
-    K1, K2 = robot.K1(robot.planned), robot.K2(robot.planned)
-    excess = np.maximum(tau - (K1 - K2 * v_p), (-K1 - K2 * v_p) - tau)
+    names = problem.bounded  # every joint whose line the LP enforces: planned and bounded prescribed
+    vb = np.array([robot.v_index(n) for n in names], dtype=int)
+    tau, vel = dyn.inverse_dynamics(Q, V, A, mass)[:, vb], V[:, vb]
+    K1, K2 = robot.K1(names), robot.K2(names)
+    excess = np.maximum(tau - (K1 - K2 * vel), (-K1 - K2 * vel) - tau)
     k, i = np.unravel_index(np.argmax(excess / K1), excess.shape)
     out = {"torque_violation": {"max": float(max(excess[k, i], 0.0)),
                                 "percent_of_K1": float(max(excess[k, i], 0.0) / K1[i] * 100),
-                                "joint": robot.planned[i], "time_s": float(s[k])},
+                                "joint": names[i], "time_s": float(s[k])},
+           # % of K1 by which each checked joint leaves its line at worst (0 inside)
+           "torque_violation_by_joint": {n: float(max(x, 0.0))
+                                         for n, x in zip(names, (excess / K1 * 100).max(axis=0))},
            "joint_limit_violation": {"max": 0.0, "joint": None, "time_s": None}}
     worst = 0.0
     for i, n in enumerate(robot.planned):

@@ -33,7 +33,9 @@ actuators:                     # eq 36-37, K1 [N or N*m], K2 [N*s/m or N*m*s/rad
   track:    {K1: 40.62, K2: 6.15}
   waist:    {K1: 10.02, K2: 1.75}
   shoulder: {K1: 30.0,  K2: 4.68}
-  elbow:    {K1: 6.67,  K2: 1.45}
+  # The paper bounds only the planned joints (eq 36-37); its elbow's K1 of 6.67 N*m cannot
+  # hold the arm (it needs more at rest), so the elbow's line is reported but not enforced.
+  elbow:    {K1: 6.67,  K2: 1.45, bounded: false}
 
 limits:                        # eq 29 (these are also the model's)
   track: [0.0, 2.0]

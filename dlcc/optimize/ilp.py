@@ -25,6 +25,13 @@ class ILP(Method):
     name = "ilp"
 
     def __init__(self, problem: Problem, formulation: str = "sparse", relax: bool = False):
+        if formulation == "condensed" and problem.bounded_prescribed:
+            from ..errors import InputError
+
+            names = ", ".join(problem.bounded_prescribed)
+            raise InputError(f"formulation condensed bounds only the planned joints, and the task bounds the "
+                             f"prescribed joint(s) {names}; use the sparse formulation, or give them "
+                             "'bounded: false' under actuators to leave their torque-speed lines unenforced.")
         super().__init__(problem, relax)
         self.formulation = formulation
 

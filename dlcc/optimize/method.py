@@ -27,6 +27,7 @@ from ..kinematics import joint_values
 from ..problem import Problem
 from ..trajectory import Trajectory
 from .lp import LPSolution, solve_lp
+from .prescribed import PrescribedTorques
 from .transcription import Layout, StepBounds, linear_defects, make_transcription
 
 RADIUS_MAX, RADIUS_MIN = 1.0, 1e-6
@@ -120,7 +121,10 @@ class Method(ABC):
         self.model = robot.model
         self.n, self.m = robot.n, problem.m
         self.transcription = make_transcription(problem)
-        self.layout = Layout(self.n, self.m, self.transcription.tau_knots, self.n if relax else 0)
+        K = self.transcription.tau_knots
+        self.prescribed = PrescribedTorques(problem, K) if problem.bounded_prescribed else None
+        self.layout = Layout(self.n, self.m, K, self.n if relax else 0,
+                             self.prescribed.size if self.prescribed else 0)
         self.K1, self.K2 = robot.K1(robot.planned), robot.K2(robot.planned)
         limited = [i for i, n in enumerate(robot.planned) if n in robot.limits]
         self.limited = np.array(limited, dtype=int)
@@ -164,14 +168,18 @@ class Method(ABC):
         phi = (-traj.mass + self.torque_rate_cost(traj.tau)
                + np.sum(self.end_weight * np.abs(self.end_error(traj)))
                + self.defect_weight * np.abs(defects).sum())
+        if self.prescribed:
+            phi += self.prescribed.penalty(traj, self.defect_weight)
         if self.relax:
             phi += np.sum(RELAX_WEIGHT / self.K1 * self.torque_excess(traj))
         return phi
 
     def feasible(self, traj: Trajectory, defects: np.ndarray) -> bool:
-        """The trajectory meets the dynamics and the goal (its payload is real)."""
+        """The trajectory meets the dynamics, the goal and the prescribed joints' lines (its payload
+        is real)."""
         tol = self.task.tolerances
-        return bool(np.abs(defects).max() <= tol.defect and np.abs(self.end_error(traj)).max() <= tol.eps1)
+        return bool(np.abs(defects).max() <= tol.defect and np.abs(self.end_error(traj)).max() <= tol.eps1
+                    and (self.prescribed is None or self.prescribed.met(traj)))
 
     def bounds(self, traj: Trajectory) -> StepBounds:
         q = np.stack([joint_values(self.robot, traj.Q, self.robot.planned[i]) for i in self.limited], 1) \
@@ -182,7 +190,9 @@ class Method(ABC):
                           capacity=0.0 if self.relax else self.problem.payload_bound,
                           scale=self.scale, end_weight=self.end_weight,
                           defect_weight=self.defect_weight,
-                          relax_weight=RELAX_WEIGHT / self.K1 if self.relax else None)
+                          relax_weight=RELAX_WEIGHT / self.K1 if self.relax else None,
+                          prescribed=self.prescribed.linearize(traj, self.defect_weight)
+                          if self.prescribed else None)
 
     # -- what a method provides ------------------------------------------------------------
 
@@ -276,7 +286,7 @@ class Method(ABC):
             t_lin = 0.0
             if accepted:
                 traj, phi = step.candidate, step.merit
-                feasible = max_def <= tol.defect and end_err <= tol.eps1
+                feasible = self.feasible(traj, step.defects)
                 if feasible and (best is None or traj.mass >= best.mass):
                     best = traj
                 reason = self.converged(traj, feasible, change, dm, at_boundary)

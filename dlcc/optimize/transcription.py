@@ -15,7 +15,8 @@ variable is a step from the current iterate:
 
 with ``dX_j = (dq_j, dqd_j)`` of the planned joints, ``e`` the end-state slack of eq 32-33 and
 ``nu+ - nu-`` a virtual control on each defect row: it keeps the LP feasible from an infeasible
-iterate and is penalized in the objective, so it vanishes once the dynamics can be met.
+iterate and is penalized in the objective, so it vanishes once the dynamics can be met. After
+them come the diagnosis's relaxations ``sigma`` and the prescribed joints' ``s`` (:mod:`.prescribed`).
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ import pinocchio as pin
 from ..dynamics import Dynamics
 from ..kinematics import set_joint
 from .lp import LP, RowBlocks
+from .prescribed import PrescribedLinearization, prescribed_rows
 from ..trajectory import Trajectory
 
 from ..task import TRANSCRIPTIONS  # noqa: F401  (re-exported: the transcriptions built here)
@@ -41,6 +43,7 @@ class Layout:
     m: int          # intervals (the paper's m); knots 0..m
     tau_knots: int  # knots that carry a torque: m (Euler) or m+1 (trapezoidal)
     relax: int = 0  # torque-bound relaxations sigma (one per planned joint) when diagnosing
+    slack: int = 0  # relaxations s of the prescribed joints' lines (one per torque knot and joint)
 
     @property
     def nx(self):
@@ -75,8 +78,12 @@ class Layout:
         return self.nu_neg + self.m * self.nx
 
     @property
-    def size(self):
+    def rho(self):
         return self.sigma + self.relax
+
+    @property
+    def size(self):
+        return self.rho + self.slack
 
     def unpack(self, x):
         """Split an LP vector into (dq, dv, dtau, dm, e, nu) with knot-major shapes."""
@@ -342,6 +349,7 @@ class StepBounds:
     end_weight: np.ndarray    # (2n,) W of eq 46
     defect_weight: float
     relax_weight: np.ndarray | None = None  # (n,) cost of widening each joint's torque bound
+    prescribed: PrescribedLinearization | None = None  # the bounded prescribed joints' lines
 
 
 def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: float) -> LP:
@@ -420,7 +428,14 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
     c[layout.e: layout.nu_pos] = bounds.end_weight
     c[layout.nu_pos: layout.sigma] = bounds.defect_weight
     if layout.relax:
-        c[layout.sigma:] = bounds.relax_weight
+        c[layout.sigma: layout.rho] = bounds.relax_weight
+
+    # eq 36-37 on the torques the prescribed joints need, each with its priced relaxation.
+    if bounds.prescribed is not None:
+        blocks, (cols, cost) = prescribed_rows(layout, bounds.prescribed)
+        for block in blocks:
+            ineq.add(*block)
+        c[cols] = cost
     return LP.assemble(c, eq, ineq)
 
 

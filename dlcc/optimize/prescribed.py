@@ -1,0 +1,131 @@
+"""Torque-speed lines of the prescribed joints: eq 36-37 on the torque their profile needs.
+
+A prescribed joint has no torque variable. It follows its profile with the torque the motion
+needs, ``tau_r = rnea(q, qd, [f(X, tau_p, m_L), qdd_r])_r``: a function of the planned state, the
+planned torques (through the planned accelerations ``f`` of eq 11) and the payload. Its line
+``-K1 <= tau_r + K2*qd_r <= K1`` (``qd_r`` known from the profile) is linearized at the torque
+knots in the LP's step variables::
+
+    -K1 - s_jr <= tau_r + K2 qd_r + T_X dX_j + T_u dtau_j + T_m dm_L <= K1 + s_jr,   s_jr >= 0
+
+with ``T`` from Pinocchio's analytic RNEA derivatives (:meth:`Dynamics.torque_linearize`). The
+relaxation ``s`` is priced in the objective like the virtual control (``w_d / K1`` per unit), so
+the LP stays feasible from an iterate whose prescribed torques break their lines (a planned
+joint's torque is clipped into its line; a prescribed one has nothing to clip); the price is an
+exact penalty, so ``s`` vanishes once the lines can be met, and the merit carries the same term
+on the true excess.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..trajectory import Trajectory
+
+TOLERANCE = 1e-6  # fraction of K1 a prescribed torque may pass its line at a knot and still meet it
+
+
+@dataclass
+class PrescribedLinearization:
+    """The prescribed joints' lines at the torque knots, linearized about an iterate.
+
+    Attributes:
+        line: ``tau_r + K2*qd_r`` at the iterate, shape (K, r).
+        dX: Jacobian on the planned ``dX_j = (dq_j, dqd_j)`` of the same knot, shape (K, r, 2n).
+        dtau: Jacobian on the planned ``dtau_j``, shape (K, r, n).
+        dm: Jacobian on ``dm_L``, shape (K, r).
+        K1: Stall torques (r,).
+        weight: Objective per unit of relaxation [merit per N*m or N], shape (r,).
+    """
+
+    line: np.ndarray
+    dX: np.ndarray
+    dtau: np.ndarray
+    dm: np.ndarray
+    K1: np.ndarray
+    weight: np.ndarray
+
+
+class PrescribedTorques:
+    """The bounded prescribed joints of a problem: their torques along an iterate, how far those
+    leave the lines, and the LP rows that bound them.
+
+    Args:
+        problem: The resolved problem (its dynamics, profiles and bounded prescribed joints).
+        tau_knots: Knots that carry a torque (the transcription's).
+    """
+
+    def __init__(self, problem, tau_knots: int):
+        robot = problem.robot
+        self.names = list(problem.bounded_prescribed)
+        self.rows = np.array([robot.v_index(n) for n in self.names], dtype=int)
+        self.K1, self.K2 = robot.K1(self.names), robot.K2(self.names)
+        self.dyn, self.vp = problem.dynamics, robot.vp
+        self.K = int(tau_knots)
+        self.A_r = problem.profile_a[: self.K]
+
+    @property
+    def size(self) -> int:
+        """Relaxation variables of the LP: one per torque knot and joint."""
+        return self.K * len(self.names)
+
+    def _knots(self, traj: Trajectory):
+        K = self.K
+        return traj.Q[:K], traj.V[:K], traj.tau[:K], self.A_r, traj.mass
+
+    def torques(self, traj: Trajectory) -> np.ndarray:
+        """Torques [N*m or N] the prescribed joints need at the torque knots, shape (K, r)."""
+        Q, V, tau, A_r, m = self._knots(traj)
+        f = self.dyn.accelerations(Q, V, tau, A_r, m)
+        return self.dyn.inverse_dynamics(Q, V, self.dyn._full_accelerations(f, A_r), m)[:, self.rows]
+
+    def excess(self, traj: Trajectory) -> np.ndarray:
+        """How far each prescribed torque passes its line at each torque knot (negative inside), (K, r)."""
+        return np.abs(self.torques(traj) + self.K2 * traj.V[: self.K, self.rows]) - self.K1
+
+    def penalty(self, traj: Trajectory, defect_weight: float) -> float:
+        """The merit's price of the excess, ``w_d sum max(excess, 0) / K1`` (the LP's on ``s``)."""
+        return float(np.sum(defect_weight / self.K1 * np.maximum(self.excess(traj), 0.0)))
+
+    def met(self, traj: Trajectory) -> bool:
+        """Every prescribed torque within its line at the knots (to TOLERANCE of K1)."""
+        return bool(np.all(self.excess(traj) <= TOLERANCE * self.K1))
+
+    def linearize(self, traj: Trajectory, defect_weight: float) -> PrescribedLinearization:
+        """The lines about ``traj`` in the LP's step variables."""
+        tau, Tq, Tv, Tu, Tm = self.dyn.torque_linearize(*self._knots(traj), self.rows)
+        line = tau + self.K2 * traj.V[: self.K, self.rows]
+        return PrescribedLinearization(line, np.concatenate([Tq, Tv], axis=2), Tu, Tm, self.K1,
+                                       defect_weight / self.K1)
+
+
+def prescribed_rows(layout, lin: PrescribedLinearization):
+    """The LP rows of the linearized lines (inequality cone, ``A z <= b``) and the relaxation's cost.
+
+    Args:
+        layout: The LP's :class:`~dlcc.optimize.transcription.Layout`; its relaxation columns
+            ``layout.rho ..`` are ``s``, knot-major.
+        lin: The lines about the current iterate.
+
+    Returns:
+        ``[(rows, cols, vals, rhs), ...]`` two blocks (upper and lower side, local row indices),
+        and ``(cols, cost)`` of the objective on ``s``.
+    """
+    K, r, nx = lin.dX.shape
+    n = lin.dtau.shape[2]
+    j = np.arange(K)[:, None, None]
+    row = np.arange(K * r).reshape(K, r)
+    per = lambda a, width: np.broadcast_to(a[..., None], (K, r, width))
+    xcols = np.broadcast_to(layout.X + j * nx + np.arange(nx), (K, r, nx))
+    tcols = np.broadcast_to(layout.tau + j * n + np.arange(n), (K, r, n))
+    scols = layout.rho + row
+    rows = np.concatenate([per(row, nx).ravel(), per(row, n).ravel(), row.ravel(), row.ravel()])
+    cols = np.concatenate([xcols.ravel(), tcols.ravel(), np.full(K * r, layout.mass), scols.ravel()])
+    slope = np.concatenate([lin.dX.ravel(), lin.dtau.ravel(), lin.dm.ravel()])
+    relax = -np.ones(K * r)
+    K1 = np.broadcast_to(lin.K1, (K, r)).ravel()
+    blocks = [(rows, cols, np.r_[slope, relax], K1 - lin.line.ravel()),      # eq 36
+              (rows, cols, np.r_[-slope, relax], K1 + lin.line.ravel())]     # eq 37
+    return blocks, (scols.ravel(), np.broadcast_to(lin.weight, (K, r)).ravel())
