@@ -9,9 +9,9 @@ description: >
   large joints, 400 N and 200 N*s/m for the track). The shoulder lift holds 19.15 kg at rest at
   the start and 21.37 kg at the goal; the quintic joint-space guess carries 16.65 kg, and the
   ILP reaches the start's static capacity (19.15 kg) in about ten iterations: the statics decide.
-  Only planned joints have torque-speed rows in the LP: the prescribed joints follow their profiles
-  with the torque they need, here well inside their own limits (the elbow up to 110 N*m of 150,
-  the first wrist joint up to 11 N*m of 28; trajectory.csv lists them).
+  The prescribed joints follow their profiles with the torque they need; their torque-speed lines
+  are bounded in the LP too, and here they stay well inside (the elbow up to 110 N*m of 150, the
+  first wrist joint up to 11 N*m of 28; trajectory.csv lists them), so they do not bind.
 
 payload_frame: ee_link         # the tool flange
 time: 2.0                      # T [s]

@@ -220,6 +220,9 @@ class Method(ABC):
         if phi - step.merit >= GOOD * predicted:
             return step
         soc_lin = (step.defects - linear_defects(self.layout, lin, step.x),) + tuple(lin[1:])
+        if self.prescribed:  # the prescribed joints' lines curve too
+            bounds = replace(bounds, prescribed=self.prescribed.corrected(bounds.prescribed, self.layout,
+                                                                          step.x, step.candidate))
         program, expand = self.subproblem(traj, soc_lin, bounds, radius)
         soc = expand(solve_lp(program))
         step.solution.solve_time += soc.solve_time  # the iteration's LP time covers both solves

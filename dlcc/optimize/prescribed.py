@@ -18,7 +18,7 @@ on the true excess.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -99,6 +99,16 @@ class PrescribedTorques:
         line = tau + self.K2 * traj.V[: self.K, self.rows]
         return PrescribedLinearization(line, np.concatenate([Tq, Tv], axis=2), Tu, Tm, self.K1,
                                        defect_weight / self.K1)
+
+    def corrected(self, lin: PrescribedLinearization, layout, x, candidate: Trajectory) -> PrescribedLinearization:
+        """Second-order correction: the lines shifted by what the step ``x`` really leaves (the
+        candidate's true lines minus their linear prediction), as the defects are."""
+        dq, dv, dtau, dm, _, _ = layout.unpack(x)
+        K = self.K
+        predicted = lin.line + np.einsum("kri,ki->kr", lin.dX, np.hstack([dq, dv])[:K]) \
+            + np.einsum("kri,ki->kr", lin.dtau, dtau[:K]) + lin.dm * dm
+        true = self.torques(candidate) + self.K2 * candidate.V[:K, self.rows]
+        return replace(lin, line=lin.line + (true - predicted))
 
 
 def prescribed_rows(layout, lin: PrescribedLinearization):
