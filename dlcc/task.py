@@ -235,10 +235,9 @@ def parse_task(raw, source: str = "<task>") -> Task:
         if not isinstance(bounded, bool):
             raise InputError(f"actuators.{name}.bounded: expected true or false, found {bounded!r}.")
         if not bounded:
-            if name not in prescribed:
-                role = "planned" if name in planned else "not a prescribed joint"
+            if name in planned:
                 raise InputError(f"actuators.{name}.bounded: only a prescribed joint's torque-speed line may be "
-                                 f"left unenforced, and {name} is {role}; remove 'bounded: false' (the LP "
+                                 f"left unenforced, and {name} is planned; remove 'bounded: false' (the LP "
                                  "bounds every planned joint).")
             unbounded.append(name)
             if "K1" not in spec:  # the URDF's constants, reported but not enforced

@@ -5,17 +5,15 @@ import csv
 import numpy as np
 import pytest
 import yaml
+from conftest import PUMA, ROOT, TASKS
 
 from dlcc import solve
 from dlcc.errors import InputError
 from dlcc.optimize.prescribed import PrescribedTorques
-from dlcc.optimize.qp import RegularizedQP
 from dlcc.problem import quintic_guess, resolve
 from dlcc.robot import load_robot
 from dlcc.task import load_task, parse_task
 from dlcc.trajectory import Trajectory
-
-from conftest import PUMA, ROOT, TASKS
 
 UR5 = ROOT / "models" / "ur5_track.urdf.xacro"
 ELBOW_K1 = 100.0  # below the 110 N*m the UR5 task's elbow needs when it is not bounded
@@ -82,23 +80,31 @@ def test_prescribed_torque_linearization_matches_finite_differences(setup, kind)
     assert np.allclose(lin.line, exact)
 
 
-def test_lp_rows_carry_the_linearized_lines():
-    """The LP has two rows per torque knot and bounded prescribed joint, and one priced relaxation each."""
-    task = parse_task(ur5_raw(knots=6), "ur5")
+@pytest.mark.parametrize("radius", [0.02, 0.3])
+def test_lp_rows_carry_the_linearized_lines(radius, monkeypatch):
+    """The LP prices one relaxation per torque knot and bounded prescribed joint, and leaving out the
+    rows the trust region cannot reach changes nothing: the same optimum as with every row."""
+    from dlcc.optimize import transcription
+    from dlcc.optimize.ilp import ILP
+    from dlcc.optimize.lp import solve_lp
+    from dlcc.optimize.prescribed import prescribed_rows
+
+    raw = with_elbow(ur5_raw(knots=6))
+    task = parse_task(raw, "ur5")
     problem = resolve(load_robot(UR5, task), task)
-    method = RegularizedQP(problem)
+    method = ILP(problem)
     traj = quintic_guess(problem).trajectory
     K, r = method.layout.tau_knots, len(problem.bounded_prescribed)
     assert method.layout.slack == K * r and method.layout.size == method.layout.rho + K * r
-    bounds = method.bounds(traj)
-    lp, _ = method.subproblem(traj, method.transcription.linearize(traj), bounds, 0.1)
+    lin, bounds = method.transcription.linearize(traj), method.bounds(traj)
+    lp, _ = method.subproblem(traj, lin, bounds, radius)
     cols = method.layout.rho + np.arange(K * r)
-    assert np.allclose(lp.c[cols], np.tile(method.defect_weight / pres_K1(problem), K))
-    assert lp.A[:, cols].nnz == 2 * K * r + K * r  # both sides, and s >= 0
-
-
-def pres_K1(problem):
-    return problem.robot.K1(problem.bounded_prescribed)
+    assert np.allclose(lp.c[cols], np.tile(method.defect_weight / problem.robot.K1(problem.bounded_prescribed), K))
+    monkeypatch.setattr(transcription, "prescribed_rows", lambda layout, lin, reach: prescribed_rows(layout, lin))
+    every, _ = method.subproblem(traj, lin, bounds, radius)
+    assert every.A.shape[0] > lp.A.shape[0]
+    a, b = solve_lp(lp), solve_lp(every)
+    assert a.ok and b.ok and a.objective == pytest.approx(b.objective, rel=1e-6, abs=1e-7)
 
 
 def test_bounded_false_is_validated():

@@ -111,13 +111,16 @@ class PrescribedTorques:
         return replace(lin, line=lin.line + (true - predicted))
 
 
-def prescribed_rows(layout, lin: PrescribedLinearization):
+def prescribed_rows(layout, lin: PrescribedLinearization, reach=None):
     """The LP rows of the linearized lines (inequality cone, ``A z <= b``) and the relaxation's cost.
 
     Args:
         layout: The LP's :class:`~dlcc.optimize.transcription.Layout`; its relaxation columns
             ``layout.rho ..`` are ``s``, knot-major.
         lin: The lines about the current iterate.
+        reach: Largest step of each of the first ``layout.e`` variables (the trust region, radius
+            times scale), or None. A row the linearized torque cannot reach from inside the trust
+            region is left out: it holds at every step the LP may take, so the optimum is the same.
 
     Returns:
         ``[(rows, cols, vals, rhs), ...]`` two blocks (upper and lower side, local row indices),
@@ -125,17 +128,24 @@ def prescribed_rows(layout, lin: PrescribedLinearization):
     """
     K, r, nx = lin.dX.shape
     n = lin.dtau.shape[2]
-    j = np.arange(K)[:, None, None]
-    row = np.arange(K * r).reshape(K, r)
-    per = lambda a, width: np.broadcast_to(a[..., None], (K, r, width))
-    xcols = np.broadcast_to(layout.X + j * nx + np.arange(nx), (K, r, nx))
-    tcols = np.broadcast_to(layout.tau + j * n + np.arange(n), (K, r, n))
-    scols = layout.rho + row
-    rows = np.concatenate([per(row, nx).ravel(), per(row, n).ravel(), row.ravel(), row.ravel()])
-    cols = np.concatenate([xcols.ravel(), tcols.ravel(), np.full(K * r, layout.mass), scols.ravel()])
-    slope = np.concatenate([lin.dX.ravel(), lin.dtau.ravel(), lin.dm.ravel()])
-    relax = -np.ones(K * r)
-    K1 = np.broadcast_to(lin.K1, (K, r)).ravel()
-    blocks = [(rows, cols, np.r_[slope, relax], K1 - lin.line.ravel()),      # eq 36
-              (rows, cols, np.r_[-slope, relax], K1 + lin.line.ravel())]     # eq 37
-    return blocks, (scols.ravel(), np.broadcast_to(lin.weight, (K, r)).ravel())
+    keep = np.ones((K, r), dtype=bool)
+    if reach is not None:
+        sX = reach[layout.X: layout.X + K * nx].reshape(K, 1, nx)
+        sT = reach[layout.tau: layout.tau + K * n].reshape(K, 1, n)
+        span = (np.abs(lin.dX) * sX).sum(2) + (np.abs(lin.dtau) * sT).sum(2) + np.abs(lin.dm) * reach[layout.mass]
+        keep = np.abs(lin.line) + span >= (1.0 - 1e-6) * lin.K1
+    j, k = np.nonzero(keep)  # knot and joint of each kept row
+    count = len(j)
+    row = np.arange(count)
+    xcols = layout.X + j[:, None] * nx + np.arange(nx)
+    tcols = layout.tau + j[:, None] * n + np.arange(n)
+    scols = layout.rho + j * r + k
+    rows = np.concatenate([np.repeat(row, nx), np.repeat(row, n), row, row])
+    cols = np.concatenate([xcols.ravel(), tcols.ravel(), np.full(count, layout.mass), scols])
+    slope = np.concatenate([lin.dX[j, k].ravel(), lin.dtau[j, k].ravel(), lin.dm[j, k]])
+    relax = -np.ones(count)
+    K1, line = lin.K1[k], lin.line[j, k]
+    blocks = [(rows, cols, np.r_[slope, relax], K1 - line),      # eq 36
+              (rows, cols, np.r_[-slope, relax], K1 + line)]     # eq 37
+    every = layout.rho + np.arange(K * r)
+    return blocks, (every, np.broadcast_to(lin.weight, (K, r)).ravel())

@@ -432,7 +432,7 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
 
     # eq 36-37 on the torques the prescribed joints need, each with its priced relaxation.
     if bounds.prescribed is not None:
-        blocks, (cols, cost) = prescribed_rows(layout, bounds.prescribed)
+        blocks, (cols, cost) = prescribed_rows(layout, bounds.prescribed, radius * bounds.scale)
         for block in blocks:
             ineq.add(*block)
         c[cols] = cost
