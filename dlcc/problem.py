@@ -74,6 +74,18 @@ class Problem:
         return out
 
     @property
+    def bounded_prescribed(self) -> list[str]:
+        """Prescribed joints whose torque-speed line is enforced: every one with an actuator, unless
+        the task says ``bounded: false``."""
+        r = self.robot
+        return [n for n in r.prescribed if n in r.actuators and n not in self.task.unbounded]
+
+    @property
+    def bounded(self) -> list[str]:
+        """Every joint whose torque-speed line is enforced: the planned, then the bounded prescribed."""
+        return self.robot.planned + self.bounded_prescribed
+
+    @property
     def payload_bound(self) -> float:
         """The final constraint of section 4: m_L at most the static capacity at both ends."""
         return min(c.kg for c in self.capacity.values())
@@ -95,7 +107,8 @@ class Problem:
             "locked": r.locked,
             "q_start": {n: value(self.q_start, n) for n in r.planned + r.prescribed},
             "q_goal": {n: value(self.q_goal, n) for n in r.planned + r.prescribed},
-            "actuators": {n: {"K1": a.K1, "K2": a.K2} for n, a in r.actuators.items()},
+            "actuators": {n: {"K1": a.K1, "K2": a.K2, **({"bounded": False} if n in task.unbounded else {})}
+                          for n, a in r.actuators.items()},
             "limits": {n: list(v) for n, v in r.limits.items()},
             "gravity": self.dynamics.gravity.tolist(),
             "tolerances": vars(task.tolerances),
@@ -118,22 +131,26 @@ def static_capacity(dyn: Dynamics, q, names) -> StaticCapacity:
     return StaticCapacity(float(kg), names[k], float(g0[idx][k]), float(K1[k]))
 
 
-def strongest_configuration(dyn: Dynamics, q: np.ndarray, target: PoseTarget, iterations: int = 100):
+def strongest_configuration(dyn: Dynamics, q: np.ndarray, target: PoseTarget, names: list[str],
+                            iterations: int = 100):
     """The configuration on a free end's pose with the largest static capacity, from ``q``.
 
     Sequential LP on the end alone: maximize m_L subject to the linearized pose, the linearized
     holding torques ``|g + dg/dq dq + gL dm| <= K1`` and the joint limits, within a trust region;
     each step is projected back onto the pose and kept if its capacity (closed form) is larger.
+    ``names`` are the bounded joints (planned first, in velocity order of the planned ones).
     """
     from scipy.optimize import linprog  # here: slow to import, used only for free ends
 
     robot = dyn.robot
-    n, vp, ix = robot.n, robot.vp, np.ix_(robot.vp, robot.vp)
-    K1 = robot.K1(robot.planned)
+    n, vp = robot.n, robot.vp
+    vb = np.array([robot.v_index(j) for j in names], dtype=int)
+    ix = np.ix_(vb, vp)
+    K1 = robot.K1(names)
     values = lambda q: np.array([float(joint_values(robot, q, name)) for name in robot.planned])
     lo = np.array([robot.limits.get(name, (-np.inf, np.inf))[0] for name in robot.planned])
     hi = np.array([robot.limits.get(name, (-np.inf, np.inf))[1] for name in robot.planned])
-    best = static_capacity(dyn, q, robot.planned).kg
+    best = static_capacity(dyn, q, names).kg
     if not np.isfinite(best):
         return q
     radius = 0.2
@@ -143,8 +160,8 @@ def strongest_configuration(dyn: Dynamics, q: np.ndarray, target: PoseTarget, it
         g0, gL = dyn.static_torques(q)
         dyn.set_payload(m)
         dg = pin.computeGeneralizedGravityDerivatives(dyn.model, dyn.data, q)[ix]
-        g = (g0 + m * gL)[vp]
-        block = np.hstack([dg, gL[vp, None]])
+        g = (g0 + m * gL)[vb]
+        block = np.hstack([dg, gL[vb, None]])
         x = values(q)
         bounds = [(max(-radius, a - b), min(radius, c - b)) for a, b, c in zip(lo, x, hi)] + [(None, None)]
         lp = linprog(np.r_[np.zeros(n), -1.0], A_ub=np.vstack([block, -block]), b_ub=np.r_[K1 - g, K1 + g],
@@ -154,7 +171,7 @@ def strongest_configuration(dyn: Dynamics, q: np.ndarray, target: PoseTarget, it
         step = np.zeros(robot.model.nv)
         step[vp] = lp.x[:n]
         trial, miss = pose_ik(robot, pin.integrate(robot.model, q, step), target, iterations=50)
-        kg = static_capacity(dyn, trial, robot.planned).kg if miss < 1e-9 else -np.inf
+        kg = static_capacity(dyn, trial, names).kg if miss < 1e-9 else -np.inf
         if kg > best + 1e-6:
             q, best = trial, kg
             radius = min(2 * radius, 0.5)
@@ -174,17 +191,17 @@ def resolve(robot: Robot, task: Task) -> Problem:
     q_goal = solve_endpoint(robot, task.goal, goals, "goal")
     targets = {where: PoseTarget(end.position, end.orientation) if is_free(robot, end) else None
                for where, end in (("start", task.start), ("goal", task.goal))}
-    # A free end's guess: the configuration on its pose that holds the most at rest.
-    if targets["start"] is not None:
-        q_start = strongest_configuration(dyn, q_start, targets["start"])
-    if targets["goal"] is not None:
-        q_goal = strongest_configuration(dyn, q_goal, targets["goal"])
     t = np.linspace(0.0, task.time, task.knots + 1)
     problem = Problem(robot, task, dyn, q_start, q_goal, t, None, None, None)
+    # A free end's guess: the configuration on its pose that holds the most at rest.
+    if targets["start"] is not None:
+        problem.q_start = q_start = strongest_configuration(dyn, q_start, targets["start"], problem.bounded)
+    if targets["goal"] is not None:
+        problem.q_goal = q_goal = strongest_configuration(dyn, q_goal, targets["goal"], problem.bounded)
     pq, pv, pa = problem.prescribed_motion(t)
     problem.profile_q, problem.profile_v, problem.profile_a = pq, pv, pa
-    problem.capacity = {"start": static_capacity(dyn, q_start, robot.planned),
-                        "goal": static_capacity(dyn, q_goal, robot.planned)}
+    problem.capacity = {"start": static_capacity(dyn, q_start, problem.bounded),
+                        "goal": static_capacity(dyn, q_goal, problem.bounded)}
     problem.targets = targets
     return problem
 
@@ -193,9 +210,9 @@ def choose_ends(problem: Problem, q_start: np.ndarray, q_goal: np.ndarray) -> No
     """Make the configurations the optimizer chose at free ends the problem's endpoints, with the
     static capacities there."""
     problem.q_start, problem.q_goal = np.array(q_start), np.array(q_goal)
-    planned = problem.robot.planned
-    problem.capacity = {"start": static_capacity(problem.dynamics, problem.q_start, planned),
-                        "goal": static_capacity(problem.dynamics, problem.q_goal, planned)}
+    bounded = problem.bounded
+    problem.capacity = {"start": static_capacity(problem.dynamics, problem.q_start, bounded),
+                        "goal": static_capacity(problem.dynamics, problem.q_goal, bounded)}
 
 
 @dataclass
@@ -275,11 +292,12 @@ def initial_guess(problem: Problem) -> InitialGuess:
 def guess_from_motion(problem: Problem, Q, V, A) -> InitialGuess:
     """A motion's inverse-dynamics torques and the largest payload it allows (closed form)."""
     robot, dyn = problem.robot, problem.dynamics
-    vp = robot.vp
-    tau0 = dyn.inverse_dynamics(Q, V, A, 0.0)[:, vp]
-    tauL = np.array([dyn.payload_torque(Q[j], V[j], A[j]) for j in range(len(Q))])[:, vp]
-    K1, K2 = robot.K1(robot.planned), robot.K2(robot.planned)
-    lower, upper = -K1 - K2 * V[:, vp], K1 - K2 * V[:, vp]
+    n, names = robot.n, problem.bounded  # the planned joints first, then the bounded prescribed
+    vb = np.array([robot.v_index(j) for j in names], dtype=int)
+    tau0 = dyn.inverse_dynamics(Q, V, A, 0.0)[:, vb]
+    tauL = np.array([dyn.payload_torque(Q[j], V[j], A[j]) for j in range(len(Q))])[:, vb]
+    K1, K2 = robot.K1(names), robot.K2(names)
+    lower, upper = -K1 - K2 * V[:, vb], K1 - K2 * V[:, vb]
     lo, hi = payload_interval(tau0, tauL, lower, upper)
     hi = min(hi, problem.payload_bound)
     if np.isinf(hi):
@@ -287,11 +305,13 @@ def guess_from_motion(problem: Problem, Q, V, A) -> InitialGuess:
     payload, violation = (hi, None) if lo <= hi else (0.0, None)
     excess, k, i = bound_violation(tau0, lower, upper)
     if lo > hi and excess > 0:
-        violation = {"joint": robot.planned[i], "time_s": float(problem.t[k]), "excess": excess,
+        violation = {"joint": names[i], "time_s": float(problem.t[k]), "excess": excess,
                      "torque": float(tau0[k, i]),
                      "bound": float(upper[k, i] if tau0[k, i] > upper[k, i] else lower[k, i])}
-    tau = tau0 + payload * tauL
-    tau = np.clip(tau, lower, upper)  # at every knot; Euler's ILP drops the last
+    tau = tau0[:, :n] + payload * tauL[:, :n]
+    # At every knot (Euler's ILP drops the last); a prescribed joint has no torque to clip: the
+    # LP's relaxation of its line absorbs what the guess breaks.
+    tau = np.clip(tau, lower[:, :n], upper[:, :n])
     return InitialGuess(Trajectory(Q, V, tau, payload), payload, violation, A)
 
 

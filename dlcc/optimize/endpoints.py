@@ -91,13 +91,16 @@ class EndConditions:
         return self.linearize(traj)[0]
 
     def holding_rows(self, traj: Trajectory):
-        """The static torques of the planned joints at each free end, linearized.
+        """The static torques of the bounded joints at each free end, linearized.
 
         Returns:
-            A list of (knot, g (n,), dg_dq (n, n), gL (n,)): ``g + dg_dq dq_knot + gL dm`` is the
-            torque that holds the end configuration at rest with the payload m_L + dm.
+            A list of (knot, g (b,), dg_dq (b, n), gL (b,), K1 (b,)) over the b bounded joints:
+            ``g + dg_dq dq_knot + gL dm`` is the torque that holds the end configuration at rest
+            with the payload m_L + dm, and K1 its bound.
         """
-        dyn, vp, ix = self.problem.dynamics, self.robot.vp, np.ix_(self.robot.vp, self.robot.vp)
+        dyn, robot, names = self.problem.dynamics, self.robot, self.problem.bounded
+        vb = np.array([robot.v_index(j) for j in names], dtype=int)
+        K1 = robot.K1(names)
         rows = []
         for knot, target in ((0, self.start), (len(traj.Q) - 1, self.goal)):
             if target is None:
@@ -106,7 +109,7 @@ class EndConditions:
             g0, gL = dyn.static_torques(q)
             dyn.set_payload(traj.mass)
             dg = pin.computeGeneralizedGravityDerivatives(dyn.model, dyn.data, q)
-            rows.append((knot, (g0 + traj.mass * gL)[vp], dg[ix], gL[vp]))
+            rows.append((knot, (g0 + traj.mass * gL)[vb], dg[np.ix_(vb, robot.vp)], gL[vb], K1))
         return rows
 
     def corrected_bounds(self, bounds, candidate: Trajectory, x: np.ndarray, layout):
@@ -117,6 +120,6 @@ class EndConditions:
         G0, Gm = bounds.end_jacobian
         end_error = self.residual(candidate) - G0 @ dX0 - Gm @ dXm
         dm = x[layout.mass]
-        holding = [(knot, g - dg @ x[layout.X + knot * nx: layout.X + knot * nx + self.n] - gL * dm, dg, gL)
-                   for (knot, _, dg, gL), (_, g, _, _) in zip(bounds.holding, self.holding_rows(candidate))]
+        holding = [(knot, g - dg @ x[layout.X + knot * nx: layout.X + knot * nx + self.n] - gL * dm, dg, gL, K1)
+                   for (knot, _, dg, gL, K1), (_, g, *_) in zip(bounds.holding, self.holding_rows(candidate))]
         return replace(bounds, end_error=end_error, holding=holding)

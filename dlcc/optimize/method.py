@@ -28,6 +28,7 @@ from ..problem import Problem
 from ..trajectory import Trajectory
 from .lp import LPSolution, solve_lp
 from .endpoints import EndConditions
+from .prescribed import PrescribedTorques
 from .transcription import Layout, StepBounds, linear_defects, make_transcription
 
 RADIUS_MAX, RADIUS_MIN = 1.0, 1e-6
@@ -122,8 +123,10 @@ class Method(ABC):
         self.n, self.m = robot.n, problem.m
         self.transcription = make_transcription(problem)
         self.ends = EndConditions(problem)
-        self.layout = Layout(self.n, self.m, self.transcription.tau_knots, self.n if relax else 0,
-                             self.ends.size)
+        K = self.transcription.tau_knots
+        self.prescribed = PrescribedTorques(problem, K) if problem.bounded_prescribed else None
+        self.layout = Layout(self.n, self.m, K, self.n if relax else 0,
+                             self.prescribed.size if self.prescribed else 0, self.ends.size)
         self.K1, self.K2 = robot.K1(robot.planned), robot.K2(robot.planned)
         limited = [i for i, n in enumerate(robot.planned) if n in robot.limits]
         self.limited = np.array(limited, dtype=int)
@@ -170,14 +173,18 @@ class Method(ABC):
         phi = (-traj.mass + self.torque_rate_cost(traj.tau)
                + np.sum(self.end_weight * np.abs(self.end_error(traj)))
                + self.defect_weight * np.abs(defects).sum())
+        if self.prescribed:
+            phi += self.prescribed.penalty(traj, self.defect_weight)
         if self.relax:
             phi += np.sum(RELAX_WEIGHT / self.K1 * self.torque_excess(traj))
         return phi
 
     def feasible(self, traj: Trajectory, defects: np.ndarray) -> bool:
-        """The trajectory meets the dynamics and the goal (its payload is real)."""
+        """The trajectory meets the dynamics, the goal and the prescribed joints' lines (its payload
+        is real)."""
         tol = self.task.tolerances
-        return bool(np.abs(defects).max() <= tol.defect and np.abs(self.end_error(traj)).max() <= tol.eps1)
+        return bool(np.abs(defects).max() <= tol.defect and np.abs(self.end_error(traj)).max() <= tol.eps1
+                    and (self.prescribed is None or self.prescribed.met(traj)))
 
     def bounds(self, traj: Trajectory) -> StepBounds:
         q = np.stack([joint_values(self.robot, traj.Q, self.robot.planned[i]) for i in self.limited], 1) \
@@ -192,7 +199,9 @@ class Method(ABC):
                           capacity=0.0 if self.relax else self.capacity,
                           scale=self.scale, end_weight=self.end_weight,
                           defect_weight=self.defect_weight,
-                          relax_weight=RELAX_WEIGHT / self.K1 if self.relax else None)
+                          relax_weight=RELAX_WEIGHT / self.K1 if self.relax else None,
+                          prescribed=self.prescribed.linearize(traj, self.defect_weight)
+                          if self.prescribed else None)
 
     # -- what a method provides ------------------------------------------------------------
 
@@ -222,6 +231,9 @@ class Method(ABC):
         soc_lin = (step.defects - linear_defects(self.layout, lin, step.x),) + tuple(lin[1:])
         if self.ends.free:  # the pose and holding rows are nonlinear too: correct them alike
             bounds = self.ends.corrected_bounds(bounds, step.candidate, step.x, self.layout)
+        if self.prescribed:  # the prescribed joints' lines curve too
+            bounds = replace(bounds, prescribed=self.prescribed.corrected(bounds.prescribed, self.layout,
+                                                                          step.x, step.candidate))
         program, expand = self.subproblem(traj, soc_lin, bounds, radius)
         soc = expand(solve_lp(program))
         step.solution.solve_time += soc.solve_time  # the iteration's LP time covers both solves
@@ -287,7 +299,7 @@ class Method(ABC):
             t_lin = 0.0
             if accepted:
                 traj, phi = step.candidate, step.merit
-                feasible = max_def <= tol.defect and end_err <= tol.eps1
+                feasible = self.feasible(traj, step.defects)
                 if feasible and (best is None or traj.mass >= best.mass):
                     best = traj
                 reason = self.converged(traj, feasible, change, dm, at_boundary)

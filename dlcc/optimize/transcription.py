@@ -15,7 +15,8 @@ variable is a step from the current iterate:
 
 with ``dX_j = (dq_j, dqd_j)`` of the planned joints, ``e`` the end-state slack of eq 32-33 and
 ``nu+ - nu-`` a virtual control on each defect row: it keeps the LP feasible from an infeasible
-iterate and is penalized in the objective, so it vanishes once the dynamics can be met.
+iterate and is penalized in the objective, so it vanishes once the dynamics can be met. After
+them come the diagnosis's relaxations ``sigma`` and the prescribed joints' ``s`` (:mod:`.prescribed`).
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ import scipy.sparse as sp
 from ..dynamics import Dynamics
 from ..kinematics import set_joint
 from .lp import LP, RowBlocks
+from .prescribed import PrescribedLinearization, prescribed_rows
 from ..trajectory import Trajectory
 
 from ..task import TRANSCRIPTIONS  # noqa: F401  (re-exported: the transcriptions built here)
@@ -42,6 +44,7 @@ class Layout:
     m: int          # intervals (the paper's m); knots 0..m
     tau_knots: int  # knots that carry a torque: m (Euler) or m+1 (trapezoidal)
     relax: int = 0  # torque-bound relaxations sigma (one per planned joint) when diagnosing
+    slack: int = 0  # relaxations s of the prescribed joints' lines (one per torque knot and joint)
     end_rows: int = 0  # rows of the end conditions (endpoints.EndConditions); 0: the goal state's 2n
 
     @property
@@ -81,8 +84,12 @@ class Layout:
         return self.nu_neg + self.m * self.nx
 
     @property
-    def size(self):
+    def rho(self):
         return self.sigma + self.relax
+
+    @property
+    def size(self):
+        return self.rho + self.slack
 
     def unpack(self, x):
         """Split an LP vector into (dq, dv, dtau, dm, e, nu) with knot-major shapes."""
@@ -350,7 +357,8 @@ class StepBounds:
     relax_weight: np.ndarray | None = None  # (n,) cost of widening each joint's torque bound
     end_jacobian: tuple | None = None  # (G0, Gm) of the end residual on dX_0, dX_m; None: X(m) - X_f
     start_fixed: np.ndarray | None = None  # indices of dX_0 held at zero; None: all (eq 28)
-    holding: list = ()        # (knot, g, dg_dq, gL) static torques at free ends (endpoints.holding_rows)
+    holding: list = ()        # (knot, g, dg_dq, gL, K1) static torques at free ends (endpoints.holding_rows)
+    prescribed: PrescribedLinearization | None = None  # the bounded prescribed joints' lines
 
 
 def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: float) -> LP:
@@ -394,12 +402,12 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
                  -sign * bounds.end_error)
 
     # The final constraint of section 4 at a free end: the configuration chosen holds the payload.
-    for knot, g, dg, gL in bounds.holding:
-        rows, cols = np.nonzero(np.ones((n, n + 1)))
+    for knot, g, dg, gL, K1 in bounds.holding:
+        rows, cols = np.nonzero(np.ones((len(g), n + 1)))
         block = np.hstack([dg, gL[:, None]])
         cols = np.where(cols < n, layout.X + knot * nx + cols, layout.mass)
         for sign in (1.0, -1.0):
-            ineq.add(rows, cols, sign * block.ravel(), bounds.K1 - sign * g)
+            ineq.add(rows, cols, sign * block.ravel(), K1 - sign * g)
 
     # eq 36-37, exact in the velocity variables: -K1 <= tau + K2*qd <= K1 at the torque knots.
     jj, ii = np.meshgrid(np.arange(K), np.arange(n), indexing="ij")
@@ -446,7 +454,14 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
     c[layout.e: layout.nu_pos] = bounds.end_weight
     c[layout.nu_pos: layout.sigma] = bounds.defect_weight
     if layout.relax:
-        c[layout.sigma:] = bounds.relax_weight
+        c[layout.sigma: layout.rho] = bounds.relax_weight
+
+    # eq 36-37 on the torques the prescribed joints need, each with its priced relaxation.
+    if bounds.prescribed is not None:
+        blocks, (cols, cost) = prescribed_rows(layout, bounds.prescribed, radius * bounds.scale)
+        for block in blocks:
+            ineq.add(*block)
+        c[cols] = cost
     return LP.assemble(c, eq, ineq)
 
 
