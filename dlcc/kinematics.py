@@ -158,9 +158,11 @@ def pose_ik(robot: Robot, q: np.ndarray, target: PoseTarget, iterations: int = 5
         if np.linalg.norm(r) < 1e-12:
             break
         J = G[:, robot.vp]
-        pinv = J.T @ np.linalg.inv(J @ J.T + 1e-8 * np.eye(len(r)))
-        back = pin.difference(model, q, reference)[robot.vp]
-        step = -pinv @ r + 0.5 * (back - pinv @ (J @ back))
+        pinv = J.T @ np.linalg.inv(J @ J.T + 1e-10 * np.eye(len(r)))
+        step = -pinv @ r
+        if np.linalg.norm(r) > 1e-6:  # far from the pose: also draw the redundancy back (null space)
+            back = pin.difference(model, q, reference)[robot.vp]
+            step += 0.5 * (back - pinv @ (J @ back))
         dq[:] = 0.0
         dq[robot.vp] = step * min(1.0, 0.3 / max(np.abs(step).max(), 1e-300))
         q = pin.integrate(model, q, dq)
@@ -171,6 +173,16 @@ def pose_ik(robot: Robot, q: np.ndarray, target: PoseTarget, iterations: int = 5
     return q, float(np.linalg.norm(r))
 
 
+IK_RESTARTS = 30  # random starts of a free end's IK when the guess does not reach the pose
+
+
+def _masked_difference(robot: Robot, q0: np.ndarray, q1: np.ndarray, keep) -> np.ndarray:
+    """``q1 - q0`` in the tangent space, zero on the coordinates ``keep``."""
+    d = pin.difference(robot.model, q0, q1)
+    d[keep] = 0.0
+    return d
+
+
 def _solve_free_endpoint(robot: Robot, q: np.ndarray, end: Endpoint, where: str) -> np.ndarray:
     """The IK guess of a free end: the pose reached with the least joint motion from ``q``."""
     target = PoseTarget(end.position, end.orientation)
@@ -178,7 +190,18 @@ def _solve_free_endpoint(robot: Robot, q: np.ndarray, end: Endpoint, where: str)
         raise InputError(
             f"{where}: the pose fixes {target.rank} coordinates of the payload frame but only {robot.n} joints "
             f"are planned ({', '.join(robot.planned)}); plan more joints or constrain fewer axes.")
-    q, miss = pose_ik(robot, q, target)
+    guess = q
+    q, miss = pose_ik(robot, guess, target)
+    if miss > 1e-8:  # stuck from the guess (a joint limit, a fold): restart, keep what lands nearest
+        rng = np.random.default_rng(0)
+        for _ in range(IK_RESTARTS):
+            start = pin.randomConfiguration(robot.model)
+            keep = np.setdiff1d(np.arange(robot.model.nv), robot.vp)  # locked, prescribed: as given
+            start = pin.integrate(robot.model, guess, _masked_difference(robot, guess, start, keep))
+            other, other_miss = pose_ik(robot, start, target)
+            if other_miss <= 1e-8 and (miss > 1e-8 or np.linalg.norm(pin.difference(robot.model, guess, other))
+                                       < np.linalg.norm(pin.difference(robot.model, guess, q))):
+                q, miss = other, other_miss
     if miss > 1e-8:
         raise InputError(
             f"the {where} pose (position {end.position} m{', with its orientation' if end.orientation else ''}) "

@@ -253,6 +253,10 @@ def cartesian_line_guess(problem: Problem) -> InitialGuess:
     from .kinematics import AXES, augmented_jacobian, newton_ik
 
     robot, task, T = problem.robot, problem.task, problem.task.time
+    if any(t is not None for t in problem.targets.values()):
+        raise InputError("initial_guess cartesian_line maps a straight line through a square J_a (eq 8-9), but "
+                         "this task leaves an end configuration free (redundant joints or an orientation); "
+                         "use initial_guess joint_quintic.")
     if task.start.position is None or task.goal.position is None or \
             list(task.start.position) != list(task.goal.position):
         raise InputError("initial_guess cartesian_line needs Cartesian start and goal positions on the same "
@@ -300,7 +304,7 @@ def guess_from_motion(problem: Problem, Q, V, A) -> InitialGuess:
     lower, upper = -K1 - K2 * V[:, vb], K1 - K2 * V[:, vb]
     lo, hi = payload_interval(tau0, tauL, lower, upper)
     hi = min(hi, problem.payload_bound)
-    if np.isinf(hi):
+    if hi == np.inf:  # (-inf: no payload works, an answer for the iteration to repair)
         raise unbounded_payload(problem)
     payload, violation = (hi, None) if lo <= hi else (0.0, None)
     excess, k, i = bound_violation(tau0, lower, upper)

@@ -125,7 +125,9 @@ def _table(problem: Problem, Q, V, tau_full, mass) -> dict:
     table = {"time": problem.t}
     names = robot.planned + robot.prescribed
     for n in names:
-        table[f"q_{n}"] = joint_values(robot, Q, n)
+        values = joint_values(robot, Q, n)
+        continuous = robot.model.joints[robot.joint_id(n)].nq == 2
+        table[f"q_{n}"] = np.unwrap(values) if continuous else values  # a turning wheel's angle grows on
     for n in names:
         table[f"qd_{n}"] = V[:, robot.v_index(n)]
     for n in names:

@@ -63,7 +63,7 @@ from pydrake.solvers import (CommonSolverOption, IpoptSolver, MathematicalProgra
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_TASKS = [("models/puma_track.urdf.xacro", "tasks/puma_shoulder_origin.yaml"),
                  ("models/puma_track.urdf.xacro", "tasks/puma_dynamics.yaml"),
-                 ("models/ur5_track.urdf.xacro", "tasks/ur5_track.yaml")]
+                 ("models/ur5_track.urdf.xacro", "tasks/ur5_track_prescribed.yaml")]
 #: "Scale option 2" scales the nonlinear constraints too: on puma_dynamics at m = 50 SNOPT then
 #: takes 25 major iterations, against 927 with its default (linear constraints only).
 SOLVER_OPTIONS = {

@@ -36,7 +36,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 TASKS = {
     "puma": (ROOT / "models" / "puma_track.urdf.xacro", ROOT / "tasks" / "puma_shoulder_origin.yaml"),
-    "ur5": (ROOT / "models" / "ur5_track.urdf.xacro", ROOT / "tasks" / "ur5_track.yaml"),
+    "ur5": (ROOT / "models" / "ur5_track.urdf.xacro", ROOT / "tasks" / "ur5_track_prescribed.yaml"),
 }
 KNOTS = (25, 50, 100, 200, 400, 800)
 RATIO_KNOTS = (400, 800)

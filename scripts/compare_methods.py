@@ -18,7 +18,7 @@ import dlcc
 ROOT = Path(__file__).resolve().parent.parent
 TASKS = [("models/puma_track.urdf.xacro", "tasks/puma_shoulder_origin.yaml"),
          ("models/puma_track.urdf.xacro", "tasks/puma_dynamics.yaml"),
-         ("models/ur5_track.urdf.xacro", "tasks/ur5_track.yaml")]
+         ("models/ur5_track.urdf.xacro", "tasks/ur5_track_prescribed.yaml")]
 
 
 def torque_variation(result) -> dict:

@@ -121,7 +121,7 @@ def _puma_base() -> dict:
 
 
 def _ur5_base() -> dict:
-    src = yaml.safe_load((ROOT / "tasks" / "ur5_track.yaml").read_text())
+    src = yaml.safe_load((ROOT / "tasks" / "ur5_track_prescribed.yaml").read_text())
     return {"payload_frame": "ee_link", "knots": 50, "actuators": src["actuators"],
             "limits": src["limits"], "tolerances": src["tolerances"], "weights": src["weights"],
             "max_iterations": 300}
@@ -224,7 +224,7 @@ def draw_ur5(rng, family: str) -> dict:
     ends = [{n: _r(v) for n, v in e.items()} for e in ends]
     raw = {"description": "", **base, "time": _r(T, 3)}
     if family == "cartesian":
-        for e in ends:  # as in tasks/ur5_track.yaml: the last two wrist joints held
+        for e in ends:  # as in tasks/ur5_track_prescribed.yaml: the last two wrist joints held
             e["wrist_2_joint"], e["wrist_3_joint"] = _r(-np.pi / 2), 0.0
         planned = ["track", "shoulder_pan_joint", "shoulder_lift_joint"]
         raw["joints"] = {"planned": planned, "prescribed": {

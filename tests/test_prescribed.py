@@ -20,7 +20,7 @@ ELBOW_K1 = 100.0  # below the 110 N*m the UR5 task's elbow needs when it is not 
 
 
 def ur5_raw(**edits):
-    raw = yaml.safe_load((TASKS / "ur5_track.yaml").read_text())
+    raw = yaml.safe_load((TASKS / "ur5_track_prescribed.yaml").read_text())
     raw.update(edits)
     return raw
 

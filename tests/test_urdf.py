@@ -159,21 +159,22 @@ def test_continuous_joint_locked_at_an_angle(tmp_path):
 
 
 def test_continuous_joints_planned_and_prescribed(tmp_path, capsys):
-    """A continuous joint planned and one prescribed: the motion goes from start to goal angle."""
+    """A continuous joint planned and one prescribed: the motion goes from start to goal angle, the
+    turn the short way round, through -pi (the table's angles do not wrap), and it verifies."""
     path = write_urdf(tmp_path, *SPINNER)
-    t = {"payload_frame": "tip", "time": 1.5, "knots": 12,
+    t = {"payload_frame": "tip", "time": 3.0, "knots": 12,
          "joints": {"planned": ["slide", "turn", "elbow"], "prescribed": {"wrist": {"start": 0.0, "goal": 2.5}}},
          "start": {"joints": {"slide": 0.2, "turn": -0.5, "elbow": 0.5}},
          "goal": {"joints": {"slide": 0.8, "turn": 2.8, "elbow": 0.6}}}
     out = tmp_path / "out"
     code = main(["solve", str(path), str(write_task(tmp_path, t)), "--out", str(out), "--quiet", "--no-plots",
                  "--no-html"])
-    assert code in (0, 1), capsys.readouterr().err
+    assert code == 0, capsys.readouterr().err
     import csv
 
     rows = list(csv.DictReader((out / "trajectory.csv").open()))
     assert float(rows[0]["q_turn"]) == pytest.approx(-0.5, abs=1e-6)
-    assert float(rows[-1]["q_turn"]) == pytest.approx(2.8, abs=1e-4)
+    assert float(rows[-1]["q_turn"]) == pytest.approx(2.8 - 2 * np.pi, abs=1e-4)
     assert float(rows[-1]["q_wrist"]) == pytest.approx(2.5, abs=1e-9)
 
 
