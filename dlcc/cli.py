@@ -27,6 +27,9 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("task", help="task YAML file")
     s.add_argument("--out", default="dlcc_out", help="output folder (default: dlcc_out)")
     s.add_argument("--knots", type=int, default=None, help="override the task's number of knots m")
+    s.add_argument("--max-knots", type=int, default=None, metavar="M",
+                   help="a converged result that does not verify is solved again on twice the knots, "
+                        "from itself, up to M knots (default: the task's max_knots, else 400)")
     s.add_argument("--transcription", choices=TRANSCRIPTIONS, default=None,
                    help="override the task's transcription of the dynamics")
     s.add_argument("--method", choices=METHODS, default="qp",
@@ -58,11 +61,13 @@ def _solve(args) -> int:
 
     if args.knots is not None:
         check_knots(args.knots, "--knots")
+    if args.max_knots is not None:
+        check_knots(args.max_knots, "--max-knots")
     created = _writable_folder(Path(args.out))
     log = None if args.quiet else sys.stdout
     try:
         result = solve(args.model, args.task, log=log, knots=args.knots, transcription=args.transcription,
-                       formulation=args.formulation, method=args.method)
+                       formulation=args.formulation, method=args.method, max_knots=args.max_knots)
     except BaseException:
         if created and not any(created.iterdir()):
             created.rmdir()  # bad input writes nothing

@@ -30,6 +30,9 @@ class Result:
         message: One paragraph: what was found, or the diagnosis.
         trajectory: Optimal trajectory table, column name -> values at the knots.
         initial_trajectory: The initial guess in the same columns.
+        refinement: One entry per solve when a result that does not verify is solved again on
+            more knots (:mod:`dlcc.refine`): knots, status, verified, failed checks, iterations,
+            payload, wall time. ``problem['knots']`` is the knots of the last.
     """
 
     payload_kg: float
@@ -49,6 +52,7 @@ class Result:
     verification: dict | None = None
     verified: bool | None = None
     failed_checks: list = field(default_factory=list)
+    refinement: list = field(default_factory=list)
 
     @property
     def exit_code(self) -> int:
@@ -59,7 +63,7 @@ class Result:
         """Everything but the trajectory tables (the content of result.json)."""
         keys = ("payload_kg", "initial_payload_kg", "initial_violation", "static_capacity_kg",
                 "converged", "status", "message", "diagnosis", "iterations", "wall_time_s", "lp",
-                "problem", "verification", "verified", "failed_checks")
+                "problem", "verification", "verified", "failed_checks", "refinement")
         return {k: getattr(self, k) for k in keys}
 
     def save(self, out_dir) -> Path:
@@ -122,6 +126,7 @@ def load_result(out_dir) -> Result:
     fields = {k: data.get(k) for k in Result.__dataclass_fields__ if k not in ("trajectory", "initial_trajectory")}
     fields["lp"] = fields["lp"] or {}
     fields["failed_checks"] = fields["failed_checks"] or []
+    fields["refinement"] = fields["refinement"] or []
     return Result(**fields, trajectory=traj, initial_trajectory=init)
 
 

@@ -12,6 +12,7 @@ from .optimize import make_method
 from .optimize.diagnosis import describe_shortfall, shortfall, static_infeasibility, torque_needed
 from .optimize.method import record_dict
 from .problem import Problem, initial_guess, resolve
+from .refine import max_knots_for, refine
 from .result import Result
 from .robot import load_robot
 from .task import Task, load_task
@@ -20,7 +21,8 @@ from .verify import record_verification, summary, verify
 
 
 def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: str | None = None,
-          check: bool = True, formulation: str = "sparse", method: str = "qp") -> Result:
+          check: bool = True, formulation: str = "sparse", method: str = "qp",
+          max_knots: int | None = None) -> Result:
     """Largest payload and its trajectory for ``task`` on the robot in ``model``.
 
     Args:
@@ -33,6 +35,8 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
         formulation: "sparse" (states as LP variables) or "condensed" (the paper's eq 20-45).
         method: "qp" (the default: the LP with a torque-rate price and a proximal term) or "ilp"
             (the paper's LP per iteration); see :mod:`dlcc.optimize`.
+        max_knots: Override the task's knot cap: a converged result that does not verify is solved
+            again on twice the knots, from itself, up to this many (:mod:`dlcc.refine`).
     """
     start = time.perf_counter()
     task = task if isinstance(task, Task) else load_task(task)
@@ -65,8 +69,21 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
         say(f"initial guess: {kind} carries {guess.payload:.4f} kg")
     say(f"static capacity: {capacity['start']:.4f} kg at the start, {capacity['goal']:.4f} kg at the goal")
 
-    optimizer = make_method(problem, method, formulation)
-    outcome = optimizer.run(guess.trajectory, log=log)
+    initial = initial_table(problem, guess)
+    described["max_knots"] = cap = max_knots_for(task, formulation, max_knots)
+
+    def run(problem: Problem, seed: Trajectory):
+        optimizer = make_method(problem, method, formulation)
+        outcome = optimizer.run(seed, log=log)
+        return _result(problem, optimizer, outcome, guess, capacity, {**described, "knots": problem.m},
+                       initial, start, check, say), outcome.trajectory
+
+    return refine(problem, guess.trajectory, run, cap if check else task.knots, say)
+
+
+def _result(problem, optimizer, outcome, guess, capacity, described, initial, start, check, say) -> Result:
+    """The result of one run of the iteration, verified if ``check`` and its motion is real."""
+    robot, formulation = problem.robot, described["formulation"]
     traj = outcome.trajectory
     wall = time.perf_counter() - start
     diagnosis = None
@@ -97,8 +114,7 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
         static_capacity_kg=capacity, converged=outcome.converged, status=status, message=message,
         iterations=[record_dict(r) for r in outcome.iterations], wall_time_s=wall, problem=described,
         lp={"rows": outcome.lp_size[0], "columns": outcome.lp_size[1], "nonzeros": outcome.lp_nnz},
-        diagnosis=diagnosis, trajectory=trajectory_table(problem, traj),
-        initial_trajectory=initial_table(problem, guess))
+        diagnosis=diagnosis, trajectory=trajectory_table(problem, traj), initial_trajectory=initial)
     if check and outcome.feasible:
         record_verification(result, verify(result, problem))
         say(summary(result.verification))
@@ -106,7 +122,7 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
             result.status = "not_verified"
             result.message += (". It does not verify, so it is not called solved: "
                                + "; ".join(result.failed_checks))
-            say(f"not verified: {'; '.join(result.failed_checks)}")
+    result.wall_time_s = time.perf_counter() - start
     return result
 
 

@@ -22,7 +22,7 @@ MAX_MAGNITUDE = 1e9   # no time, torque, weight or position of a task comes near
 MAX_KNOTS = 10000     # 800 knots resolve the dynamics-limited payload to 0.01%
 TOP_KEYS = {"description", "xacro_args", "payload_frame", "time", "knots", "joints", "start", "goal",
             "actuators", "limits", "tolerances", "weights", "max_iterations", "trust_region",
-            "initial_guess", "transcription"}
+            "initial_guess", "transcription", "max_knots"}
 
 
 @dataclass
@@ -81,6 +81,7 @@ class Task:
     initial_radius: float = 0.25
     initial_guess: str = "joint_quintic"
     transcription: str = "rk4"
+    max_knots: int | None = None   # knot cap of the refinement of a result that does not verify
     description: str = ""
     source: str = ""
 
@@ -277,13 +278,16 @@ def parse_task(raw, source: str = "<task>") -> Task:
     transcription = raw.get("transcription", "rk4")
     if transcription not in TRANSCRIPTIONS:
         raise InputError(f"transcription: {transcription!r} is not known; use one of {TRANSCRIPTIONS}.")
+    max_knots = raw.get("max_knots")
+    if max_knots is not None:
+        check_knots(max_knots, "max_knots")
     xargs = {str(k): str(v) for k, v in _mapping(raw.get("xacro_args"), "xacro_args").items()}
     return Task(payload_frame=raw["payload_frame"], time=T, knots=knots, planned=planned,
                 prescribed=prescribed, locked=locked, start=_endpoint(raw["start"], "start"),
                 goal=_endpoint(raw["goal"], "goal"), actuators=actuators, limits=limits,
                 xacro_args=xargs, tolerances=tol, end_weight=W, defect_weight=Wd, max_iterations=iters,
                 initial_radius=radius, initial_guess=guess, transcription=transcription,
-                description=str(raw.get("description", "")), source=source)
+                max_knots=max_knots, description=str(raw.get("description", "")), source=source)
 
 
 def load_task(path) -> Task:

@@ -30,6 +30,7 @@ TORQUE_TOLERANCE = 0.5     # % of K1 a torque may leave its torque-speed line al
 LIMIT_TOLERANCE = 1e-6     # m or rad past a joint limit
 DRIFT_TOLERANCE = 1e-3       # m or rad: the intervals' misses of the next knot, summed over the motion
 DRIFT_RATE_TOLERANCE = 1e-2  # m/s or rad/s, the same for the velocities
+UNSTABLE_GROWTH = 1e3        # open-loop error growth over the motion beyond which the arm is called unstable
 
 
 def problem_of(result: Result) -> Problem:
@@ -293,15 +294,16 @@ def summary(v: dict) -> str:
               "no torque-speed violation at or between the knots")
     limits = f"joint limits exceeded by {jl['max']:.3g} at the {jl['joint']} joint" if jl["max"] > 0 else \
         "joint limits hold"
+    unstable = v["open_loop_growth"] > UNSTABLE_GROWTH
+    growth = (f"errors grow up to x{v['open_loop_growth']:.3g} over the motion"
+              + (": the arm is open-loop unstable, so this end error is not a check; the per-interval "
+                 "error below is" if unstable else ""))
     return (f"verification: open-loop re-simulation ends {v['max_position_error']:.2e} m or rad and "
             f"{v['max_velocity_error']:.2e} m/s or rad/s from the goal, the payload frame "
-            f"{v['payload_position_error_m'] * 1e3:.3f} mm (errors grow up to x{v['open_loop_growth']:.3g} "
-            f"over the motion)\n"
+            f"{v['payload_position_error_m'] * 1e3:.3f} mm ({growth})\n"
             f"verification: per interval, the re-simulation departs from the returned knots by "
             f"{v['interval_position_error']:.2e} (positions) and {v['interval_velocity_error']:.2e} (velocities)\n"
             f"verification: along the motion the torques produce, {torque}; {limits}\n"
             + (f"verification failed: {'; '.join(failed_checks(v))}" if failed_checks(v) else
                "verification passed: the torques drive the robot along the returned knots within its "
-               "torque-speed lines and joint limits"
-               + (" (the open-loop end error only reflects the arm's instability)"
-                  if v["open_loop_growth"] > 1e3 else "")))
+               "torque-speed lines and joint limits"))

@@ -64,13 +64,14 @@ def test_exit_zero_only_for_a_verified_result(solved):
 
 def test_a_result_that_does_not_verify_exits_one(tmp_path):
     """Explicit Euler on the paper task at 25 knots converges, but the torques it returns do not
-    produce its own knots (each interval's flow misses the next knot): exit 1, the check named."""
+    produce its own knots (each interval's flow misses the next knot): with the knot cap at 25 (no
+    refinement), exit 1, the check named."""
     from dlcc.cli import main
 
     from conftest import PUMA, TASKS
 
     code = main(["solve", str(PUMA), str(TASKS / "puma_shoulder_origin.yaml"), "--transcription", "euler",
-                 "--knots", "25", "--out", str(tmp_path), "--quiet", "--no-plots", "--no-html"])
+                 "--knots", "25", "--max-knots", "25", "--out", str(tmp_path), "--quiet", "--no-plots", "--no-html"])
     import json
 
     r = json.loads((tmp_path / "result.json").read_text())

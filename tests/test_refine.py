@@ -1,0 +1,141 @@
+"""Grid refinement: a converged result that does not verify is solved again on more knots."""
+
+import json
+
+import numpy as np
+import pytest
+
+from dlcc.cli import main
+from dlcc.problem import resolve
+from dlcc.refine import at_knots, interpolate, max_knots_for
+from dlcc.robot import load_robot
+from dlcc.task import parse_task
+from dlcc.trajectory import Trajectory
+
+from conftest import MODELS, ROOT
+
+UR5 = ROOT / "models" / "ur5_track.urdf.xacro"
+UR5_07 = ROOT / "tasks" / "study" / "ur5_07.yaml"
+
+
+def pendulum(knots, T=1.0, swing=1.2):
+    task = parse_task({"payload_frame": "tip", "time": T, "knots": knots, "joints": {"planned": ["pivot"]},
+                       "start": {"joints": {"pivot": 0.0}}, "goal": {"joints": {"pivot": swing}}})
+    return resolve(load_robot(MODELS / "pendulum.urdf", task), task)
+
+
+def quintic(t, T=1.0, swing=1.2):
+    """The pendulum's quintic rest-to-rest swing: angle, rate and acceleration at ``t``."""
+    s = t / T
+    return (swing * (10 * s**3 - 15 * s**4 + 6 * s**5), swing * (30 * s**2 - 60 * s**3 + 30 * s**4) / T,
+            swing * (60 * s - 180 * s**2 + 120 * s**3) / T**2)
+
+
+def swing_on(problem, mass=0.5):
+    """The quintic swing at ``problem``'s knots, with the inverse-dynamics torques that produce it."""
+    q, v, a = (x[:, None] for x in quintic(problem.t))
+    tau = problem.dynamics.inverse_dynamics(q, v, a, mass)
+    return Trajectory(q, v, tau, mass)
+
+
+@pytest.mark.parametrize("coarse", [10, 20])
+def test_interpolation_reproduces_a_quintic_swing(coarse):
+    """From m knots of a quintic swing (1.2 rad in 1 s) onto 4m: the positions and velocities match
+    the quintic within the cubic Hermite bound h^4/384 max|x''''| (1.1e-4 rad and 2.25e-4 rad/s at
+    m = 10; 16 times less at m = 20), the knots exactly, the payload kept, the torques linear."""
+    problem = pendulum(coarse)
+    finer = at_knots(problem, 4 * coarse)
+    seed = interpolate(swing_on(problem), problem, finer)
+    q, v, _ = quintic(finer.t)
+    h = 1.0 / coarse
+    assert np.abs(seed.Q[:, 0] - q).max() <= 1.001 * h**4 / 384 * 360 * 1.2
+    assert np.abs(seed.V[:, 0] - v).max() <= 1.001 * h**4 / 384 * 720 * 1.2  # attained: x^(5) is constant
+    assert np.abs(seed.Q[::4, 0] - q[::4]).max() < 1e-12 and seed.mass == 0.5
+    assert seed.tau.shape == (4 * coarse + 1, 1)
+    exact = swing_on(problem).tau[:, 0]
+    assert np.allclose(seed.tau[::4, 0], exact) and np.allclose(seed.tau[2::4, 0], (exact[:-1] + exact[1:]) / 2)
+    assert finer.m == 4 * coarse and finer.task.knots == 4 * coarse and problem.m == coarse
+
+
+def test_refined_seed_nearly_meets_the_finer_dynamics():
+    """The interpolated swing is already close to a trajectory of the finer grid: its RK4 defects on
+    it are small (the iteration starts next to a solution, not from scratch)."""
+    from dlcc.optimize.transcription import make_transcription
+
+    problem = pendulum(10)
+    finer = at_knots(problem, 20)
+    seed = interpolate(swing_on(problem), problem, finer)
+    assert np.abs(make_transcription(finer).defects(seed)).max() < 0.02
+
+
+def test_knot_cap():
+    """The cap: --max-knots, else the task's max_knots, else 400; never below the task's knots;
+    the condensed LP is refined only when asked."""
+    problem = pendulum(50)
+    assert max_knots_for(problem.task) == 400
+    assert max_knots_for(problem.task, override=120) == 120
+    assert max_knots_for(problem.task, override=20) == 50
+    assert max_knots_for(problem.task, "condensed") == 50
+    problem.task.max_knots = 90
+    assert max_knots_for(problem.task) == 90
+
+
+def solve_cli(tmp_path, *extra):
+    out = tmp_path / "out"
+    code = main(["solve", str(UR5), str(UR5_07), "--knots", "20", "--out", str(out), "--quiet", "--no-plots",
+                 "--no-html", *extra])
+    return code, json.loads((out / "result.json").read_text())
+
+
+def test_a_result_that_fails_verification_verifies_after_refinement(tmp_path, capsys):
+    """ur5_07 at 20 knots converges but its shoulder pan needs 2.3% of K1 more than its line between the
+    knots; refined to 40 (0.95%) and 80 knots it verifies: exit 0, solved at 80 knots, the history kept."""
+    code, r = solve_cli(tmp_path)
+    assert code == 0 and r["status"] == "converged" and r["verified"] is True
+    assert r["problem"]["knots"] == 80 > 20
+    assert [h["knots"] for h in r["refinement"]] == [20, 40, 80]
+    assert [h["verified"] for h in r["refinement"]] == [False, False, True]
+    assert r["refinement"][0]["failed_checks"][0].startswith("torque: the shoulder_pan_joint")
+    assert sum(h["iterations"] for h in r["refinement"]) == len(r["iterations"])
+    assert {i["knots"] for i in r["iterations"]} == {20, 40, 80}
+    lines = (tmp_path / "out" / "trajectory.csv").read_text().splitlines()
+    assert len(lines) == 1 + 81
+    assert main(["verify", str(tmp_path / "out")]) == 0
+
+
+def test_refinement_prints_one_line_per_refinement(tmp_path, capsys):
+    """Each refinement says why and to how many knots, from the current solution."""
+    out = tmp_path / "out"
+    main(["solve", str(UR5), str(UR5_07), "--knots", "20", "--max-knots", "40", "--out", str(out),
+          "--no-plots", "--no-html"])
+    text = capsys.readouterr().out
+    assert text.count("refining to") == 1
+    assert "verification failed at m = 20 (torque: the shoulder_pan_joint joint needs 2.30% of K1" in text
+    assert "refining to m = 40 from the current solution" in text
+    assert "not verified at m = 40 (max_knots 40): torque:" in text
+
+
+def test_a_result_that_cannot_verify_at_the_cap_exits_one(tmp_path):
+    """With the cap at the task's own knots nothing is refined: exit 1, not_verified, the check named."""
+    code, r = solve_cli(tmp_path, "--max-knots", "20")
+    assert code == 1 and r["status"] == "not_verified" and r["verified"] is False and r["converged"]
+    assert r["problem"]["knots"] == 20 and [h["knots"] for h in r["refinement"]] == [20]
+    assert any(c.startswith("torque: the shoulder_pan_joint joint") for c in r["failed_checks"])
+    assert "max_knots = 20" in r["message"]
+
+
+def test_max_knots_is_validated(tmp_path, capsys):
+    """max_knots in a task, like knots, is a whole number from 2 to 10000 (exit 2, nothing written)."""
+    import yaml
+
+    from conftest import write_task
+
+    task = yaml.safe_load(UR5_07.read_text())
+    for bad, needle in ((1, "at least 2"), (10**8, "more than 10000"), ("many", "whole number"), (True, "whole")):
+        task["max_knots"] = bad
+        out = tmp_path / "out"
+        code = main(["solve", str(UR5), str(write_task(tmp_path, task)), "--out", str(out), "--quiet"])
+        err = capsys.readouterr().err
+        assert code == 2 and "max_knots" in err and needle in err and not out.exists()
+    code = main(["solve", str(UR5), str(UR5_07), "--max-knots", "1", "--out", str(tmp_path / "o"), "--quiet"])
+    assert code == 2 and "--max-knots" in capsys.readouterr().err and not (tmp_path / "o").exists()
