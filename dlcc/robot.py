@@ -164,6 +164,9 @@ def load_robot(model_path, task) -> Robot:
     order = moving_joints(model)
     planned = [n for n in order if roles.get(n) == "planned"]
     prescribed = [n for n in order if roles.get(n) == "prescribed"]
+    from .model_check import check_model
+
+    check_model(model, model_path, planned)
 
     actuators, limits = {}, {}
     for n in planned + prescribed:
