@@ -59,6 +59,8 @@ BASES = {
 ODD_VALUES = [None, "abc", "", [], {}, True, False, float("nan"), float("inf"), -float("inf"), 1e308, -1e308,
               -1, 0, 1e-308, -1e-3, 10**12, -10**12, 2**64, 1e9, "pi/0", "1e400", "2*pi", [1, 2, 3],
               {"a": 1}, "ghost", [float("nan"), 1.0]]
+# numbers a task may hold that still pass its validation, to reach the solve
+EXTREME = [1e-300, 1e-12, 1e-3, 0.5, 3.0, 1e3, 1e6, 1e9, -1e9, -0.5, -3.0, "pi", "-pi/2", "1e-9"]
 # keys that keep the solve cheap: changed, never deleted
 KEEP = {("knots",), ("max_iterations",)}
 
@@ -113,10 +115,13 @@ def mutated_task(draw):
     model, make = BASES[name]
     doc = _small(make())
     for _ in range(draw(st.integers(1, 3))):
-        kind = draw(st.sampled_from(["delete", "value", "value", "rename", "add"]))
+        kind = draw(st.sampled_from(["delete", "value", "number", "number", "number", "rename", "add"]))
         every = paths(doc)
         if kind == "delete":
             every = [p for p in every if p not in KEEP]
+        if kind == "number":
+            every = [p for p in every if p not in KEEP and isinstance(_parent(doc, p)[p[-1]], (int, float, str))
+                     and not isinstance(_parent(doc, p)[p[-1]], bool)]
         if not every:
             continue
         path = draw(st.sampled_from(every))
@@ -125,6 +130,8 @@ def mutated_task(draw):
             del parent[path[-1]]
         elif kind == "value":
             parent[path[-1]] = copy.deepcopy(draw(st.sampled_from(ODD_VALUES)))
+        elif kind == "number":
+            parent[path[-1]] = draw(st.sampled_from(EXTREME))
         elif kind == "rename":
             names = sorted(set(names_in(doc)))
             old = draw(st.sampled_from(names)) if names else None
@@ -134,17 +141,26 @@ def mutated_task(draw):
             parent[draw(st.sampled_from(["extra", "K1", "position", "joints", "max_knots"]))] = \
                 copy.deepcopy(draw(st.sampled_from(ODD_VALUES + [3, 7, 5000])))
     text = yaml.safe_dump(doc, sort_keys=False)
-    edit = draw(st.sampled_from(["none", "none", "truncate", "insert"]))
+    edit = draw(st.sampled_from(["none", "none", "truncate", "insert", "bytes"]))
     if edit == "truncate":
         text = text[: draw(st.integers(0, len(text)))]
     elif edit == "insert":
         at = draw(st.integers(0, len(text)))
         text = text[:at] + draw(st.text(alphabet=":-[]{}\n\t '\"&*!%@|>#?,x1.", max_size=6)) + text[at:]
-    return model, text
+    return model, _bytes(draw, text, edit == "bytes")
+
+
+def _bytes(draw, text: str, corrupt: bool) -> bytes:
+    """The file's bytes; ``corrupt``: with bytes that are not UTF-8 somewhere."""
+    data = text.encode()
+    if corrupt:
+        at = draw(st.integers(0, len(data)))
+        data = data[:at] + draw(st.sampled_from([b"\xff", b"\xfe\xff", b"\xc3", b"\x00"])) + data[at:]
+    return data
 
 
 def _spoil_xml(draw, text: str) -> str:
-    kind = draw(st.sampled_from(["truncate", "drop", "attribute", "rename", "garbage"]))
+    kind = draw(st.sampled_from(["truncate", "drop", "drop", "attribute", "attribute", "rename", "garbage"]))
     if kind == "truncate":
         return text[: draw(st.integers(0, len(text)))]
     if kind == "garbage":
@@ -175,7 +191,7 @@ def mutated_model(draw):
     name = draw(st.sampled_from(["cart", "pendulum", "cart", "pendulum", "puma_shoulder_origin"]))
     model, make = BASES[name]
     text = _spoil_xml(draw, model.read_text())
-    return model.name, text, yaml.safe_dump(_small(make()), sort_keys=False)
+    return model.name, _bytes(draw, text, draw(st.integers(0, 7)) == 0), yaml.safe_dump(_small(make()), sort_keys=False)
 
 
 def _no_nan(token):
@@ -199,6 +215,7 @@ def run_cli(tmp_path: Path, model: Path, task: Path, capsys) -> tuple[int, Path,
 
 
 def check_outcome(code, out: Path, err: str):
+    hypothesis.event(f"exit {code}")
     assert code in (0, 1, 2), (code, err)
     if code == 2:
         assert err.startswith("dlcc: error:") and not out.exists(), err
@@ -209,7 +226,7 @@ def check_outcome(code, out: Path, err: str):
         assert (code == 0) == (data["status"] == "converged" and data["verified"] is not False)
 
 
-PROPERTY = settings(max_examples=25, deadline=None, database=None, derandomize=True,
+PROPERTY = settings(max_examples=150, deadline=None, database=None, derandomize=True,
                     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 
 
@@ -219,7 +236,7 @@ def test_mutated_task_files(tmp_path_factory, capsys, case):
     model, text = case
     tmp = tmp_path_factory.mktemp("task")
     task = tmp / "task.yaml"
-    task.write_text(text)
+    task.write_bytes(text)
     check_outcome(*run_cli(tmp, model, task, capsys))
 
 
@@ -229,6 +246,49 @@ def test_mutated_models(tmp_path_factory, capsys, case):
     name, model_text, task_text = case
     tmp = tmp_path_factory.mktemp("model")
     model, task = tmp / name, tmp / "task.yaml"
-    model.write_text(model_text)
+    model.write_bytes(model_text)
     task.write_text(task_text)
     check_outcome(*run_cli(tmp, model, task, capsys))
+
+
+# -- what the property found, kept as explicit cases -----------------------------------------------
+
+PENDULUM = (MODELS / "pendulum.urdf").read_text()
+
+
+def _refused(tmp_path, capsys, model_text, needle, task=None, model_name="pendulum.urdf"):
+    model, task_path = tmp_path / model_name, tmp_path / "task.yaml"
+    model.write_bytes(model_text if isinstance(model_text, bytes) else model_text.encode())
+    task_path.write_bytes(task if isinstance(task, bytes) else yaml.safe_dump(_small(pendulum_task())).encode())
+    code, out, err = run_cli(tmp_path, model, task_path, capsys)
+    assert code == 2 and needle in err and err.startswith("dlcc: error:") and not out.exists(), err
+    assert err.strip().count("\n") == 0  # one paragraph
+
+
+def test_an_inertial_urdfdom_cannot_read_is_refused(tmp_path, capsys):
+    """urdfdom only warns (on stderr) about <origin xyz="nan"/> in an <inertial>, drops the inertial
+    and builds the model: the pendulum's joint then moved no mass and the solve failed with numpy's
+    LinAlgError (a traceback). Now: exit 2, the joint named, the fix given."""
+    spoiled = PENDULUM.replace('<origin xyz="0 0 0.25"/>\n      <mass', '<origin xyz="nan"/>\n      <mass')
+    assert spoiled != PENDULUM
+    _refused(tmp_path, capsys, spoiled, "the planned joints (pivot) move no mass")
+
+
+def test_a_planned_joint_that_moves_no_mass_is_refused(tmp_path, capsys):
+    """Without the rod's <inertial> the pendulum's joint moves no mass: its mass matrix is singular and
+    every forward-dynamics solve would fail. Now: exit 2, the joint named, the fix given."""
+    spoiled = re.sub(r"<inertial>.*?</inertial>", "", PENDULUM, flags=re.S)
+    _refused(tmp_path, capsys, spoiled, "the planned joints (pivot) move no mass")
+
+
+def test_a_negative_mass_is_refused(tmp_path, capsys):
+    _refused(tmp_path, capsys, PENDULUM.replace('<mass value="2.0"/>', '<mass value="-1"/>'), "negative mass")
+
+
+def test_a_task_file_that_is_not_utf8_is_refused(tmp_path, capsys):
+    """A byte that is not UTF-8 in the task file raised UnicodeDecodeError (a traceback); now exit 2."""
+    _refused(tmp_path, capsys, PENDULUM, "is not UTF-8 text", task=b"payload_frame: tip\ntime: \xff1.0\n")
+
+
+def test_a_urdf_that_is_not_utf8_is_refused(tmp_path, capsys):
+    _refused(tmp_path, capsys, PENDULUM.encode().replace(b"pendulum", b"pend\xffulum", 1), "is not UTF-8 text")
