@@ -42,3 +42,5 @@ weights: {W: 1.0e4}            # eq 46, per m, rad or rad/s of end-state error; 
 max_iterations: 300
 initial_guess: joint_quintic    # or cartesian_line: the payload on a straight line (the paper's)
 # transcription: rk4           # default; trapezoidal, or euler (the paper's eq 13)
+# max_knots: 400               # default; a converged result that does not verify is solved again on
+#                              # twice the knots, from itself, up to this many
