@@ -70,7 +70,8 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
     say(f"static capacity: {capacity['start']:.4f} kg at the start, {capacity['goal']:.4f} kg at the goal")
 
     initial = initial_table(problem, guess)
-    described["max_knots"] = cap = max_knots_for(task, formulation, max_knots)
+    cap = max_knots_for(task, formulation, max_knots) if check else task.knots  # refined only if verified
+    described["max_knots"] = cap
 
     def run(problem: Problem, seed: Trajectory):
         optimizer = make_method(problem, method, formulation)
@@ -78,7 +79,7 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
         return _result(problem, optimizer, outcome, guess, capacity, {**described, "knots": problem.m},
                        initial, start, check, say), outcome.trajectory
 
-    return refine(problem, guess.trajectory, run, cap if check else task.knots, say)
+    return refine(problem, guess.trajectory, run, cap, say)
 
 
 def _result(problem, optimizer, outcome, guess, capacity, described, initial, start, check, say) -> Result:
