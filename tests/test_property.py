@@ -292,3 +292,25 @@ def test_a_task_file_that_is_not_utf8_is_refused(tmp_path, capsys):
 
 def test_a_urdf_that_is_not_utf8_is_refused(tmp_path, capsys):
     _refused(tmp_path, capsys, PENDULUM.encode().replace(b"pendulum", b"pend\xffulum", 1), "is not UTF-8 text")
+
+
+def test_model_check_names_what_is_not_finite():
+    """Numbers urdfdom lets through as NaN or inf are named by the link or joint that holds them."""
+    import numpy as np
+    import pinocchio as pin
+
+    from dlcc.errors import InputError
+    from dlcc.model_check import check_model
+
+    model = pin.buildModelFromUrdf(str(MODELS / "pendulum.urdf"))
+    check_model(model, "pendulum.urdf", ["pivot"])  # the model as shipped passes
+    rod = model.inertias[1]
+    model.inertias[1] = pin.Inertia(float("nan"), rod.lever, rod.inertia)
+    with pytest.raises(InputError, match='joint "pivot" has an inertial element that is not a finite number'):
+        check_model(model, "pendulum.urdf", ["pivot"])
+    model = pin.buildModelFromUrdf(str(MODELS / "pendulum.urdf"))
+    placement = model.jointPlacements[1]
+    placement.translation = np.array([np.inf, 0.0, 0.0])
+    model.jointPlacements[1] = placement
+    with pytest.raises(InputError, match='joint "pivot" has an <origin> that is not a finite number'):
+        check_model(model, "pendulum.urdf", ["pivot"])
