@@ -118,10 +118,22 @@ class _Rates:
         return np.hstack([Y[:, n:], self.dyn.accelerations(Q, V, self.torque(s), ar, self.mass)])
 
 
+def _planned_positions(result: Result, problem: Problem) -> np.ndarray:
+    """The planned joints' positions at the knots, shape (m+1, n); continuous joints' angles (written
+    in [-pi, pi]) unwrapped, so a joint that turns past pi does not jump by 2 pi between two knots."""
+    robot, tr = problem.robot, result.trajectory
+    columns = []
+    for n in robot.planned:
+        q = np.asarray(tr[f"q_{n}"], float)
+        j = robot.model.joints[robot.joint_id(n)]
+        columns.append(np.unwrap(q) if j.nq == 2 and j.nv == 1 else q)
+    return np.column_stack(columns)
+
+
 def _planned_state(result: Result, problem: Problem):
     """The returned trajectory's planned (q - q_start, qd) at the knots, shape (m+1, 2n)."""
     tr, robot = result.trajectory, problem.robot
-    q = np.column_stack([tr[f"q_{n}"] for n in robot.planned])
+    q = _planned_positions(result, problem)
     v = np.column_stack([tr[f"qd_{n}"] for n in robot.planned])
     return np.hstack([q - q[0], v])
 
@@ -242,7 +254,7 @@ def interpolated_check(result: Result, problem: Problem, samples: int = SAMPLES)
 
     tr, robot = result.trajectory, problem.robot
     t = np.asarray(tr["time"])
-    spline = CubicHermiteSpline(t, np.column_stack([tr[f"q_{n}"] for n in robot.planned]),
+    spline = CubicHermiteSpline(t, _planned_positions(result, problem),
                                 np.column_stack([tr[f"qd_{n}"] for n in robot.planned]))
     inner = t[:-1, None] + np.diff(t)[:, None] * np.arange(samples)[None, :] / samples
     s = np.r_[inner.ravel(), t[-1]]
