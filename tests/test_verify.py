@@ -89,3 +89,19 @@ def test_dlcc_verify_exits_one_on_an_overstated_payload(cart, tmp_path):
     wrong.payload_kg = 15.0
     wrong.save(tmp_path)
     assert main(["verify", str(tmp_path)]) == 1
+
+
+def test_a_continuous_joint_turning_past_pi_verifies(tmp_path):
+    """A continuous joint's angle is written in [-pi, pi]; a swing from 2.6 to 3.7 rad crosses pi, and
+    the verification read that as a 2 pi miss of the next knot ("dynamics: ... by 6.3 m or rad").
+    Unwrapped, the swing verifies."""
+    from conftest import write_task
+
+    model = tmp_path / "pendulum.urdf"
+    model.write_text((MODELS / "pendulum.urdf").read_text().replace('type="revolute"', 'type="continuous"'))
+    task = {"payload_frame": "tip", "time": 1.0, "knots": 12, "joints": {"planned": ["pivot"]},
+            "start": {"joints": {"pivot": 2.6}}, "goal": {"joints": {"pivot": 3.7}}}
+    r = solve(model, write_task(tmp_path, task), log=None, max_knots=12)
+    assert min(r.trajectory["q_pivot"]) < 0 < max(r.trajectory["q_pivot"])  # written wrapped
+    assert r.verified and r.status == "converged", r.failed_checks
+    assert r.verification["interval_position_drift"] < 1e-3
