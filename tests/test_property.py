@@ -226,7 +226,7 @@ def check_outcome(code, out: Path, err: str):
         assert (code == 0) == (data["status"] == "converged" and data["verified"] is not False)
 
 
-PROPERTY = settings(max_examples=150, deadline=None, database=None, derandomize=True,
+PROPERTY = settings(max_examples=500, deadline=None, database=None, derandomize=True,
                     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 
 
