@@ -64,13 +64,14 @@ def test_exit_zero_only_for_a_verified_result(solved):
 
 def test_a_result_that_does_not_verify_exits_one(tmp_path):
     """Explicit Euler on the paper task at 25 knots converges, but the torques it returns do not
-    produce its own knots (each interval's flow misses the next knot): exit 1, the check named."""
+    produce its own knots (each interval's flow misses the next knot): with the knot cap at 25 (no
+    refinement), exit 1, the check named."""
     from dlcc.cli import main
 
     from conftest import PUMA, TASKS
 
     code = main(["solve", str(PUMA), str(TASKS / "puma_shoulder_origin.yaml"), "--transcription", "euler",
-                 "--knots", "25", "--out", str(tmp_path), "--quiet", "--no-plots", "--no-html"])
+                 "--knots", "25", "--max-knots", "25", "--out", str(tmp_path), "--quiet", "--no-plots", "--no-html"])
     import json
 
     r = json.loads((tmp_path / "result.json").read_text())
@@ -88,3 +89,19 @@ def test_dlcc_verify_exits_one_on_an_overstated_payload(cart, tmp_path):
     wrong.payload_kg = 15.0
     wrong.save(tmp_path)
     assert main(["verify", str(tmp_path)]) == 1
+
+
+def test_a_continuous_joint_turning_past_pi_verifies(tmp_path):
+    """A swing of a continuous joint from 2.6 to 3.7 rad crosses pi: read wrapped into [-pi, pi], the
+    verification took that for a 2 pi miss of the next knot ("dynamics: ... by 6.3 m or rad").
+    The table holds the angle unwrapped, and the swing verifies."""
+    from conftest import write_task
+
+    model = tmp_path / "pendulum.urdf"
+    model.write_text((MODELS / "pendulum.urdf").read_text().replace('type="revolute"', 'type="continuous"'))
+    task = {"payload_frame": "tip", "time": 1.0, "knots": 12, "joints": {"planned": ["pivot"]},
+            "start": {"joints": {"pivot": 2.6}}, "goal": {"joints": {"pivot": 3.7}}}
+    r = solve(model, write_task(tmp_path, task), log=None, max_knots=12)
+    assert r.trajectory["q_pivot"][0] == pytest.approx(2.6) and r.trajectory["q_pivot"][-1] == pytest.approx(3.7)
+    assert r.verified and r.status == "converged", r.failed_checks
+    assert r.verification["interval_position_drift"] < 1e-3
