@@ -130,40 +130,44 @@ def test_free_ends_carry_at_least_the_fixed_ones(tmp_path):
     assert free.payload_kg < free.static_capacity_kg["start"] - 0.1  # the dynamics decide
 
 
-def test_panda_on_its_rail_reaches_both_poses_and_verifies(tmp_path):
-    """The shipped 7-axis task: all eight joints planned, a full rotation at the start and the
-    gripper kept pointing down at the goal. Every joint stays within 0.5% of its torque-speed line
-    at the knots (from trajectory.csv) and between them (the verification)."""
+@pytest.mark.parametrize("model, task", [("panda_rail.urdf", "panda_rail.yaml"),
+                                         ("ur5_track.urdf.xacro", "ur5_track.yaml")])
+def test_shipped_arms_with_every_joint_planned_verify(tmp_path, model, task):
+    """The shipped 7-axis Panda and the UR5 on their rails, every joint planned, Cartesian ends:
+    converged and verified (refined if need be), every joint within 0.5% of its torque-speed line
+    at the knots (from trajectory.csv) and between them (the verification), the ends on their poses."""
+    import json
+
     from dlcc.cli import main
     from dlcc.result import read_table
 
-    out = tmp_path / "panda"
-    code = main(["solve", str(ROOT / "models" / "panda_rail.urdf"), str(ROOT / "tasks" / "panda_rail.yaml"),
-                 "--out", str(out), "--quiet", "--no-plots", "--no-html"])
-    import json
-
+    out = tmp_path / "out"
+    code = main(["solve", str(ROOT / "models" / model), str(ROOT / "tasks" / task), "--out", str(out),
+                 "--quiet", "--no-plots", "--no-html"])
     result = json.loads((out / "result.json").read_text())
-    assert code == 0 and result["status"] == "converged" and result["verified"]
+    assert code == 0 and result["status"] == "converged" and result["verified"], result["message"]
     assert result["payload_kg"] > 5.0
     table = read_table(out / "trajectory.csv")
     joints = result["problem"]["planned"]
-    assert len(joints) == 8
+    assert len(joints) >= 7 and not result["problem"]["prescribed"]
     for j in joints:
         tau, lo, hi = (np.asarray(table[f"{k}_{j}"]) for k in ("tau", "tau_min", "tau_max"))
         K1 = result["problem"]["actuators"][j]["K1"]
         assert np.all(tau <= hi + 5e-3 * K1) and np.all(tau >= lo - 5e-3 * K1), j
     assert result["verification"]["torque_violation"]["percent_of_K1"] <= 0.5
-    task = parse_task(yaml_of(ROOT / "tasks" / "panda_rail.yaml"))
-    robot = load_robot(ROOT / "models" / "panda_rail.urdf", task)
+    spec = yaml_of(ROOT / "tasks" / task)
+    parsed = parse_task(spec)
+    robot = load_robot(ROOT / "models" / model, parsed)
     data = robot.model.createData()
-    ends = {}
     for where in ("start", "goal"):
         q = pin.neutral(robot.model)
         for j, v in result["problem"][f"q_{where}"].items():
             q[robot.q_index(j)] = v
         pin.framesForwardKinematics(robot.model, data, q)
-        ends[where] = data.oMf[robot.payload_frame_id].copy()
-    np.testing.assert_allclose(ends["start"].translation, [0.8, -0.15, 0.45], atol=1e-4)
-    np.testing.assert_allclose(ends["goal"].translation, [2.1, 0.2, 0.65], atol=1e-4)
-    np.testing.assert_allclose(ends["start"].rotation, pin.rpy.rpyToMatrix(np.pi, 0, -np.pi / 6), atol=1e-4)
-    np.testing.assert_allclose(ends["goal"].rotation[:, 2], [0, 0, -1], atol=1e-4)
+        pose = data.oMf[robot.payload_frame_id]
+        np.testing.assert_allclose(pose.translation, spec[where]["position"], atol=1e-4)
+        orientation = getattr(parsed, where).orientation
+        if orientation and orientation.rpy:
+            np.testing.assert_allclose(pose.rotation, pin.rpy.rpyToMatrix(*orientation.rpy), atol=1e-4)
+        elif orientation:
+            np.testing.assert_allclose(pose.rotation[:, "xyz".index(orientation.axis)], orientation.along, atol=1e-4)
