@@ -133,6 +133,15 @@ class Dynamics:
         self.set_payload(m)
         return np.array([pin.rnea(self.model, self.data, Q[k], V[k], A[k]) for k in range(len(Q))])
 
+    def inputs(self, Q, V, A, m):
+        """Torque slots (N, nv) that produce a motion: the joint torques (a wheeled base's differ);
+        and the base's lateral force (None without a wheeled base)."""
+        return self.inverse_dynamics(Q, V, A, m), None
+
+    def slot_speeds(self, Q, V):
+        """The speeds (N, nv) in each torque slot's line ``|tau + K2*qd| <= K1``: the joint rates."""
+        return np.asarray(V)
+
     def static_torques(self, q):
         """Torque to hold configuration ``q`` at rest: ``tau = g0 + m_L * gL``; returns (g0, gL)."""
         self.set_payload(0.0)

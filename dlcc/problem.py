@@ -113,6 +113,7 @@ class Problem:
             "gravity": self.dynamics.gravity.tolist(),
             "tolerances": vars(task.tolerances),
             "weights": {"W": task.end_weight, "defect": task.defect_weight},
+            "base": r.drive.describe() if r.drive is not None else {"kind": r.base_kind},
         }
 
 
@@ -184,7 +185,12 @@ def strongest_configuration(dyn: Dynamics, q: np.ndarray, target: PoseTarget, na
 
 def resolve(robot: Robot, task: Task) -> Problem:
     """Endpoints by IK, prescribed profiles at the knots, static capacities."""
-    dyn = Dynamics(robot)
+    if robot.drive is not None:
+        from .wheeled import WheeledDynamics
+
+        dyn = WheeledDynamics(robot)
+    else:
+        dyn = Dynamics(robot)
     starts = {n: task.prescribed[n].start for n in robot.prescribed}
     goals = {n: task.prescribed[n].goal for n in robot.prescribed}
     q_start = solve_endpoint(robot, task.start, starts, "start")
@@ -243,6 +249,11 @@ def quintic_guess(problem: Problem) -> InitialGuess:
         set_joint(robot, Q, n, problem.profile_q[:, k])
         V[:, robot.vr[k]] = problem.profile_v[:, k]
         A[:, robot.vr[k]] = problem.profile_a[:, k]
+    if robot.drive is not None:  # the base turns towards the goal, drives, turns: it rolls all along
+        from .base import turn_drive_turn
+
+        Q[:, :3], V[:, :3], A[:, :3] = turn_drive_turn(problem.t, T, problem.q_start[:3], problem.q_goal[:3],
+                                                       robot.drive.track)
     return guess_from_motion(problem, Q, V, A)
 
 
@@ -298,10 +309,14 @@ def guess_from_motion(problem: Problem, Q, V, A) -> InitialGuess:
     robot, dyn = problem.robot, problem.dynamics
     n, names = robot.n, problem.bounded  # the planned joints first, then the bounded prescribed
     vb = np.array([robot.v_index(j) for j in names], dtype=int)
-    tau0 = dyn.inverse_dynamics(Q, V, A, 0.0)[:, vb]
-    tauL = np.array([dyn.payload_torque(Q[j], V[j], A[j]) for j in range(len(Q))])[:, vb]
+    tau0 = dyn.inputs(Q, V, A, 0.0)[0][:, vb]
+    if robot.drive is not None:  # the wheels' torques are affine in the payload too
+        tauL = dyn.inputs(Q, V, A, 1.0)[0][:, vb] - tau0
+    else:
+        tauL = np.array([dyn.payload_torque(Q[j], V[j], A[j]) for j in range(len(Q))])[:, vb]
     K1, K2 = robot.K1(names), robot.K2(names)
-    lower, upper = -K1 - K2 * V[:, vb], K1 - K2 * V[:, vb]
+    speed = dyn.slot_speeds(Q, V)[:, vb]
+    lower, upper = -K1 - K2 * speed, K1 - K2 * speed
     lo, hi = payload_interval(tau0, tauL, lower, upper)
     hi = min(hi, problem.payload_bound)
     if hi == np.inf:  # (-inf: no payload works, an answer for the iteration to repair)
@@ -309,7 +324,7 @@ def guess_from_motion(problem: Problem, Q, V, A) -> InitialGuess:
     payload, violation = (hi, None) if lo <= hi else (0.0, None)
     excess, k, i = bound_violation(tau0, lower, upper)
     if lo > hi and excess > 0:
-        violation = {"joint": names[i], "time_s": float(problem.t[k]), "excess": excess,
+        violation = {"joint": robot.label(names[i]), "time_s": float(problem.t[k]), "excess": excess,
                      "torque": float(tau0[k, i]),
                      "bound": float(upper[k, i] if tau0[k, i] > upper[k, i] else lower[k, i])}
     tau = tau0[:, :n] + payload * tauL[:, :n]
@@ -352,4 +367,6 @@ def task_from_description(desc: dict) -> Task:
         "limits": desc.get("limits") or {},
         "transcription": desc.get("transcription", "rk4"),
     }
+    if desc.get("base", {}).get("kind", "fixed") != "fixed":
+        raw["base"] = desc["base"]
     return parse_task(raw, "result.json problem")

@@ -16,6 +16,12 @@ from .urdf import build_model, declare_world, frame_id
 if TYPE_CHECKING:
     import pinocchio as pin
 
+    from .base import DiffDrive
+
+#: Scale of the unused torque slot of a wheeled base's yaw (the LP pins it at zero; this sizes its
+#: trust region and never bounds it).
+UNUSED_SLOT_K1 = 1.0
+
 #: Joint types whose configuration is a plain scalar (so a box limit is linear in it).
 SCALAR_JOINTS = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned",
                  "JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned")
@@ -84,6 +90,8 @@ class Robot:
     urdf: str
     model_path: str
     defaulted: list[str] = field(default_factory=list)
+    base_kind: str = "fixed"
+    drive: DiffDrive | None = None  # the differential drive's wheels (base_kind "diff_drive")
     payload_frame_id: int = field(init=False)
     vp: np.ndarray = field(init=False)
     vr: np.ndarray = field(init=False)
@@ -117,11 +125,26 @@ class Robot:
         tag = lambda n: " (default)" if n in self.defaulted else ""
         return "held joints: " + ", ".join(f"{n} {v:.4g}{tag(n)}" for n, v in self.locked.items())
 
+    def actuator(self, name: str) -> Actuator:
+        """The torque-speed line of a torque slot: a joint's own, or on a differential drive the
+        right and left wheels' for the slots of base_x and base_y (base_yaw's slot is unused)."""
+        if self.drive is not None and name in ("base_x", "base_y", "base_yaw"):
+            if name == "base_yaw":
+                return Actuator(UNUSED_SLOT_K1, 0.0)
+            return self.actuators[self.drive.wheels[0 if name == "base_x" else 1]]
+        return self.actuators[name]
+
     def K1(self, names) -> np.ndarray:
-        return np.array([self.actuators[n].K1 for n in names])
+        return np.array([self.actuator(n).K1 for n in names])
 
     def K2(self, names) -> np.ndarray:
-        return np.array([self.actuators[n].K2 for n in names])
+        return np.array([self.actuator(n).K2 for n in names])
+
+    def label(self, name: str) -> str:
+        """The actuator a torque slot stands for (a wheel on a differential drive), for messages."""
+        if self.drive is not None and name in ("base_x", "base_y"):
+            return self.drive.wheels[0 if name == "base_x" else 1]
+        return name
 
 
 def moving_joints(model: pin.Model) -> list[str]:
@@ -138,13 +161,27 @@ def load_robot(model_path, task) -> Robot:
     """
     import pinocchio as pin  # here: the viewers read URDFs through this module without Pinocchio
 
+    from .base import VIRTUAL, diff_drive_geometry, add_planar_root
+
     urdf = declare_world(render_urdf(model_path, task.xacro_args))
+    kind = task.base.kind if task.base is not None else "fixed"
+    planned_names = list(task.planned)
+    if kind != "fixed":  # the base's virtual joints are planned; a diff drive's wheels are its actuators
+        urdf = add_planar_root(urdf, str(model_path))
     full = build_model(urdf, str(model_path))
+    drive = diff_drive_geometry(task.base, urdf, full, str(model_path)) if kind == "diff_drive" else None
+    if kind != "fixed":
+        planned_names = [n for n in VIRTUAL if n not in planned_names] + planned_names
+        if drive is not None:
+            planned_names = [n for n in planned_names if n not in drive.wheels]
+            if any(w in task.prescribed or w in task.locked for w in drive.wheels):
+                raise InputError(f"the wheels {', '.join(drive.wheels)} drive the base; leave them out of "
+                                 "joints.prescribed and joints.locked.")
     names = moving_joints(full)
     if not names:
         raise InputError(f'"{model_path}" has no moving joint; a mobile manipulator needs at least '
                          "its base joint and one arm joint.")
-    roles = {**{n: "planned" for n in task.planned}, **{n: "prescribed" for n in task.prescribed},
+    roles = {**{n: "planned" for n in planned_names}, **{n: "prescribed" for n in task.prescribed},
              **{n: "locked" for n in task.locked}}
     unknown = [n for n in roles if n not in names]
     if unknown:
@@ -156,6 +193,9 @@ def load_robot(model_path, task) -> Robot:
 
     # Locked joints are welded at the task's value; unlisted ones at the neutral pose within limits.
     held = [n for n in names if roles.get(n, "locked") == "locked"]
+    if drive is not None and task.prescribed:
+        raise InputError("prescribed joints are not supported on a diff_drive base yet; plan or lock "
+                         f"{', '.join(task.prescribed)}.")
     locked = {n: held_value(full, n, task) for n in held}
     q_ref = pin.neutral(full)
     for n, value in locked.items():
@@ -168,7 +208,21 @@ def load_robot(model_path, task) -> Robot:
     prescribed = [n for n in order if roles.get(n) == "prescribed"]
 
     actuators, limits = {}, {}
+    if drive is not None:  # the wheels' lines: the task's constants, else the URDF's effort and velocity
+        for w in drive.wheels:
+            j = full.joints[full.getJointId(w)]
+            effort, speed = float(full.effortLimit[j.idx_v]), float(full.velocityLimit[j.idx_v])
+            if w in task.actuators:
+                actuators[w] = Actuator(*task.actuators[w])
+            elif np.isfinite(effort) and effort > 0:
+                actuators[w] = Actuator(effort, effort / speed if np.isfinite(speed) and speed > 0 else 0.0)
+            else:
+                raise InputError(f'wheel joint "{w}" has no actuator constants: give K1 and K2 under actuators '
+                                 "in the task, or an effort limit in the URDF.")
     for n in planned + prescribed:
+        if drive is not None and n in VIRTUAL:
+            continue  # no motor: the wheels drive them
+
         jid = model.getJointId(n)
         j = model.joints[jid]
         if j.nv != 1 and n in prescribed:
@@ -187,11 +241,14 @@ def load_robot(model_path, task) -> Robot:
         if j.shortname() in SCALAR_JOINTS:
             lo, hi = float(model.lowerPositionLimit[j.idx_q]), float(model.upperPositionLimit[j.idx_q])
             lo, hi = task.limits.get(n, (lo, hi))
+            if n in VIRTUAL and n not in task.limits and kind != "fixed":
+                continue  # the floor is unlimited unless the task bounds it
             if np.isfinite(lo) and np.isfinite(hi) and hi > lo:
                 limits[n] = (float(lo), float(hi))
     return Robot(model=model, planned=planned, prescribed=prescribed, locked=locked,
                  payload_frame=task.payload_frame, actuators=actuators, limits=limits,
-                 urdf=urdf, model_path=str(model_path), defaulted=[n for n in held if n not in task.locked])
+                 urdf=urdf, model_path=str(model_path), defaulted=[n for n in held if n not in task.locked],
+                 base_kind=kind, drive=drive)
 
 
 def set_value(model: pin.Model, q: np.ndarray, name: str, value: float) -> None:

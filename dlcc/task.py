@@ -22,7 +22,7 @@ MAX_MAGNITUDE = 1e9   # no time, torque, weight or position of a task comes near
 MAX_KNOTS = 10000     # 800 knots resolve the dynamics-limited payload to 0.01%
 TOP_KEYS = {"description", "xacro_args", "payload_frame", "time", "knots", "joints", "start", "goal",
             "actuators", "limits", "tolerances", "weights", "max_iterations", "trust_region",
-            "initial_guess", "transcription"}
+            "initial_guess", "transcription", "base"}
 
 
 @dataclass
@@ -101,6 +101,7 @@ class Task:
     transcription: str = "rk4"
     description: str = ""
     source: str = ""
+    base: "BaseSpec | None" = None  # dlcc.base.BaseSpec; None: fixed
 
 
 _OPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
@@ -250,7 +251,9 @@ def parse_task(raw, source: str = "<task>") -> Task:
     if bad:
         raise InputError(f"joints: unknown key(s) {sorted(bad)}; allowed: planned, prescribed, locked.")
     planned = _names(joints.get("planned"), "joints.planned")
-    if not planned:
+    moving_base = isinstance(raw.get("base"), (dict, str)) and (raw["base"] if isinstance(raw["base"], str)
+                                                                else raw["base"].get("kind", "fixed")) != "fixed"
+    if not planned and not moving_base:  # a moving base plans its own x, y and yaw
         raise InputError("joints.planned: list at least one joint for the LP to plan.")
     prescribed = {}
     for name, spec in _mapping(joints.get("prescribed"), "joints.prescribed").items():
@@ -339,7 +342,10 @@ def parse_task(raw, source: str = "<task>") -> Task:
     if transcription not in TRANSCRIPTIONS:
         raise InputError(f"transcription: {transcription!r} is not known; use one of {TRANSCRIPTIONS}.")
     xargs = {str(k): str(v) for k, v in _mapping(raw.get("xacro_args"), "xacro_args").items()}
-    return Task(payload_frame=raw["payload_frame"], time=T, knots=knots, planned=planned,
+    from .base import parse_base
+
+    base = parse_base(raw.get("base"), number)
+    return Task(base=base, payload_frame=raw["payload_frame"], time=T, knots=knots, planned=planned,
                 prescribed=prescribed, locked=locked, start=_endpoint(raw["start"], "start"),
                 goal=_endpoint(raw["goal"], "goal"), actuators=actuators, unbounded=unbounded, limits=limits,
                 xacro_args=xargs, tolerances=tol, end_weight=W, defect_weight=Wd, max_iterations=iters,

@@ -31,6 +31,7 @@ TORQUE_TOLERANCE = 0.5     # % of K1 a torque may leave its torque-speed line al
 LIMIT_TOLERANCE = 1e-6     # m or rad past a joint limit
 DRIFT_TOLERANCE = 1e-3       # m or rad: the intervals' misses of the next knot, summed over the motion
 DRIFT_RATE_TOLERANCE = 1e-2  # m/s or rad/s, the same for the velocities
+SLIP_TOLERANCE = 1e-6        # m/s: a wheel's contact point sliding across or along its heading
 
 
 def problem_of(result: Result) -> Problem:
@@ -96,6 +97,7 @@ class _Rates:
         self.mass = float(result.payload_kg)
         self.n, self.vp, self.vr, self.nv = robot.n, robot.vp, robot.vr, robot.model.nv
         self.ix = np.ix_(self.vp, self.vp)
+        self.wheeled = robot.drive is not None
 
     def __call__(self, s, y):
         n, dyn = self.n, self.dyn
@@ -103,6 +105,9 @@ class _Rates:
         q = self.motion.configuration(y[:n], qr)
         v, a0 = np.zeros(self.nv), np.zeros(self.nv)
         v[self.vp], v[self.vr], a0[self.vr] = y[n:], vr, ar
+        if self.wheeled:  # the rolling constraint held by its multiplier (dlcc.wheeled)
+            a = dyn.accelerations(q[None], v[None], self.torque(s)[None], a0[None, self.vr], self.mass)[0]
+            return np.concatenate((y[n:], a))
         dyn.set_payload(self.mass)
         M = pin.crba(dyn.model, dyn.data, q)[self.ix]
         bias = pin.rnea(dyn.model, dyn.data, q, v, a0)[self.vp]
@@ -165,6 +170,8 @@ def resimulate(result: Result, problem: Problem) -> dict:
     dq = pin.difference(robot.model, problem.q_goal, q_end)[robot.vp]
     ee = payload_position(robot, q_end) - payload_position(robot, problem.q_goal)
     growth = _open_loop_growth(result, problem)
+    if robot.drive is not None:
+        flown.update(_rolling_check(problem, times, states[:, :n] + _start(result, problem), states[:, n:]))
     return {
         "integrator": f"DOP853 rtol={RTOL:g} atol={ATOL:g}, interval by interval",
         "function_evaluations": int(evaluations),
@@ -182,6 +189,25 @@ def resimulate(result: Result, problem: Problem) -> dict:
         "samples_per_interval": SAMPLES,
         **flown,
     }
+
+
+def _rolling_check(problem: Problem, s, q_p, v_p) -> dict:
+    """Slip and rolling error of the wheels along a sampled motion (:func:`dlcc.base.contact_velocities`)."""
+    from .base import contact_velocities
+
+    robot = problem.robot
+    motion = _Motion(problem)
+    qr = motion.prescribed(s)[0]
+    Q = np.array([motion.configuration(q_p[k] - q_p[0], qr[k]) for k in range(len(s))])
+    V = np.zeros((len(s), robot.model.nv))
+    V[:, robot.vp] = v_p
+    c = contact_velocities(robot, Q, V)
+    slip, roll = np.abs(c["slip_m_s"]), np.abs(c["rolling_m_s"])
+    k, w = np.unravel_index(np.argmax(slip), slip.shape)
+    return {"slip_velocity": {"max_m_s": float(slip.max()), "wheel": robot.drive.wheels[w], "time_s": float(s[k])},
+            "rolling_error": {"max_m_s": float(roll.max()),
+                              "wheel": robot.drive.wheels[int(np.unravel_index(np.argmax(roll), roll.shape)[1])]},
+            "axle_lateral_velocity_max_m_s": float(np.abs(robot.drive.slip(Q, V)).max())}
 
 
 def _open_loop_growth(result: Result, problem: Problem) -> float:
@@ -218,16 +244,18 @@ def _bounds_check(problem: Problem, mass: float, s, q_p, v_p, a_p) -> dict:
     A = np.zeros_like(V)
     V[:, robot.vp], V[:, robot.vr], A[:, robot.vp], A[:, robot.vr] = v_p, vr, a_p, ar
     names = problem.bounded  # every joint whose line the LP enforces: planned and bounded prescribed
+    if robot.drive is not None:  # the wheels in the slots of base_x and base_y; base_yaw's is unused
+        names = [n for n in names if n != "base_yaw"]
     vb = np.array([robot.v_index(n) for n in names], dtype=int)
-    tau, vel = dyn.inverse_dynamics(Q, V, A, mass)[:, vb], V[:, vb]
+    tau, vel = dyn.inputs(Q, V, A, mass)[0][:, vb], dyn.slot_speeds(Q, V)[:, vb]
     K1, K2 = robot.K1(names), robot.K2(names)
     excess = np.maximum(tau - (K1 - K2 * vel), (-K1 - K2 * vel) - tau)
     k, i = np.unravel_index(np.argmax(excess / K1), excess.shape)
     out = {"torque_violation": {"max": float(max(excess[k, i], 0.0)),
                                 "percent_of_K1": float(max(excess[k, i], 0.0) / K1[i] * 100),
-                                "joint": names[i], "time_s": float(s[k])},
+                                "joint": robot.label(names[i]), "time_s": float(s[k])},
            # % of K1 by which each checked joint leaves its line at worst (0 inside)
-           "torque_violation_by_joint": {n: float(max(x, 0.0))
+           "torque_violation_by_joint": {robot.label(n): float(max(x, 0.0))
                                          for n, x in zip(names, (excess / K1 * 100).max(axis=0))},
            "joint_limit_violation": {"max": 0.0, "joint": None, "time_s": None}}
     worst = 0.0
@@ -276,6 +304,10 @@ def failed_checks(v: dict) -> list[str]:
     if jl["max"] > LIMIT_TOLERANCE:
         failed.append(f"limits: the {jl['joint']} joint passes its limit by {jl['max']:.3g} at t = "
                       f"{jl['time_s']:.3f} s")
+    for key, what in (("slip_velocity", "slips sideways"), ("rolling_error", "slides along its heading")):
+        if key in v and v[key]["max_m_s"] > SLIP_TOLERANCE:
+            failed.append(f"wheels: the {v[key]['wheel']} contact {what} at up to {v[key]['max_m_s']:.3g} m/s "
+                          f"(tolerance {SLIP_TOLERANCE:g} m/s)")
     drift, rate = v["interval_position_drift"], v["interval_velocity_drift"]
     if drift > DRIFT_TOLERANCE or rate > DRIFT_RATE_TOLERANCE:
         failed.append(f"dynamics: the torques do not produce the returned knots; each interval's flow misses the "
@@ -306,6 +338,8 @@ def summary(v: dict) -> str:
             f"verification: per interval, the re-simulation departs from the returned knots by "
             f"{v['interval_position_error']:.2e} (positions) and {v['interval_velocity_error']:.2e} (velocities)\n"
             f"verification: along the motion the torques produce, {torque}; {limits}\n"
+            + (f"verification: wheels: contact slip at most {v['slip_velocity']['max_m_s']:.2e} m/s, rolling error "
+               f"at most {v['rolling_error']['max_m_s']:.2e} m/s\n" if "slip_velocity" in v else "")
             + (f"verification failed: {'; '.join(failed_checks(v))}" if failed_checks(v) else
                "verification passed: the torques drive the robot along the returned knots within its "
                "torque-speed lines and joint limits"

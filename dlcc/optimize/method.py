@@ -29,6 +29,7 @@ from ..trajectory import Trajectory
 from .lp import LPSolution, solve_lp
 from .endpoints import EndConditions
 from .prescribed import PrescribedTorques
+from .wheels import wheel_rows
 from .transcription import Layout, StepBounds, linear_defects, make_transcription
 
 RADIUS_MAX, RADIUS_MIN = 1.0, 1e-6
@@ -150,7 +151,11 @@ class Method(ABC):
         sX = np.tile(np.r_[sq, sv], self.m + 1)
         stau = np.tile(self.K1, self.layout.tau_knots)
         bound = p.payload_bound
-        sm = max(bound if np.isfinite(bound) else 0.0, 1.0)
+        if not np.isfinite(bound):  # no joint holds the payload against gravity (a bare base): its own mass
+            import pinocchio as pin_
+
+            bound = float(pin_.computeTotalMass(self.model))
+        sm = max(bound, 1.0)
         return np.r_[sX, stau, sm]
 
     def end_error(self, traj: Trajectory) -> np.ndarray:
@@ -191,7 +196,11 @@ class Method(ABC):
             if len(self.limited) else np.zeros((self.m + 1, 0))
         end_error, G0, Gm = self.ends.linearize(traj)
         free = self.ends.free
-        return StepBounds(K1=self.K1, K2=self.K2, limited=self.limited, lower=self.lower,
+        lined, rows = None, ((), ())
+        if self.robot.drive is not None:  # the wheels' lines replace the base slots' own
+            lined = np.arange(3, self.n)
+            rows = wheel_rows(self.layout, traj, self.robot)
+        return StepBounds(lined=lined, rows=rows, K1=self.K1, K2=self.K2, limited=self.limited, lower=self.lower,
                           upper=self.upper, position=q, velocity=traj.V[:, self.robot.vp],
                           end_error=end_error, end_jacobian=(G0, Gm) if free else None,
                           start_fixed=self.ends.fixed_start() if free else None,

@@ -359,6 +359,8 @@ class StepBounds:
     start_fixed: np.ndarray | None = None  # indices of dX_0 held at zero; None: all (eq 28)
     holding: list = ()        # (knot, g, dg_dq, gL, K1) static torques at free ends (endpoints.holding_rows)
     prescribed: PrescribedLinearization | None = None  # the bounded prescribed joints' lines
+    lined: np.ndarray | None = None  # planned slots bounded by their own joint's line; None: all
+    rows: tuple = ((), ())    # further (eq, ineq) row blocks (rows, cols, vals, rhs), e.g. optimize.wheels
 
 
 def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: float) -> LP:
@@ -410,21 +412,28 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
             ineq.add(rows, cols, sign * block.ravel(), K1 - sign * g)
 
     # eq 36-37, exact in the velocity variables: -K1 <= tau + K2*qd <= K1 at the torque knots.
-    jj, ii = np.meshgrid(np.arange(K), np.arange(n), indexing="ij")
+    lined = np.arange(n) if bounds.lined is None else np.asarray(bounds.lined, dtype=int)
+    nl = len(lined)
+    jj, ii = np.meshgrid(np.arange(K), lined, indexing="ij")
     tcol = (layout.tau + jj * n + ii).ravel()
     vcol = (layout.X + jj * nx + n + ii).ravel()
-    rr = np.arange(K * n)
-    K2 = np.broadcast_to(bounds.K2, (K, n)).ravel()
-    K1 = np.broadcast_to(bounds.K1, (K, n)).ravel()
-    current = (traj.tau + bounds.K2 * bounds.velocity[:K]).ravel()
+    rr = np.arange(K * nl)
+    K2 = np.broadcast_to(bounds.K2[lined], (K, nl)).ravel()
+    K1 = np.broadcast_to(bounds.K1[lined], (K, nl)).ravel()
+    current = (traj.tau + bounds.K2 * bounds.velocity[:K])[:, lined].ravel()
     if layout.relax:  # diagnosis: each joint's bound widened by its sigma (an absolute variable)
-        scol = layout.sigma + np.tile(np.arange(n), K)
+        scol = layout.sigma + np.tile(lined, K)
         rows, cols = np.r_[rr, rr, rr], np.r_[tcol, vcol, scol]
-        ineq.add(rows, cols, np.r_[np.ones(K * n), K2, -np.ones(K * n)], K1 - current)
-        ineq.add(rows, cols, np.r_[-np.ones(K * n), -K2, -np.ones(K * n)], K1 + current)
+        ineq.add(rows, cols, np.r_[np.ones(K * nl), K2, -np.ones(K * nl)], K1 - current)
+        ineq.add(rows, cols, np.r_[-np.ones(K * nl), -K2, -np.ones(K * nl)], K1 + current)
     else:
-        ineq.add(np.r_[rr, rr], np.r_[tcol, vcol], np.r_[np.ones(K * n), K2], K1 - current)
-        ineq.add(np.r_[rr, rr], np.r_[tcol, vcol], np.r_[-np.ones(K * n), -K2], K1 + current)
+        ineq.add(np.r_[rr, rr], np.r_[tcol, vcol], np.r_[np.ones(K * nl), K2], K1 - current)
+        ineq.add(np.r_[rr, rr], np.r_[tcol, vcol], np.r_[-np.ones(K * nl), -K2], K1 + current)
+    extra_eq, extra_ineq = bounds.rows
+    for block in extra_eq:
+        eq.add(*block)
+    for block in extra_ineq:
+        ineq.add(*block)
 
     # eq 29: joint limits at knots 1..m (and at a free start).
     if len(bounds.limited):

@@ -1,0 +1,126 @@
+"""Dynamics of a robot on a differential drive: the rolling constraint held by its multiplier.
+
+With the configuration ``q = (x, y, yaw, arm)`` (every moving joint planned), the wheel torques
+``u`` in the torque slots of x and y (the slot of yaw unused) and the arm's torques in theirs,
+the planned accelerations solve the KKT system of the constrained equation of motion::
+
+    M qdd - J_c^T lambda = B(yaw) u - b(q, qd),     J_c qdd = gamma = yawd (cos yaw xd + sin yaw yd)
+
+(``J_c = (-sin yaw, cos yaw, x_a, 0 ..)`` of eq 3, ``gamma = -Jd_c qd``). Its Jacobians follow by
+differentiating both rows, with Pinocchio's analytic RNEA derivatives at the constrained
+accelerations for ``M qdd + b``; the constraint's own terms depend only on yaw and the base rates.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from .base import DiffDrive
+from .dynamics import Dynamics
+from .robot import Robot
+
+
+class WheeledDynamics(Dynamics):
+    """:class:`Dynamics` of a :class:`Robot` on a :class:`DiffDrive` (its ``robot.drive``)."""
+
+    def __init__(self, robot: Robot):
+        super().__init__(robot)
+        self.drive: DiffDrive = robot.drive
+        nv = self.model.nv
+        if len(self.vp) != nv or list(self.vp[:3]) != [0, 1, 2]:
+            from .errors import InputError
+
+            raise InputError("a diff_drive base needs every moving joint planned (lock or plan the others; "
+                             "prescribed joints are not supported on a wheeled base).")
+
+    # -- the constraint and the input map, batched over knots -------------------------------
+
+    def _constraint(self, Q, V):
+        """J_c (N, n) and gamma (N,)."""
+        yaw = Q[:, 2]
+        c, s = np.cos(yaw), np.sin(yaw)
+        J = np.zeros((len(Q), self.model.nv))
+        J[:, 0], J[:, 1], J[:, 2] = -s, c, self.drive.axle_x
+        gamma = V[:, 2] * (c * V[:, 0] + s * V[:, 1])
+        return J, gamma
+
+    def generalized_forces(self, Q, U):
+        """Generalized forces (N, n) of the torque slots ``U`` (N, n): wheels on x, y, yaw; arm as is."""
+        F = np.array(U, float, copy=True)
+        F[:, :3] = np.einsum("kaw,kw->ka", self.drive.input_map(Q[:, 2]), U[:, :2])
+        return F
+
+    def _kkt(self, Q, J):
+        M = np.array([pin.crba(self.model, self.data, q) for q in Q])
+        M = np.triu(M) + np.swapaxes(np.triu(M, 1), 1, 2)
+        N, n = J.shape
+        K = np.zeros((N, n + 1, n + 1))
+        K[:, :n, :n], K[:, :n, n], K[:, n, :n] = M, -J, J
+        return K
+
+    def _solve(self, Q, V, tau_p, m):
+        self.set_payload(m)
+        J, gamma = self._constraint(Q, V)
+        zero = np.zeros(self.model.nv)
+        bias = np.array([pin.rnea(self.model, self.data, q, v, zero) for q, v in zip(Q, V)])
+        K = self._kkt(Q, J)
+        rhs = np.hstack([self.generalized_forces(Q, tau_p) - bias, gamma[:, None]])
+        x = np.linalg.solve(K, rhs[..., None])[..., 0]
+        return x[:, :-1], x[:, -1], K, J
+
+    def accelerations(self, Q, V, tau_p, A_r, m) -> np.ndarray:
+        return self._solve(Q, V, tau_p, m)[0]
+
+    def lateral_force(self, Q, V, tau_p, m) -> np.ndarray:
+        """The floor's lateral force on the axle [N] (the multiplier of eq 3), shape (N,)."""
+        return self._solve(Q, V, tau_p, m)[1]
+
+    def linearize(self, Q, V, tau_p, A_r, m):
+        a, lam, K, J = self._solve(Q, V, tau_p, m)
+        N, n = a.shape
+        dq, dv, _, load = self._rnea_derivatives(Q, V, a, self.vp)
+        yaw = Q[:, 2]
+        c, s = np.cos(yaw), np.sin(yaw)
+        B = self.drive.input_map(yaw)                          # (N, 3, 2)
+        force = (self.drive.sense / self.drive.radius * tau_p[:, :2]).sum(1)   # forward force [N]
+        rhs = np.zeros((N, n + 1, 3 * n + 1))
+        # q: minus d(rnea - B u - J^T lambda)/dq; B's and J's rows turn with the yaw.
+        rhs[:, :n, :n] = -dq
+        rhs[:, 0, 2] += -s * force - c * lam
+        rhs[:, 1, 2] += c * force - s * lam
+        # J a = gamma: d/dyaw of (J a - gamma)
+        xd, yd, wd = V[:, 0], V[:, 1], V[:, 2]
+        rhs[:, n, 2] = -(-c * a[:, 0] - s * a[:, 1]) + wd * (-s * xd + c * yd)
+        # v
+        rhs[:, :n, n: 2 * n] = -dv
+        rhs[:, n, n + 0], rhs[:, n, n + 1], rhs[:, n, n + 2] = wd * c, wd * s, c * xd + s * yd
+        # u
+        rhs[:, :3, 2 * n: 2 * n + 2] = B
+        rhs[:, 3:n, 2 * n + 3: 3 * n] = np.eye(n - 3)
+        # m
+        rhs[:, :n, -1] = -load
+        X = np.linalg.solve(K, rhs)[:, :n]
+        return a, X[:, :, :n], X[:, :, n: 2 * n], X[:, :, 2 * n: 3 * n], X[:, :, -1]
+
+    def _acceleration_jacobians(self, Q, V, f, A_r, rows):  # pragma: no cover - refused at load
+        raise NotImplementedError("prescribed joints on a wheeled base")
+
+    # -- what the lines bound --------------------------------------------------------------
+
+    def inputs(self, Q, V, A, m):
+        """Torque slots (N, n) that produce the motion (Q, V, A) on the constraint, and the lateral
+        force (N,): the base rows of ``rnea = B u + J_c^T lambda`` solved for (u_right, u_left, lambda)."""
+        tau = self.inverse_dynamics(Q, V, A, m)
+        J, _ = self._constraint(Q, V)
+        G = np.concatenate([self.drive.input_map(Q[:, 2]), J[:, :3, None]], axis=2)  # (N, 3, 3)
+        x = np.linalg.solve(G, tau[:, :3, None])[..., 0]
+        U = tau.copy()
+        U[:, :2], U[:, 2] = x[:, :2], 0.0
+        return U, x[:, 2]
+
+    def slot_speeds(self, Q, V):
+        """The speeds of the torque slots' lines (N, n): the wheels' spins in the slots of x and y."""
+        out = np.array(V, float, copy=True)
+        out[:, :2], out[:, 2] = self.drive.wheel_speeds(Q, V), 0.0
+        return out
