@@ -134,7 +134,13 @@ class Method(ABC):
         self.lower = np.array([robot.limits[robot.planned[i]][0] for i in limited])
         self.upper = np.array([robot.limits[robot.planned[i]][1] for i in limited])
         self.scale = self._scales()
-        self.defect_weight = task.defect_weight  # raised when the iteration stalls on broken dynamics
+        # The merit's price of a defect, raised when the iteration stalls on broken dynamics. A base
+        # that moves the whole robot trades a velocity defect for payload at about the robot's mass
+        # per m/s, more than the default price: its defects are priced per kg of the robot.
+        self.initial_defect_weight = task.defect_weight
+        if robot.base_kind != "fixed":
+            self.initial_defect_weight *= max(float(pin.computeTotalMass(self.model)), 1.0)
+        self.defect_weight = self.initial_defect_weight
         self.end_weight = self.ends.weights(task.end_weight)
         # The final constraint of section 4 bounds m_L by the static capacity at fixed ends; at free
         # ends the holding-torque rows (endpoints.EndConditions.holding_rows) take its place.
@@ -152,9 +158,7 @@ class Method(ABC):
         stau = np.tile(self.K1, self.layout.tau_knots)
         bound = p.payload_bound
         if not np.isfinite(bound):  # no joint holds the payload against gravity (a bare base): its own mass
-            import pinocchio as pin_
-
-            bound = float(pin_.computeTotalMass(self.model))
+            bound = float(pin.computeTotalMass(self.model))
         sm = max(bound, 1.0)
         return np.r_[sX, stau, sm]
 
@@ -256,7 +260,7 @@ class Method(ABC):
     def run(self, initial: Trajectory, log=sys.stdout) -> Outcome:
         """Iterate from ``initial`` until eq 47-49 hold, the trust region collapses, or the cap."""
         tol, task = self.task.tolerances, self.task
-        self.defect_weight = task.defect_weight
+        self.defect_weight = self.initial_defect_weight
         traj = replace(initial, tau=initial.tau[: self.layout.tau_knots])
         t0 = time.perf_counter()
         lin = self.transcription.linearize(traj)

@@ -8,6 +8,12 @@ lines are eq 36-37 with the wheel's spin for the speed::
 linearized at the torque knots (the spin is linear in the rates; its yaw derivative is the
 lateral velocity, zero on the constraint, so the rows are exact there). The slot of base_yaw
 carries no torque: equality rows hold it at zero.
+
+The dynamics keep the rolling constraint along each interval's flow (:mod:`dlcc.wheeled`), but
+the defect rows are met only to their tolerance, which would let a knot's velocity slip by as
+much. Equality rows put every knot on the constraint, linearized (eq 3)::
+
+    slip_j + (-cos yaw xd - sin yaw yd) dyaw_j - sin yaw dxd_j + cos yaw dyd_j + x_a dyawd_j = 0
 """
 
 from __future__ import annotations
@@ -46,4 +52,11 @@ def wheel_rows(layout, traj: Trajectory, robot):
             (rows, cols.ravel(), -vals.ravel(), (K1[w] + line[j, w]))]
     unused = layout.tau + np.arange(K) * n + 2
     eq = [(np.arange(K), unused, np.ones(K), -traj.tau[:K, 2])]
+    knots = np.arange(1, layout.m + 1)  # knot 0 is the start, at rest
+    Qk, Vk = traj.Q[knots], traj.V[knots]
+    yaw = Qk[:, 2]
+    c, s = np.cos(yaw), np.sin(yaw)
+    coef = np.stack([-c * Vk[:, 0] - s * Vk[:, 1], -s, c, np.full(len(knots), drive.axle_x)], 1)
+    cols = layout.X + knots[:, None] * nx + np.array([2, n + 0, n + 1, n + 2])[None, :]
+    eq.append((np.repeat(np.arange(len(knots)), 4), cols.ravel(), coef.ravel(), -drive.slip(Qk, Vk)))
     return eq, ineq
