@@ -34,7 +34,7 @@ def render_urdf(path: str | os.PathLike, xacro_args: dict | None = None) -> str:
         path: A ``.urdf`` or ``.xacro`` (``.urdf.xacro``) file.
         xacro_args: ``name: value`` mappings for xacro ``<xacro:arg>`` (ignored for plain URDF).
     """
-    path = Path(path)
+    path = model_file(path)
     if not path.is_file():
         raise InputError(f'model file "{path}" does not exist; pass the path of a .urdf or .xacro file.')
     if path.suffix == ".xacro":
@@ -53,6 +53,19 @@ def render_urdf(path: str | os.PathLike, xacro_args: dict | None = None) -> str:
     except Exception as exc:
         raise InputError(f'"{path}" is not well-formed XML ({exc}); fix the URDF file.') from None
     return text
+
+
+def model_file(path) -> Path:
+    """A model's file; ``example-robot-data/...`` that is not a local path means the installed
+    example-robot-data's file (``example-robot-data/robots/tiago_description/robots/tiago.urdf``)."""
+    from .packages import ERD, example_robot_data_share
+
+    path = Path(path)
+    if not path.exists() and path.parts and path.parts[0] == ERD:
+        share = example_robot_data_share()
+        if share is not None and (share / path).is_file():
+            return share / path
+    return path
 
 
 @dataclass
@@ -163,6 +176,7 @@ def load_robot(model_path, task) -> Robot:
 
     from .base import VIRTUAL, diff_drive_geometry, add_planar_root
 
+    model_path = model_file(model_path)
     urdf = declare_world(render_urdf(model_path, task.xacro_args))
     kind = task.base.kind if task.base is not None else "fixed"
     planned_names = list(task.planned)

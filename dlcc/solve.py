@@ -140,6 +140,8 @@ def _table(problem: Problem, Q, V, tau_full, mass) -> dict:
     data = model.createData()
     ee, base = np.empty((len(Q), 3)), np.empty((len(Q), 3))
     base_joint = robot.joint_id(names[0]) if robot.planned else 1
+    if robot.base_kind != "fixed":  # the root link rides on the last virtual joint
+        base_joint = robot.joint_id("base_yaw")
     for k, q in enumerate(Q):
         pin.framesForwardKinematics(model, data, q)
         ee[k] = data.oMf[robot.payload_frame_id].translation
@@ -148,6 +150,22 @@ def _table(problem: Problem, Q, V, tau_full, mass) -> dict:
         table[f"payload_{axis}"] = ee[:, a]
     for a, axis in enumerate("xyz"):
         table[f"base_{axis}"] = base[:, a]
+    return table
+
+
+def _wheel_columns(problem: Problem, table: dict, Q, V, U, mass) -> dict:
+    """A differential drive's wheels in the table: angle (integrated spin), spin, torque and its
+    bounds, and the floor's lateral force on the axle; the base's own torque columns become the
+    generalized forces the wheels and the floor put on the virtual joints."""
+    robot, dyn = problem.robot, problem.dynamics
+    spin = robot.drive.wheel_speeds(Q, V)
+    t = problem.t
+    angle = np.vstack([np.zeros((1, 2)), np.cumsum(0.5 * (spin[1:] + spin[:-1]) * np.diff(t)[:, None], axis=0)])
+    for k, w in enumerate(robot.drive.wheels):
+        a = robot.actuators[w]
+        table[f"q_{w}"], table[f"qd_{w}"], table[f"tau_{w}"] = angle[:, k], spin[:, k], U[:, k]
+        table[f"tau_min_{w}"], table[f"tau_max_{w}"] = -a.K1 - a.K2 * spin[:, k], a.K1 - a.K2 * spin[:, k]
+    table["lateral_force"] = dyn.lateral_force(Q, V, U, mass)
     return table
 
 
@@ -160,6 +178,13 @@ def trajectory_table(problem: Problem, traj: Trajectory) -> dict:
     A[:K, robot.vp] = f
     A[:, robot.vr] = problem.profile_a
     tau = dyn.inverse_dynamics(traj.Q, traj.V, A, traj.mass)
+    if robot.drive is not None:  # the wheels' torques sit in the base's slots
+        U = traj.tau if K == len(traj.Q) else \
+            np.vstack([traj.tau, dyn.inputs(traj.Q[K:], traj.V[K:], A[K:], traj.mass)[0]])  # Euler's last knot
+        tau[:K] = dyn.generalized_forces(traj.Q[:K], traj.tau) + \
+            dyn.lateral_force(traj.Q[:K], traj.V[:K], traj.tau, traj.mass)[:, None] * \
+            dyn._constraint(traj.Q[:K], traj.V[:K])[0]
+        return _wheel_columns(problem, _table(problem, traj.Q, traj.V, tau, traj.mass), traj.Q, traj.V, U, traj.mass)
     tau[:K, robot.vp] = traj.tau  # the LP's torques (Euler: held over each interval, eq 13)
     return _table(problem, traj.Q, traj.V, tau, traj.mass)
 
@@ -168,6 +193,10 @@ def initial_table(problem: Problem, guess) -> dict:
     """The initial guess with its exact inverse-dynamics torques at its own payload."""
     traj = guess.trajectory
     tau = problem.dynamics.inverse_dynamics(traj.Q, traj.V, guess.accelerations, guess.payload)
-    return _table(problem, traj.Q, traj.V, tau, guess.payload)
+    table = _table(problem, traj.Q, traj.V, tau, guess.payload)
+    if problem.robot.drive is not None:
+        U = problem.dynamics.inputs(traj.Q, traj.V, guess.accelerations, guess.payload)[0]
+        table = _wheel_columns(problem, table, traj.Q, traj.V, U, guess.payload)
+    return table
 
 

@@ -64,7 +64,10 @@ def _torque_function(result: Result, problem: Problem):
     """The returned planned torques at any time (scalar or array): held over each interval for
     Euler, linear between the knots otherwise."""
     t = np.asarray(result.trajectory["time"], float)
-    tau = np.column_stack([result.trajectory[f"tau_{n}"] for n in problem.robot.planned]).astype(float)
+    robot, tr = problem.robot, result.trajectory
+    # the torque slots: on a differential drive the wheels' in those of base_x and base_y, base_yaw's unused
+    tau = np.column_stack([np.zeros(len(t)) if robot.drive is not None and n == "base_yaw" else
+                           tr[f"tau_{robot.label(n)}"] for n in robot.planned]).astype(float)
     last = len(t) - 2
     if result.problem.get("transcription", "euler") == "euler":
         return lambda s: tau[np.minimum(np.searchsorted(t, s, side="right") - 1, last)]
@@ -219,7 +222,7 @@ def _open_loop_growth(result: Result, problem: Problem) -> float:
     V = np.zeros((K + 1, robot.model.nv))
     V[:, robot.vp] = np.column_stack([tr[f"qd_{n}"] for n in robot.planned])
     V[:, robot.vr] = problem.profile_v
-    tau = np.column_stack([tr[f"tau_{n}"] for n in robot.planned])
+    tau = _torque_function(result, problem)(problem.t)
     _, fq, fv, _, _ = problem.dynamics.linearize(Q, V, tau, problem.profile_a, float(result.payload_kg))
     n = robot.n
     A = np.zeros((K + 1, 2 * n, 2 * n))

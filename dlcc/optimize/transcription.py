@@ -295,6 +295,14 @@ class Shooting:
                     f = self.dyn.accelerations(Q, V, us, ar, traj.mass)
                 K = np.hstack([xs[:, n:], f])
                 x = x + dt * RK4_WEIGHTS[i] * K
+        if self.robot.drive is not None:  # back onto the rolling constraint (optimize.wheels)
+            from .wheels import velocity_projection
+
+            v, Pv, Py = velocity_projection(self.robot.drive, Q0[:, 2] + x[:, 2], x[:, n:])
+            x = np.hstack([x[:, :n], v])
+            if sensitivities:
+                S = np.concatenate([S[:, :n], np.einsum("kab,kbp->kap", Pv, S[:, n:])
+                                    + Py[:, :, None] * S[:, 2:3, :]], axis=1)
         return x, (S if sensitivities else None)
 
     def _defects(self, traj: Trajectory, end) -> np.ndarray:

@@ -60,3 +60,32 @@ def wheel_rows(layout, traj: Trajectory, robot):
     cols = layout.X + knots[:, None] * nx + np.array([2, n + 0, n + 1, n + 2])[None, :]
     eq.append((np.repeat(np.arange(len(knots)), 4), cols.ravel(), coef.ravel(), -drive.slip(Qk, Vk)))
     return eq, ineq
+
+
+def velocity_projection(drive, yaw, V):
+    """Velocities put back on the rolling constraint: ``v - J_c (J_c v) / |J_c|^2`` at each yaw.
+
+    An integrator keeps the constraint only to its order; the transcription projects the end
+    state of each interval's flow (rk4 :class:`~dlcc.optimize.transcription.Shooting`), so the
+    knots, held on the constraint by the rows above, can meet the flow to the defect tolerance at
+    any interval length.
+
+    Args:
+        yaw: Base yaw at each interval's end, shape (N,).
+        V: Planned velocities there, shape (N, n) (base_x, base_y, base_yaw first).
+
+    Returns:
+        The projected velocities (N, n), their Jacobian on V (N, n, n) and on the yaw (N, n).
+    """
+    N, n = V.shape
+    c, s = np.cos(yaw), np.sin(yaw)
+    J = np.zeros((N, n))
+    J[:, 0], J[:, 1], J[:, 2] = -s, c, drive.axle_x
+    dJ = np.zeros((N, n))
+    dJ[:, 0], dJ[:, 1] = -c, -s
+    norm = 1.0 + drive.axle_x**2
+    slip = np.einsum("ki,ki->k", J, V)
+    out = V - J * (slip / norm)[:, None]
+    dV = np.eye(n)[None] - np.einsum("ki,kj->kij", J, J) / norm
+    dyaw = -(dJ * slip[:, None] + J * np.einsum("ki,ki->k", dJ, V)[:, None]) / norm
+    return out, dV, dyaw

@@ -55,7 +55,8 @@ def write_plots(out_dir: Path) -> list[Path]:
 
 def joint_names(result: Result) -> list[str]:
     """Planned then prescribed joints that have a position column."""
-    names = list(result.problem.get("planned", [])) + list(result.problem.get("prescribed", {}))
+    names = list(result.problem.get("planned", [])) + list(result.problem.get("prescribed", {})) \
+        + list(result.problem.get("base", {}).get("wheels", []))
     return [n for n in names if f"q_{n}" in result.trajectory]
 
 

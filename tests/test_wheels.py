@@ -1,0 +1,121 @@
+"""Wheeled bases: the differential drive's geometry, its constrained dynamics, and solves with known answers."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from conftest import MODELS, ROOT, write_task
+
+from dlcc import solve
+from dlcc.base import contact_velocities, turn_drive_turn
+from dlcc.errors import InputError
+from dlcc.problem import resolve
+from dlcc.robot import load_robot
+from dlcc.task import parse_task
+
+CART = MODELS / "diff_cart.urdf"
+TIAGO = "example-robot-data/robots/tiago_description/robots/tiago_no_hand.urdf"
+K1, R, MASS = 5.0, 0.1, 20.0  # the cart's wheel torque [N*m], wheel radius [m], mass [kg]
+
+
+def cart_task(goal, time=1.0, knots=40, **extra):
+    return {"payload_frame": "deck", "time": time, "knots": knots, "base": {"kind": "diff_drive"},
+            "joints": {"planned": []},
+            "actuators": {w: {"K1": K1, "K2": 0.0} for w in ("wheel_right_joint", "wheel_left_joint")},
+            "start": {"joints": {"base_x": 0.0, "base_y": 0.0, "base_yaw": 0.0}},
+            "goal": {"joints": dict(zip(("base_x", "base_y", "base_yaw"), goal))}, **extra}
+
+
+def test_geometry_from_urdf():
+    """Wheels, radius and track are read from the URDF: the cart's and TIAGo's stock model."""
+    robot = load_robot(CART, parse_task(cart_task((1, 0, 0))))
+    d = robot.drive
+    assert d.wheels == ("wheel_right_joint", "wheel_left_joint")
+    assert d.radius == pytest.approx(0.1) and d.track == pytest.approx(0.4) and d.axle_x == pytest.approx(0.0)
+    assert robot.planned == ["base_x", "base_y", "base_yaw"]
+    task = parse_task({**cart_task((1, 0, 0)), "payload_frame": "arm_tool_link", "actuators": {},
+                       "joints": {"planned": ["arm_1_joint"]},
+                       "start": {"joints": {"base_x": 0, "base_y": 0, "base_yaw": 0, "arm_1_joint": 0.5}},
+                       "goal": {"joints": {"base_x": 1, "base_y": 0, "base_yaw": 0, "arm_1_joint": 0.5}}})
+    tiago = load_robot(TIAGO, task)
+    assert tiago.drive.radius == pytest.approx(0.0985) and tiago.drive.track == pytest.approx(0.4044)
+    assert tiago.actuator("base_x").K1 == pytest.approx(6.0)
+    assert tiago.actuator("base_x").K2 == pytest.approx(6.0 / 10.152284264)
+
+
+def test_task_radius_and_track_override():
+    """A task's radius and track replace the URDF's."""
+    robot = load_robot(CART, parse_task(cart_task((1, 0, 0), base={"kind": "diff_drive", "radius": 0.12,
+                                                                  "track": 0.5})))
+    assert robot.drive.radius == 0.12 and robot.drive.track == pytest.approx(0.5)
+    with pytest.raises(InputError, match="base.kind"):
+        parse_task(cart_task((1, 0, 0), base={"kind": "omni"}))
+
+
+def test_constrained_dynamics_jacobians_match_finite_differences():
+    """The KKT accelerations' Jacobians (state, wheel torques, payload) match central differences."""
+    problem = resolve(load_robot(CART, parse_task(cart_task((1, 0, 0)))), parse_task(cart_task((1, 0, 0))))
+    dyn = problem.dynamics
+    rng = np.random.default_rng(3)
+    Q = rng.normal(size=(2, 3))
+    V = rng.normal(size=(2, 3))
+    U = rng.normal(size=(2, 3))
+    f, fq, fv, fu, fm = dyn.linearize(Q, V, U, np.zeros((2, 0)), 2.0)
+    eps = 1e-6
+    for k in range(3):
+        e = np.zeros(3)
+        e[k] = eps
+        num = lambda Qa, Va, Ua, m=2.0: dyn.accelerations(Qa, Va, Ua, None, m)
+        assert np.allclose((num(Q + e, V, U) - num(Q - e, V, U)) / (2 * eps), fq[:, :, k], atol=1e-6)
+        assert np.allclose((num(Q, V + e, U) - num(Q, V - e, U)) / (2 * eps), fv[:, :, k], atol=1e-6)
+        assert np.allclose((num(Q, V, U + e) - num(Q, V, U - e)) / (2 * eps), fu[:, :, k], atol=1e-6)
+    assert np.allclose((num(Q, V, U, 2.0 + eps) - num(Q, V, U, 2.0 - eps)) / (2 * eps), fm, atol=1e-6)
+
+
+def test_rolling_check_sees_slip():
+    """The contact check, from the URDF's own kinematics, is zero on the constraint and sees a skid."""
+    robot = load_robot(CART, parse_task(cart_task((1, 0, 0))))
+    t = np.linspace(0, 2, 21)
+    Q, V, _ = turn_drive_turn(t, 2.0, (0, 0, 0), (0.0, 1.0, 0.0), robot.drive.track)
+    ok = contact_velocities(robot, Q, V)
+    assert np.abs(ok["slip_m_s"]).max() < 1e-12 and np.abs(ok["rolling_m_s"]).max() < 1e-12
+    skid = V.copy()
+    skid[:, 1] += 0.3 * np.cos(Q[:, 2])  # a lateral velocity in the base frame
+    skid[:, 0] -= 0.3 * np.sin(Q[:, 2])
+    assert np.abs(contact_velocities(robot, Q, skid)["slip_m_s"]).max() == pytest.approx(0.3, rel=1e-9)
+
+
+def test_straight_run_closed_form(tmp_path):
+    """Driven straight over d in T rest-to-rest by wheel torques |u| <= K1 (K2 = 0), the cart carries
+    2*K1/r * T^2/(4d) - M (bang-bang on the wheels): the solver is within 1% and verifies."""
+    d, T = 1.0, 1.0
+    exact = 2 * K1 / R * T**2 / (4 * d) - MASS
+    result = solve(str(CART), write_task(tmp_path, cart_task((d, 0.0, 0.0), time=T, knots=40)), log=None)
+    assert result.converged and result.verified
+    assert result.payload_kg == pytest.approx(exact, rel=0.01)
+    tau = np.abs(result.trajectory["tau_wheel_right_joint"])
+    assert tau.max() == pytest.approx(K1, rel=1e-6)  # the wheels' torque decides
+    assert result.verification["slip_velocity"]["max_m_s"] < 1e-9
+
+
+def test_sideways_goal_is_reached_by_turning(tmp_path):
+    """A goal 1 m to the side (y only) is reached by turning; the re-simulated slip stays below 1e-6 m/s."""
+    result = solve(str(CART), write_task(tmp_path, cart_task((0.0, 1.0, 0.0), time=2.0, knots=24)), log=None)
+    assert result.converged and result.verified, result.message
+    assert np.abs(result.trajectory["q_base_yaw"]).max() > 1.0  # it turned
+    v = result.verification
+    assert v["slip_velocity"]["max_m_s"] < 1e-6 and v["rolling_error"]["max_m_s"] < 1e-6
+    assert v["torque_violation"]["percent_of_K1"] < 0.5
+    assert result.payload_kg > 10.0
+
+
+def test_tiago_table_to_shelf(tmp_path):
+    """The shipped TIAGo task converges and verifies: every joint, wheels included, within 0.5% of its
+    line between the knots, and no slip."""
+    result = solve(TIAGO, ROOT / "tasks" / "tiago_table_shelf.yaml", log=None, knots=24)
+    assert result.converged and result.verified, result.message
+    v = result.verification
+    assert set(v["torque_violation_by_joint"]) >= {"wheel_right_joint", "wheel_left_joint", "arm_1_joint"}
+    assert max(v["torque_violation_by_joint"].values()) <= 0.5
+    assert v["slip_velocity"]["max_m_s"] < 1e-6
+    assert 0.0 < result.payload_kg <= min(result.static_capacity_kg.values()) + 1e-9
