@@ -119,3 +119,17 @@ def test_tiago_table_to_shelf(tmp_path):
     assert max(v["torque_violation_by_joint"].values()) <= 0.5
     assert v["slip_velocity"]["max_m_s"] < 1e-6
     assert 0.0 < result.payload_kg <= min(result.static_capacity_kg.values()) + 1e-9
+
+
+def test_scene_moves_the_base(tmp_path):
+    """The viewer's model carries the base's virtual joints: the cart's root travels 1 m on the floor."""
+    from dlcc.viz.meshcat_view import configurations, load_scene
+
+    result = solve(str(CART), write_task(tmp_path, cart_task((1.0, 0.0, 0.0), knots=20)), log=None)
+    out = result.save(tmp_path / "out")
+    scene = load_scene(out)
+    q = configurations(scene, np.array([0.0, 1.0]))
+    model = scene.model
+    x = model.joints[model.getJointId("base_x")].idx_q
+    assert q[0, x] == pytest.approx(0.0) and q[1, x] == pytest.approx(1.0)
+    assert {"base_x", "base_y", "payload_x"} <= set(result.trajectory)

@@ -47,7 +47,13 @@ def model_file(result: Result, out_dir: Path) -> Path:
 def result_urdf(result: Result, out_dir: Path) -> tuple[str, Path]:
     """The URDF text of a result's robot (xacro expanded) and the folder of its model file."""
     path = model_file(result, out_dir)
-    return render_urdf(path, result.problem.get("xacro_args") or {}), path.parent
+    urdf = render_urdf(path, result.problem.get("xacro_args") or {})
+    if result.problem.get("base", {}).get("kind", "fixed") != "fixed":  # the base rides on its virtual joints
+        from ..base import add_planar_root
+        from ..urdf import declare_world
+
+        urdf = add_planar_root(declare_world(urdf), str(path))
+    return urdf, path.parent
 
 
 def joint_types(urdf: str) -> dict[str, str]:
