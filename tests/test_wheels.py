@@ -112,7 +112,7 @@ def test_sideways_goal_is_reached_by_turning(tmp_path):
 def test_tiago_table_to_shelf(tmp_path):
     """The shipped TIAGo task converges and verifies: every joint, wheels included, within 0.5% of its
     line between the knots, and no slip."""
-    result = solve(TIAGO, ROOT / "tasks" / "tiago_table_shelf.yaml", log=None, knots=24)
+    result = solve(TIAGO, ROOT / "tasks" / "tiago_table_shelf.yaml", log=None)
     assert result.converged and result.verified, result.message
     v = result.verification
     assert set(v["torque_violation_by_joint"]) >= {"wheel_right_joint", "wheel_left_joint", "arm_1_joint"}
