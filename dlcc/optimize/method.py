@@ -29,6 +29,7 @@ from ..trajectory import Trajectory
 from .lp import LPSolution, solve_lp
 from .endpoints import EndConditions
 from .prescribed import PrescribedTorques
+from .wheels import wheel_rows
 from .transcription import Layout, StepBounds, linear_defects, make_transcription
 
 RADIUS_MAX, RADIUS_MIN = 1.0, 1e-6
@@ -133,7 +134,13 @@ class Method(ABC):
         self.lower = np.array([robot.limits[robot.planned[i]][0] for i in limited])
         self.upper = np.array([robot.limits[robot.planned[i]][1] for i in limited])
         self.scale = self._scales()
-        self.defect_weight = task.defect_weight  # raised when the iteration stalls on broken dynamics
+        # The merit's price of a defect, raised when the iteration stalls on broken dynamics. A base
+        # that moves the whole robot trades a velocity defect for payload at about the robot's mass
+        # per m/s, more than the default price: its defects are priced per kg of the robot.
+        self.initial_defect_weight = task.defect_weight
+        if robot.base_kind != "fixed":
+            self.initial_defect_weight *= max(float(pin.computeTotalMass(self.model)), 1.0)
+        self.defect_weight = self.initial_defect_weight
         self.end_weight = self.ends.weights(task.end_weight)
         # The final constraint of section 4 bounds m_L by the static capacity at fixed ends; at free
         # ends the holding-torque rows (endpoints.EndConditions.holding_rows) take its place.
@@ -150,7 +157,9 @@ class Method(ABC):
         sX = np.tile(np.r_[sq, sv], self.m + 1)
         stau = np.tile(self.K1, self.layout.tau_knots)
         bound = p.payload_bound
-        sm = max(bound if np.isfinite(bound) else 0.0, 1.0)
+        if not np.isfinite(bound):  # no joint holds the payload against gravity (a bare base): its own mass
+            bound = float(pin.computeTotalMass(self.model))
+        sm = max(bound, 1.0)
         return np.r_[sX, stau, sm]
 
     def end_error(self, traj: Trajectory) -> np.ndarray:
@@ -191,7 +200,11 @@ class Method(ABC):
             if len(self.limited) else np.zeros((self.m + 1, 0))
         end_error, G0, Gm = self.ends.linearize(traj)
         free = self.ends.free
-        return StepBounds(K1=self.K1, K2=self.K2, limited=self.limited, lower=self.lower,
+        lined, rows = None, ((), ())
+        if self.robot.drive is not None:  # the wheels' lines replace the base slots' own
+            lined = np.arange(3, self.n)
+            rows = wheel_rows(self.layout, traj, self.robot)
+        return StepBounds(lined=lined, rows=rows, K1=self.K1, K2=self.K2, limited=self.limited, lower=self.lower,
                           upper=self.upper, position=q, velocity=traj.V[:, self.robot.vp],
                           end_error=end_error, end_jacobian=(G0, Gm) if free else None,
                           start_fixed=self.ends.fixed_start() if free else None,
@@ -247,7 +260,7 @@ class Method(ABC):
     def run(self, initial: Trajectory, log=sys.stdout) -> Outcome:
         """Iterate from ``initial`` until eq 47-49 hold, the trust region collapses, or the cap."""
         tol, task = self.task.tolerances, self.task
-        self.defect_weight = task.defect_weight
+        self.defect_weight = self.initial_defect_weight
         traj = replace(initial, tau=initial.tau[: self.layout.tau_knots])
         t0 = time.perf_counter()
         lin = self.transcription.linearize(traj)
