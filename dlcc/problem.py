@@ -132,6 +132,9 @@ def static_capacity(dyn: Dynamics, q, names) -> StaticCapacity:
     return StaticCapacity(float(kg), names[k], float(g0[idx][k]), float(K1[k]))
 
 
+MOTION_PRICE = 1e-3  # kg per rad (or m) of joint motion in the search for the strongest configuration
+
+
 def strongest_configuration(dyn: Dynamics, q: np.ndarray, target: PoseTarget, names: list[str],
                             iterations: int = 100):
     """The configuration on a free end's pose with the largest static capacity, from ``q``.
@@ -164,9 +167,17 @@ def strongest_configuration(dyn: Dynamics, q: np.ndarray, target: PoseTarget, na
         g = (g0 + m * gL)[vb]
         block = np.hstack([dg, gL[vb, None]])
         x = values(q)
-        bounds = [(max(-radius, a - b), min(radius, c - b)) for a, b, c in zip(lo, x, hi)] + [(None, None)]
-        lp = linprog(np.r_[np.zeros(n), -1.0], A_ub=np.vstack([block, -block]), b_ub=np.r_[K1 - g, K1 + g],
-                     A_eq=np.hstack([G[:, vp], np.zeros((len(r), 1))]), b_eq=-r, bounds=bounds, method="highs")
+        # Variables (dq, dm, t) with t >= |dq|: the joints the capacity does not depend on are priced
+        # at MOTION_PRICE kg per rad or m, so they stay where they are instead of roaming the region.
+        bounds = [(max(-radius, a - b), min(radius, c - b)) for a, b, c in zip(lo, x, hi)] + [(None, None)] \
+            + [(0.0, None)] * n
+        eye, zero_t, zero_m = np.eye(n), np.zeros((len(block), n)), np.zeros((n, 1))
+        A_ub = np.vstack([np.hstack([block, zero_t]), np.hstack([-block, zero_t]),
+                          np.hstack([eye, zero_m, -eye]), np.hstack([-eye, zero_m, -eye])])
+        b_ub = np.r_[K1 - g, K1 + g, np.zeros(2 * n)]
+        A_eq = np.hstack([G[:, vp], np.zeros((len(r), 1 + n))])
+        lp = linprog(np.r_[np.zeros(n), -1.0, np.full(n, MOTION_PRICE)], A_ub=A_ub, b_ub=b_ub, A_eq=A_eq,
+                     b_eq=-r, bounds=bounds, method="highs")
         if lp.status != 0:
             break
         step = np.zeros(robot.model.nv)
