@@ -11,3 +11,23 @@ class InputError(DlccError):
 
 class SolverError(DlccError):
     """The LP solver failed in a way the iteration cannot recover from."""
+
+
+def read_user_text(path, kind: str, form: str) -> str:
+    """The UTF-8 text of a file the user named, or an :class:`InputError` saying why it cannot be read.
+
+    Args:
+        path: The file.
+        kind: What it is, for the message ("task", "model").
+        form: What it should hold ("YAML", "URDF").
+    """
+    from pathlib import Path
+
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise InputError(f'{kind} file "{path}" is not UTF-8 text (byte {exc.start} cannot be read); save it as '
+                         f"UTF-8 {form}.") from None
+    except OSError as exc:
+        raise InputError(f'cannot read {kind} file "{path}" ({exc.strerror}); pass a {form} file you can '
+                         "read.") from None

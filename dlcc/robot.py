@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .errors import InputError
+from .errors import InputError, read_user_text
 from .urdf import build_model, declare_world, frame_id
 
 if TYPE_CHECKING:
@@ -47,14 +47,7 @@ def render_urdf(path: str | os.PathLike, xacro_args: dict | None = None) -> str:
             raise InputError(f'xacro could not process "{path}": {exc}. Fix the xacro file or the '
                              f'xacro_args of the task ({mappings or "none given"}).') from None
         return doc.toxml()
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as exc:
-        raise InputError(f'model file "{path}" is not UTF-8 text (byte {exc.start} cannot be read); save the '
-                         "URDF as UTF-8.") from None
-    except OSError as exc:
-        raise InputError(f'cannot read model file "{path}" ({exc.strerror}); pass a URDF file you can '
-                         "read.") from None
+    text = read_user_text(path, "model", "URDF")
     try:
         xml.dom.minidom.parseString(text)
     except Exception as exc:

@@ -13,7 +13,7 @@ import operator
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .errors import InputError
+from .errors import InputError, read_user_text
 
 AXES = ("x", "y", "z")
 PROFILES = ("quintic", "cubic")
@@ -364,14 +364,9 @@ def load_task(path) -> Task:
     path = Path(path)
     if not path.is_file():
         raise InputError(f'task file "{path}" does not exist; pass the path of a task YAML file.')
+    text = read_user_text(path, "task", "YAML")
     try:
-        raw = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except UnicodeDecodeError as exc:
-        raise InputError(f'task file "{path}" is not UTF-8 text (byte {exc.start} cannot be read); save it as '
-                         "UTF-8 YAML.") from None
-    except OSError as exc:
-        raise InputError(f'cannot read task file "{path}" ({exc.strerror}); pass a task YAML file you can '
-                         "read.") from None
+        raw = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
