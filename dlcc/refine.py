@@ -19,6 +19,7 @@ import pinocchio as pin
 
 from .problem import Problem
 from .trajectory import Trajectory
+from .verify import excess
 
 DEFAULT_MAX_KNOTS = 400  # the study's UR5 swings verify by then (halving the gap per doubling)
 
@@ -92,6 +93,9 @@ def interpolate(traj: Trajectory, problem: Problem, finer: Problem) -> Trajector
     return Trajectory(Qn, Vn, taun, float(traj.mass))
 
 
+PROGRESS = 0.8  # a refinement must take the failed checks' excess below this share of the last one
+
+
 def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambda *a: None):
     """Solve ``problem`` from ``initial``; while the result converges but does not verify, double
     the knots (at most ``max_knots``) and solve again from the result interpolated onto them.
@@ -111,10 +115,15 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
         m = problem.m
         history.append({"knots": m, "status": result.status, "verified": result.verified,
                         "failed_checks": list(result.failed_checks), "iterations": len(result.iterations),
-                        "payload_kg": result.payload_kg, "wall_time_s": time.perf_counter() - t0})
+                        "payload_kg": result.payload_kg, "wall_time_s": time.perf_counter() - t0,
+                        "excess": excess(result.verification) if result.verification else 0.0})
         first = len(iterations)
         iterations += [{**r, "iteration": first + k + 1, "knots": m} for k, r in enumerate(result.iterations)]
         if not (result.converged and result.verified is False) or m >= max_knots:
+            break
+        if len(history) > 1 and history[-1]["excess"] > PROGRESS * history[-2]["excess"]:
+            say(f"refining from m = {history[-2]['knots']} to m = {m} did not bring the failed checks closer to "
+                f"passing ({'; '.join(result.failed_checks)}); more knots will not verify it")
             break
         finer_m = min(2 * m, max_knots)
         say(f"verification failed at m = {m} ({'; '.join(result.failed_checks)}); refining to m = {finer_m} "
@@ -126,8 +135,12 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
         result.message += (f" (solved at m = {problem.m} after refining from m = {history[0]['knots']}: "
                            + ", ".join(f"m = {h['knots']} {'verified' if h['verified'] else 'not verified'}"
                                        for h in history) + ")")
-    if result.status == "not_verified":
+    if result.status == "not_verified" and problem.m >= max_knots:
         result.message += (f". The knots reached the cap max_knots = {max_knots}; a larger max_knots "
                            "(task key or --max-knots) may verify")
         say(f"not verified at m = {problem.m} (max_knots {max_knots}): {'; '.join(result.failed_checks)}")
+    elif result.status == "not_verified":
+        result.message += (f". Refining to m = {problem.m} did not bring it closer to verifying, so the "
+                           "refinement stopped there")
+        say(f"not verified at m = {problem.m}: {'; '.join(result.failed_checks)}")
     return result

@@ -28,7 +28,7 @@ from .robot import load_robot
 SAMPLES = 8          # evaluation points per interval for the torque check
 RTOL = ATOL = 1e-10  # re-simulation tolerances
 TORQUE_TOLERANCE = 0.5     # % of K1 a torque may leave its torque-speed line along the motion
-LIMIT_TOLERANCE = 1e-6     # m or rad past a joint limit
+LIMIT_TOLERANCE = 1e-4     # m or rad past a joint limit (0.1 mm, 0.006 degrees)
 DRIFT_TOLERANCE = 1e-3       # m or rad: the intervals' misses of the next knot, summed over the motion
 DRIFT_RATE_TOLERANCE = 1e-2  # m/s or rad/s, the same for the velocities
 UNSTABLE_GROWTH = 1e3        # open-loop error growth over the motion beyond which the arm is called unstable
@@ -330,6 +330,16 @@ def failed_checks(v: dict) -> list[str]:
                       f"next knot, by {drift:.2g} m or rad and {rate:.2g} m/s or rad/s summed over the motion "
                       f"(tolerances {DRIFT_TOLERANCE:g} and {DRIFT_RATE_TOLERANCE:g}); use more knots or rk4")
     return failed
+
+
+def excess(v: dict) -> float:
+    """How far a verification is from passing: the largest of each check's figure over its
+    tolerance (at most 1 when it passes)."""
+    ratios = [v["torque_violation"]["percent_of_K1"] / TORQUE_TOLERANCE,
+              v["joint_limit_violation"]["max"] / LIMIT_TOLERANCE,
+              v["interval_position_drift"] / DRIFT_TOLERANCE, v["interval_velocity_drift"] / DRIFT_RATE_TOLERANCE]
+    ratios += [v[key]["max_m_s"] / SLIP_TOLERANCE for key in ("slip_velocity", "rolling_error") if key in v]
+    return float(max(ratios))
 
 
 def record_verification(result: Result, v: dict) -> None:

@@ -140,3 +140,28 @@ def test_max_knots_is_validated(tmp_path, capsys):
         assert code == 2 and "max_knots" in err and needle in err and not out.exists()
     code = main(["solve", str(UR5), str(UR5_07), "--max-knots", "1", "--out", str(tmp_path / "o"), "--quiet"])
     assert code == 2 and "--max-knots" in capsys.readouterr().err and not (tmp_path / "o").exists()
+
+
+def test_refinement_stops_when_it_does_not_help():
+    """A failed check that a doubling of the knots leaves where it was (here: a joint limit passed by
+    the same 3e-4 rad at every knot count) ends the refinement, instead of running up to the cap."""
+    from dlcc.refine import refine
+    from dlcc.result import Result
+    from dlcc.verify import record_verification
+
+    problem = pendulum(10)
+    seen, lines = [], []
+
+    def run(p, seed):
+        seen.append(p.m)
+        r = Result(1.0, 0.0, None, {}, True, "converged", "done", [], 0.0, {})
+        record_verification(r, {"torque_violation": {"percent_of_K1": 0.0, "joint": "pivot", "time_s": 0.0},
+                                "joint_limit_violation": {"max": 3e-4, "joint": "pivot", "time_s": 0.5},
+                                "interval_position_drift": 0.0, "interval_velocity_drift": 0.0})
+        r.status = "not_verified"
+        return r, swing_on(p)
+
+    result = refine(problem, swing_on(problem), run, 400, lines.append)
+    assert seen == [10, 20] and result.status == "not_verified"
+    assert "did not bring the failed checks closer to passing" in lines[-2]
+    assert "refinement stopped there" in result.message
