@@ -52,6 +52,7 @@ class Problem:
     profile_a: np.ndarray
     capacity: dict[str, StaticCapacity] = field(default_factory=dict)
     targets: dict[str, PoseTarget | None] = field(default_factory=dict)
+    substeps: int = 4   # RK4 steps per interval of the rk4 transcription (optimize.transcription.rk4_substeps)
 
     @property
     def m(self) -> int:

@@ -11,6 +11,7 @@ from .kinematics import joint_values
 from .optimize import make_method
 from .optimize.diagnosis import describe_shortfall, shortfall, static_infeasibility, torque_needed
 from .optimize.method import record_dict
+from .optimize.transcription import RK4_SUBSTEPS, rk4_substeps
 from .problem import Problem, choose_ends, initial_guess, resolve
 from .refine import max_knots_for, refine
 from .result import Result
@@ -69,6 +70,10 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
     else:
         say(f"initial guess: {kind} carries {guess.payload:.4f} kg")
     say(f"static capacity: {capacity['start']:.4f} kg at the start, {capacity['goal']:.4f} kg at the goal")
+    if task.transcription == "rk4":
+        problem.substeps, rate = rk4_substeps(problem, guess.trajectory)
+        if problem.substeps > RK4_SUBSTEPS:
+            say(f"rk4: {problem.substeps} steps per interval, to resolve the arm's fastest mode ({rate:.3g} 1/s)")
 
     initial = initial_table(problem, guess)
     cap = max_knots_for(task, formulation, max_knots) if check else task.knots  # refined only if verified

@@ -225,7 +225,7 @@ class Shooting:
 
     name = "rk4"
 
-    def __init__(self, problem, substeps: int = 4):
+    def __init__(self, problem, substeps: int | None = None):
         self.dyn, self.h, self.t = problem.dynamics, problem.h, problem.t
         self.model, self.vp = self.dyn.model, self.dyn.vp
         self.robot = problem.robot
@@ -234,7 +234,7 @@ class Shooting:
 
             raise InputError("transcription rk4 needs planned joints whose configuration adds like a vector "
                              "(prismatic, revolute or continuous); use trapezoidal for this robot.")
-        self.m, self.s = len(self.t) - 1, int(substeps)
+        self.m, self.s = len(self.t) - 1, int(substeps or problem.substeps)
         self.tau_knots = self.m + 1
         n = len(self.vp)
         self.row_scale = np.r_[np.full(n, 1.0 / self.h), np.ones(n)]
@@ -327,6 +327,29 @@ class Shooting:
         Cu0, Cu1 = -S[:, :, 2 * n: 3 * n] * w, -S[:, :, 3 * n: 4 * n] * w
         Cm = -S[:, :, -1] * self.row_scale
         return self._defects(traj, end) * self.row_scale, C0, C1, Cu0, Cu1, Cm
+
+
+RK4_SUBSTEPS = 4       # RK4 steps per interval at the least
+RK4_SUBSTEPS_MAX = 64
+RK4_RESOLUTION = 0.3   # |lambda| * dt per RK4 step at most: the flow's local error ~ (|lambda| dt)^5 / 120
+
+
+def rk4_substeps(problem, traj: Trajectory) -> tuple[int, float]:
+    """RK4 steps per interval that resolve the fastest mode of the linearized dynamics along ``traj``
+    (the largest |eigenvalue| of ``[[0, I], [df/dq, df/dqd]]`` at its knots), and that rate [1/s].
+
+    A light wrist on a heavy arm has modes far faster than the motion; RK4 steps as long as the
+    PUMA's then leave each interval's flow far from the true one, and no verification passes.
+    """
+    n, K = len(problem.robot.vp), len(traj.tau)
+    _, fq, fv, _, _ = problem.dynamics.linearize(traj.Q[:K], traj.V[:K], traj.tau, problem.profile_a[:K],
+                                                 traj.mass)
+    A = np.zeros((K, 2 * n, 2 * n))
+    A[:, :n, n:] = np.eye(n)
+    A[:, n:, :n], A[:, n:, n:] = fq, fv
+    rate = float(np.abs(np.linalg.eigvals(A)).max())
+    need = int(np.ceil(rate * problem.h / RK4_RESOLUTION))
+    return int(np.clip(need, RK4_SUBSTEPS, RK4_SUBSTEPS_MAX)), rate
 
 
 def make_transcription(problem):
