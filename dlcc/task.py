@@ -19,6 +19,8 @@ AXES = ("x", "y", "z")
 PROFILES = ("quintic", "cubic")
 TRANSCRIPTIONS = ("rk4", "trapezoidal", "euler")
 MAX_MAGNITUDE = 1e9   # no time, torque, weight or position of a task comes near it
+MIN_TIME = 1e-3       # s: shorter is no motion a drive makes
+MIN_STALL = 1e-6      # N*m or N: a smaller stall torque is no motor
 MAX_KNOTS = 10000     # 800 knots resolve the dynamics-limited payload to 0.01%
 TOP_KEYS = {"description", "xacro_args", "payload_frame", "time", "knots", "joints", "start", "goal",
             "actuators", "limits", "tolerances", "weights", "max_iterations", "trust_region",
@@ -242,8 +244,8 @@ def parse_task(raw, source: str = "<task>") -> Task:
     if not isinstance(raw["payload_frame"], str):
         raise InputError(f"{source}: payload_frame must be a frame name, found {raw['payload_frame']!r}.")
     T = number(raw["time"], "time")
-    if T <= 0:
-        raise InputError(f"time: the motion time must be positive, found {T} s.")
+    if T < MIN_TIME:
+        raise InputError(f"time: the motion time must be at least {MIN_TIME:g} s (a real motion), found {T} s.")
     knots = raw["knots"]
     check_knots(knots, "knots")
 
@@ -295,8 +297,9 @@ def parse_task(raw, source: str = "<task>") -> Task:
         if "K1" not in spec:
             raise InputError(f"actuators.{name}: give K1 (stall torque [N*m] or force [N]) and K2.")
         K1, K2 = number(spec["K1"], f"actuators.{name}.K1"), number(spec.get("K2", 0.0), f"actuators.{name}.K2")
-        if K1 <= 0 or K2 < 0:
-            raise InputError(f"actuators.{name}: need K1 > 0 and K2 >= 0, found K1={K1}, K2={K2}.")
+        if K1 < MIN_STALL or K2 < 0:
+            raise InputError(f"actuators.{name}: need K1 >= {MIN_STALL:g} (a real motor's stall torque or force) "
+                             f"and K2 >= 0, found K1={K1}, K2={K2}.")
         actuators[name] = (K1, K2)
     limits = {}
     for name, spec in _mapping(raw.get("limits"), "limits").items():

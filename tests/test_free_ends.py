@@ -48,7 +48,8 @@ def strongest_by_geometry(x: float, z: float, branch: int) -> float:
               "elbow": (G * masses[1] * (c2 - elbow_x), G * (x - elbow_x))}
     cap = np.full_like(s, np.inf)
     for name, (a, b) in joints.items():
-        cap = np.minimum(cap, np.where(np.abs(a) > K1[name], -np.inf, (K1[name] - np.sign(b) * a) / np.abs(b)))
+        with np.errstate(divide="ignore"):  # a lever of zero: that joint bounds nothing
+            cap = np.minimum(cap, np.where(np.abs(a) > K1[name], -np.inf, (K1[name] - np.sign(b) * a) / np.abs(b)))
     cap[D > 2 * L] = -np.inf
     return float(cap.max())
 
