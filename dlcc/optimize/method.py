@@ -22,6 +22,7 @@ from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 import pinocchio as pin
+import scipy.sparse as sp
 
 from ..kinematics import joint_values
 from ..problem import Problem
@@ -134,13 +135,11 @@ class Method(ABC):
         self.lower = np.array([robot.limits[robot.planned[i]][0] for i in limited])
         self.upper = np.array([robot.limits[robot.planned[i]][1] for i in limited])
         self.scale = self._scales()
-        # The merit's price of a defect, raised when the iteration stalls on broken dynamics. A base
-        # that moves the whole robot trades a velocity defect for payload at about the robot's mass
-        # per m/s, more than the default price: its defects are priced per kg of the robot.
+        # The merit's price of a defect, raised when the iteration stalls on broken dynamics, and
+        # each defect row's share of it (self.row_weight).
         self.initial_defect_weight = task.defect_weight
-        if robot.base_kind != "fixed":
-            self.initial_defect_weight *= max(float(pin.computeTotalMass(self.model)), 1.0)
         self.defect_weight = self.initial_defect_weight
+        self.row_weight = self._row_weights()
         self.end_weight = self.ends.weights(task.end_weight)
         # The final constraint of section 4 bounds m_L by the static capacity at fixed ends; at free
         # ends the holding-torque rows (endpoints.EndConditions.holding_rows) take its place.
@@ -162,6 +161,32 @@ class Method(ABC):
         sm = max(bound, 1.0)
         return np.r_[sX, stau, sm]
 
+    def _row_weights(self) -> np.ndarray | None:
+        """Each defect row's factor on the defect price, shape (2n,) (positions, velocities); None: 1.
+
+        A defect frees the motion by an impulse, the joint's inertia times the rate it misses, and
+        that impulse is what it is worth to the payload. On a fixed arm the joints' inertias are of
+        one order and a single price per m/s or rad/s serves. A moving base spans the whole robot's
+        mass on base_x and base_y (a velocity defect there trades for payload at about the robot's
+        mass per m/s) down to a wrist's inertia (TIAGo's arm_7: 4e-6 kg*m^2, its acceleration 2.5e5
+        rad/s^2 per N*m), so a price per rad/s either undercharges the base or charges the wrist's
+        second-order defects, large because its flow is so sensitive, at the robot's mass: every
+        payload step then looks bad, and the trust region shrinks until the payload creeps. Its
+        rows are priced by impulse: the mass matrix's diagonal at the start, bare, per joint.
+        """
+        if self.robot.base_kind == "fixed":
+            return None
+        self.problem.dynamics.set_payload(0.0)
+        M = pin.crba(self.model, self.model.createData(), self.problem.q_start)
+        inertia = np.diag(M)[self.robot.vp]
+        inertia = np.maximum(inertia, 1e-6 * inertia.max())  # a massless joint's rows stay priced
+        return np.r_[inertia, inertia]
+
+    def defect_cost(self, defects: np.ndarray) -> float:
+        """``w_d * sum_rows weight * |defect|``, the merit's price of the defects (m, 2n)."""
+        d = np.abs(defects)
+        return self.defect_weight * float(d.sum() if self.row_weight is None else (d @ self.row_weight).sum())
+
     def end_error(self, traj: Trajectory) -> np.ndarray:
         """Residual of the end conditions: ``X(m) - X_f`` of the planned joints at a fixed goal
         (positions in the tangent space, then velocities), the pose and rest errors at free ends."""
@@ -181,7 +206,7 @@ class Method(ABC):
     def merit(self, traj: Trajectory, defects: np.ndarray) -> float:
         phi = (-traj.mass + self.torque_rate_cost(traj.tau)
                + np.sum(self.end_weight * np.abs(self.end_error(traj)))
-               + self.defect_weight * np.abs(defects).sum())
+               + self.defect_cost(defects))
         if self.prescribed:
             phi += self.prescribed.penalty(traj, self.defect_weight)
         if self.relax:
@@ -211,7 +236,8 @@ class Method(ABC):
                           holding=self.ends.holding_rows(traj) if free and not self.relax else (),
                           capacity=0.0 if self.relax else self.capacity,
                           scale=self.scale, end_weight=self.end_weight,
-                          defect_weight=self.defect_weight,
+                          defect_weight=self.defect_weight if self.row_weight is None else
+                          self.defect_weight * np.tile(self.row_weight, self.m),
                           relax_weight=RELAX_WEIGHT / self.K1 if self.relax else None,
                           prescribed=self.prescribed.linearize(traj, self.defect_weight)
                           if self.prescribed else None)
@@ -248,14 +274,33 @@ class Method(ABC):
             bounds = replace(bounds, prescribed=self.prescribed.corrected(bounds.prescribed, self.layout,
                                                                           step.x, step.candidate))
         program, expand = self.subproblem(traj, soc_lin, bounds, radius)
-        soc = expand(solve_lp(program))
-        step.solution.solve_time += soc.solve_time  # the iteration's LP time covers both solves
-        if soc.ok:
-            other = self.trial(traj, soc)
-            if other.merit < step.merit:
-                other.solution.solve_time = step.solution.solve_time
-                return other
-        return step
+        best = step
+        for anchored in (False, True):
+            if anchored:
+                # The correction is a second-order step only if it stays within O(|x|^2) of x; where
+                # the subproblem's optimal face is flat, its solution wanders along it and leaves new
+                # second-order defects. Anchored, it moves from x only as far as the corrected rows
+                # need: a price 1/2 |(z - x) / (s r)|^2, large beside the payload one step gains.
+                if getattr(self, "formulation", "sparse") != "sparse" or phi - best.merit >= GOOD * predicted:
+                    break
+                program = self._anchored(program, step.x, radius)
+            soc = expand(solve_lp(program))
+            step.solution.solve_time += soc.solve_time  # the iteration's LP time covers every solve
+            if soc.ok:
+                other = self.trial(traj, soc)
+                if other.merit < best.merit:
+                    best = other
+        best.solution.solve_time = step.solution.solve_time
+        return best
+
+    def _anchored(self, program, x: np.ndarray, radius: float):
+        """``program`` with the price ``1/2 |(z - x)/(s r)|^2`` on the step variables (s the scales)."""
+        e = self.layout.e
+        w = np.zeros(len(program.c))
+        w[:e] = 1.0 / (self.scale * radius) ** 2
+        anchor = sp.diags(w, format="csc")
+        P = anchor if program.P is None else sp.triu(program.P + anchor, format="csc")
+        return replace(program, c=program.c - w * x, P=P)
 
     def run(self, initial: Trajectory, log=sys.stdout) -> Outcome:
         """Iterate from ``initial`` until eq 47-49 hold, the trust region collapses, or the cap."""

@@ -361,7 +361,7 @@ class StepBounds:
     capacity: float           # static capacity: m_L upper bound (inf when the ends are free)
     scale: np.ndarray         # (size of dX, dtau, dm) trust-region scale per variable
     end_weight: np.ndarray    # (2n,) W of eq 46
-    defect_weight: float
+    defect_weight: float | np.ndarray  # price of each defect row's virtual control: one, or (m*2n,) per row
     relax_weight: np.ndarray | None = None  # (n,) cost of widening each joint's torque bound
     end_jacobian: tuple | None = None  # (G0, Gm) of the end residual on dX_0, dX_m; None: X(m) - X_f
     start_fixed: np.ndarray | None = None  # indices of dX_0 held at zero; None: all (eq 28)
@@ -469,7 +469,8 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
     c = np.zeros(layout.size)
     c[layout.mass] = -1.0
     c[layout.e: layout.nu_pos] = bounds.end_weight
-    c[layout.nu_pos: layout.sigma] = bounds.defect_weight
+    c[layout.nu_pos: layout.sigma] = np.tile(bounds.defect_weight, 2) if np.ndim(bounds.defect_weight) \
+        else bounds.defect_weight
     if layout.relax:
         c[layout.sigma: layout.rho] = bounds.relax_weight
 
