@@ -119,6 +119,25 @@ def test_tiago_table_to_shelf(tmp_path):
     assert max(v["torque_violation_by_joint"].values()) <= 0.5
     assert v["slip_velocity"]["max_m_s"] < 1e-6
     assert 0.0 < result.payload_kg <= min(result.static_capacity_kg.values()) + 1e-9
+    # Decided by a real limit: the start's statics (before the wrist's defects were priced by its
+    # inertia, the shrinking trust region stopped it at 0.39 kg).
+    assert result.payload_kg == pytest.approx(min(result.static_capacity_kg.values()), rel=1e-3)
+
+
+def test_moving_base_prices_defects_by_inertia():
+    """On a moving base each defect row is priced by its joint's inertia (the mass matrix's diagonal
+    at the start): base_x and base_y by the robot's mass; a fixed base keeps one price per row."""
+    from dlcc.optimize.qp import RegularizedQP
+
+    task = parse_task(cart_task((1.0, 0.0, 0.0)))
+    robot = load_robot(CART, task)
+    method = RegularizedQP(resolve(robot, task))
+    w = method.row_weight
+    mass = pin.computeTotalMass(robot.model)
+    assert w[0] == pytest.approx(mass) and w[1] == pytest.approx(mass) and 0 < w[2] < mass
+    assert np.allclose(w[:3], w[3:])
+    defects = np.ones((method.m, 6))
+    assert method.defect_cost(defects) == pytest.approx(method.defect_weight * method.m * w.sum())
 
 
 def test_scene_moves_the_base(tmp_path):

@@ -281,14 +281,15 @@ class Method(ABC):
                 # the subproblem's optimal face is flat, its solution wanders along it and leaves new
                 # second-order defects. Anchored, it moves from x only as far as the corrected rows
                 # need: a price 1/2 |(z - x) / (s r)|^2, large beside the payload one step gains.
-                if getattr(self, "formulation", "sparse") != "sparse" or phi - best.merit >= GOOD * predicted:
+                if (self.row_weight is None or getattr(self, "formulation", "sparse") != "sparse"
+                        or phi - best.merit >= GOOD * predicted):  # moving bases only
                     break
                 program = self._anchored(program, step.x, radius)
             soc = expand(solve_lp(program))
             step.solution.solve_time += soc.solve_time  # the iteration's LP time covers every solve
             if soc.ok:
                 other = self.trial(traj, soc)
-                if other.merit < best.merit:
+                if np.isfinite(other.merit) and other.merit < best.merit:
                     best = other
         best.solution.solve_time = step.solution.solve_time
         return best
