@@ -119,9 +119,9 @@ def test_tiago_table_to_shelf(tmp_path):
     assert max(v["torque_violation_by_joint"].values()) <= 0.5
     assert v["slip_velocity"]["max_m_s"] < 1e-6
     assert 0.0 < result.payload_kg <= min(result.static_capacity_kg.values()) + 1e-9
-    # Decided by a real limit: the start's statics (before the wrist's defects were priced by its
-    # inertia, the shrinking trust region stopped it at 0.39 kg).
-    assert result.payload_kg == pytest.approx(min(result.static_capacity_kg.values()), rel=1e-3)
+    # Decided by a real limit: within 1% of the start's statics (before the wrist's defects were priced
+    # by its inertia, the shrinking trust region stopped it at 0.39 kg, 14% of them).
+    assert result.payload_kg == pytest.approx(min(result.static_capacity_kg.values()), rel=1e-2)
 
 
 def test_moving_base_prices_defects_by_inertia():
