@@ -87,3 +87,20 @@ def test_unknown_method_is_refused():
     problem = resolve(load_robot(str(PUMA), task), task)
     with pytest.raises(InputError, match="qp, ilp"):
         make_method(problem, "newton")
+
+
+def test_a_diverged_flow_is_named_as_such():
+    """A defect no torque could close (the flow diverged over too long an interval) is reported as a
+    divergence with the fix, not as an astronomical torque shortfall; a real shortfall keeps its figure."""
+    from dlcc.optimize.diagnosis import describe_shortfall
+    from dlcc.robot import load_robot
+    from dlcc.task import load_task
+
+    task = load_task(TASKS / "puma_dynamics.yaml")
+    robot = load_robot(PUMA, task)
+    d = {"kind": "dynamics", "joint": "shoulder", "time_s": 1.0, "short_by": 1.3e37, "max_defect": 2e37,
+         "end_error": 0.0, "end_joint": "track", "end_error_kind": "position"}
+    text = describe_shortfall(robot, d, 1e-4)
+    assert "diverges near the shoulder joint" in text and "more knots" in text and "e+37" not in text.split("(")[0]
+    text = describe_shortfall(robot, {**d, "short_by": 2.5, "max_defect": 0.01}, 1e-4)
+    assert "would need 2.5 N*m more" in text
