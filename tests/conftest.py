@@ -31,3 +31,10 @@ def solved(tmp_path_factory):
     result = solve(str(PUMA), TASKS / "puma_shoulder_origin.yaml", log=None)
     assert result.converged and result.trajectory
     return result.save(tmp_path_factory.mktemp("solved") / "result")
+
+
+def central_difference(fn, traj, model, vp, dq, dv, dtau, dm, eps):
+    """``(fn(traj + step) - fn(traj - step)) / (2 eps)`` for the LP step (dq, dv, dtau, dm), retracted."""
+    plus = fn(traj.retract(model, vp, dq, dv, dtau, dm))
+    minus = fn(traj.retract(model, vp, -dq, -dv, -dtau, -dm))
+    return (plus - minus) / (2 * eps)

@@ -11,7 +11,7 @@ from dlcc.robot import load_robot
 from dlcc.task import load_task
 from dlcc.trajectory import Trajectory
 
-from conftest import PUMA, TASKS
+from conftest import PUMA, TASKS, central_difference
 
 
 @pytest.fixture(scope="module", params=["euler", "trapezoidal", "rk4"])
@@ -69,9 +69,7 @@ def test_linearization_matches_finite_differences(setup, kind):
             else:
                 dm = eps
                 expect = Cm[j]
-            plus = tr.defects(traj.retract(model, vp, dq, dv, dtau, dm))[j]
-            minus = tr.defects(traj.retract(model, vp, -dq, -dv, -dtau, -dm))[j]
-            numeric = (plus - minus) / (2 * eps)
+            numeric = central_difference(tr.defects, traj, model, vp, dq, dv, dtau, dm, eps)[j]
             assert np.allclose(numeric, expect, atol=1e-6, rtol=1e-5), (kind, j, i)
             if kind == "mass":
                 break

@@ -5,7 +5,7 @@ import csv
 import numpy as np
 import pytest
 import yaml
-from conftest import PUMA, ROOT, TASKS
+from conftest import PUMA, ROOT, TASKS, central_difference
 
 from dlcc import solve
 from dlcc.errors import InputError
@@ -69,9 +69,7 @@ def test_prescribed_torque_linearization_matches_finite_differences(setup, kind)
                 dtau[j, i], expect = eps, lin.dtau[j, :, i]
             else:
                 dm, expect = eps, lin.dm[j]
-            plus = pres.torques(traj.retract(model, vp, dq, dv, dtau, dm))[j]
-            minus = pres.torques(traj.retract(model, vp, -dq, -dv, -dtau, -dm))[j]
-            numeric = (plus - minus) / (2 * eps)
+            numeric = central_difference(pres.torques, traj, model, vp, dq, dv, dtau, dm, eps)[j]
             assert np.allclose(numeric, expect, atol=1e-5, rtol=1e-5), (kind, j, i)
             if kind == "mass":
                 break
