@@ -7,7 +7,7 @@ import numpy as np
 import pinocchio as pin
 
 from .errors import InputError
-from .robot import Robot
+from .robot import Robot, set_value
 from .task import AXES, Endpoint, Orientation
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -16,13 +16,7 @@ SINGULAR_RATIO = 1e-6  # smallest / largest singular value of J_a below which an
 
 def set_joint(robot: Robot, q: np.ndarray, name: str, value) -> None:
     """Write one joint's value (angle or distance) into configurations ``q`` (..., nq), in place."""
-    j = robot.model.joints[robot.joint_id(name)]
-    if j.nq == 1:
-        q[..., j.idx_q] = value
-    elif j.nq == 2 and j.nv == 1:  # continuous joint: (cos, sin)
-        q[..., j.idx_q], q[..., j.idx_q + 1] = np.cos(value), np.sin(value)
-    else:
-        raise InputError(f'joint "{name}" has {j.nq} coordinates; a single value cannot set it.')
+    set_value(robot.model, q, name, value)
 
 
 def joint_values(robot: Robot, Q: np.ndarray, name: str) -> np.ndarray:

@@ -268,13 +268,14 @@ def load_robot(model_path, task) -> Robot:
                  base_kind=kind, drive=drive)
 
 
-def set_value(model: pin.Model, q: np.ndarray, name: str, value: float) -> None:
-    """Write one joint's value (distance, or angle also for a continuous joint's cos/sin) into ``q``."""
+def set_value(model: pin.Model, q: np.ndarray, name: str, value) -> None:
+    """Write one joint's value (distance, or angle also for a continuous joint's cos/sin) into
+    configurations ``q`` (..., nq), in place."""
     j = model.joints[model.getJointId(name)]
     if j.nq == 1:
-        q[j.idx_q] = value
+        q[..., j.idx_q] = value
     elif j.nq == 2 and j.nv == 1:  # continuous: (cos, sin) of the angle
-        q[j.idx_q], q[j.idx_q + 1] = np.cos(value), np.sin(value)
+        q[..., j.idx_q], q[..., j.idx_q + 1] = np.cos(value), np.sin(value)
     else:
         raise InputError(f'joint "{name}" has {j.nq} configuration coordinates and cannot be held at '
                          "a single value; make it planned instead.")
