@@ -50,12 +50,14 @@ class BaseSpec:
         wheels: (right, left) wheel joint names, or None to find them in the URDF.
         radius: Wheel radius [m], or None to read it from the wheel link's collision cylinder.
         track: Distance between the wheels [m], or None to read it from the wheel joints.
+        tipover: The ZMP's margin in the support polygon (:mod:`dlcc.tipover`), or None: not checked.
     """
 
     kind: str = "fixed"
     wheels: tuple[str, str] | None = None
     radius: float | None = None
     track: float | None = None
+    tipover: object | None = None  # dlcc.tipover.TipOverSpec
 
     @property
     def moving(self) -> bool:
@@ -70,13 +72,16 @@ def parse_base(raw, number) -> BaseSpec:
         raw = {"kind": raw}
     if not isinstance(raw, dict):
         raise InputError(f"base: expected a mapping such as {{kind: diff_drive}}, found {raw!r}.")
-    extra = set(raw) - {"kind", "wheels", "radius", "track"}
+    extra = set(raw) - {"kind", "wheels", "radius", "track", "tipover"}
     if extra:
-        raise InputError(f"base: unknown key(s) {sorted(extra)}; allowed: kind, wheels, radius, track.")
+        raise InputError(f"base: unknown key(s) {sorted(extra)}; allowed: kind, wheels, radius, track, tipover.")
     kind = raw.get("kind", "fixed")
     if kind not in KINDS:
         raise InputError(f"base.kind: {kind!r} is not one of {', '.join(KINDS)}.")
-    if kind != "diff_drive" and set(raw) - {"kind"}:
+    if kind == "fixed" and raw.get("tipover") not in (None, False):
+        raise InputError("base.tipover: a fixed base stands where the model puts it; tip-over is checked on a "
+                         "planar or diff_drive base.")
+    if kind != "diff_drive" and set(raw) - {"kind", "tipover"}:
         raise InputError(f"base: wheels, radius and track belong to a diff_drive base, not to a {kind} one.")
     wheels = raw.get("wheels")
     if wheels is not None and (not isinstance(wheels, list) or len(wheels) != 2
@@ -85,6 +90,9 @@ def parse_base(raw, number) -> BaseSpec:
     spec = BaseSpec(kind, tuple(wheels) if wheels else None,
                     number(raw["radius"], "base.radius") if "radius" in raw else None,
                     number(raw["track"], "base.track") if "track" in raw else None)
+    from .tipover import parse_tipover
+
+    spec.tipover = parse_tipover(raw.get("tipover"), number)
     for key in ("radius", "track"):
         value = getattr(spec, key)
         if value is not None and value <= 0:

@@ -52,6 +52,7 @@ class Problem:
     profile_a: np.ndarray
     capacity: dict[str, StaticCapacity] = field(default_factory=dict)
     targets: dict[str, PoseTarget | None] = field(default_factory=dict)
+    support: object = None  # dlcc.tipover.Support when the task checks tip-over
     substeps: int = 4   # RK4 steps per interval of the rk4 transcription (optimize.transcription.rk4_substeps)
 
     @property
@@ -114,7 +115,8 @@ class Problem:
             "gravity": self.dynamics.gravity.tolist(),
             "tolerances": vars(task.tolerances),
             "weights": {"W": task.end_weight, "defect": task.defect_weight},
-            "base": r.drive.describe() if r.drive is not None else {"kind": r.base_kind},
+            "base": {**(r.drive.describe() if r.drive is not None else {"kind": r.base_kind}),
+                     **({"tipover": task.base.tipover.describe()} if self.support is not None else {})},
         }
 
 
@@ -221,6 +223,10 @@ def resolve(robot: Robot, task: Task) -> Problem:
     problem.capacity = {"start": static_capacity(dyn, q_start, problem.bounded),
                         "goal": static_capacity(dyn, q_goal, problem.bounded)}
     problem.targets = targets
+    if task.base is not None and task.base.tipover is not None:
+        from .tipover import support_polygon
+
+        problem.support = support_polygon(robot, task.base.tipover)
     return problem
 
 

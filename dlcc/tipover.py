@@ -1,0 +1,182 @@
+"""Tip-over: the zero-moment point (ZMP) of the robot and its load in the support polygon.
+
+A moving base stands on the floor on its wheel and caster contacts. The floor must exert the
+wrench that the whole robot's motion and weight need, ``(f, n_O) = sum_i (d/dt h_i) - m_i g``
+about the world origin: that is the force the world transmits through the first virtual joint,
+Pinocchio's RNEA ``data.f`` of joint 1 (base_x) with the payload in the model. The ZMP is the
+point ``p`` of the floor plane ``z = z_f`` about which that wrench has no horizontal moment::
+
+    p_x = (z_f f_x - n_y) / f_z,      p_y = (n_x + z_f f_y) / f_z
+
+(at rest, the centre of mass's projection; on a cart of mass M accelerating at ``a`` with its
+centre of mass at height h, offset by ``-h a / g``). It is expressed in the base's root frame,
+where the support polygon is fixed: the convex hull of the contacts, the lowest points of the
+collision spheres and cylinders of the links named like a wheel or a caster (or the task's
+``support`` points), each edge a row ``a_k . p <= b_k``. The robot stays on its wheels while
+``a_k . p <= b_k - margin`` for every edge: the smallest ``b_k - a_k . p`` is the ZMP margin [m]
+(negative outside).
+
+The spin inertia of the wheels (locked joints in the planned model) is left out.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from .errors import InputError
+
+CONTACT_BAND = 5e-3  # m: contacts within this of the lowest one touch the floor
+
+
+@dataclass
+class TipOverSpec:
+    """The ``tipover`` entry of a task's base: the margin [m] and, optionally, the support points
+    ``[[x, y], ...]`` in the root frame (else read from the URDF's wheels and casters)."""
+
+    margin: float = 0.0
+    support: np.ndarray | None = None
+
+    def describe(self) -> dict:
+        out = {"margin": self.margin}
+        if self.support is not None:
+            out["support"] = self.support.tolist()
+        return out
+
+
+def parse_tipover(raw, number) -> TipOverSpec | None:
+    """Validate ``base.tipover`` (``true``, or a mapping with ``margin`` and ``support``)."""
+    if raw is None or raw is False:
+        return None
+    if raw is True:
+        return TipOverSpec()
+    if not isinstance(raw, dict):
+        raise InputError(f"base.tipover: expected a mapping such as {{margin: 0.02}}, found {raw!r}.")
+    extra = set(raw) - {"margin", "support"}
+    if extra:
+        raise InputError(f"base.tipover: unknown key(s) {sorted(extra)}; allowed: margin, support.")
+    margin = number(raw.get("margin", 0.0), "base.tipover.margin")
+    if margin < 0:
+        raise InputError(f"base.tipover.margin: expected a length >= 0 [m], found {margin}.")
+    support = raw.get("support")
+    if support is not None:
+        try:
+            support = np.array([[number(c, "base.tipover.support") for c in p] for p in support], float)
+        except TypeError:
+            support = np.zeros((0, 0))
+        if support.ndim != 2 or support.shape[1] != 2 or len(support) < 3:
+            raise InputError("base.tipover.support: expected three or more points [[x, y], ...] in the root "
+                             "frame [m].")
+    return TipOverSpec(float(margin), support)
+
+
+def _lowest_point(geometry: ET.Element, placement: pin.SE3):
+    """Lowest point (world z) of a sphere or cylinder placed at ``placement`` (root frame), or None."""
+    sphere, cylinder = geometry.find("sphere"), geometry.find("cylinder")
+    c, R = placement.translation, placement.rotation
+    down = np.array([0.0, 0.0, -1.0])
+    if sphere is not None:
+        return c + float(sphere.get("radius")) * down
+    if cylinder is not None:
+        r, length = float(cylinder.get("radius")), float(cylinder.get("length"))
+        axis = R[:, 2]
+        radial = down - (down @ axis) * axis
+        norm = np.linalg.norm(radial)
+        along = down @ axis
+        p = c + (0.5 * length * np.sign(along) * axis if abs(along) > 1e-9 else 0.0)
+        return p + (r * radial / norm if norm > 1e-9 else 0.0)
+    return None
+
+
+def contact_points(robot) -> np.ndarray:
+    """Floor contacts (k, 3) in the root frame: the lowest point of each wheel or caster link's
+    collision sphere or cylinder, those within CONTACT_BAND of the lowest."""
+    model = robot.model
+    data = model.createData()
+    q = pin.neutral(model)
+    pin.framesForwardKinematics(model, data, q)
+    rootM = data.oMi[model.getJointId("base_yaw")]
+    tree = ET.fromstring(robot.urdf)
+    points = []
+    for link in tree.findall("link"):
+        name = link.get("name", "")
+        if ("wheel" not in name.lower() and "caster" not in name.lower()) or not model.existFrame(name):
+            continue
+        M = rootM.actInv(data.oMf[model.getFrameId(name)])
+        for col in link.findall("collision"):
+            origin = col.find("origin")
+            xyz = [float(a) for a in (origin.get("xyz", "0 0 0") if origin is not None else "0 0 0").split()]
+            rpy = [float(a) for a in (origin.get("rpy", "0 0 0") if origin is not None else "0 0 0").split()]
+            local = pin.SE3(pin.rpy.rpyToMatrix(*rpy), np.array(xyz))
+            p = _lowest_point(col.find("geometry"), M * local)
+            if p is not None:
+                points.append(p)
+    if len(points) < 3:
+        raise InputError(f"base.tipover: found {len(points)} wheel or caster contact(s) (collision spheres or "
+                         "cylinders of links named like a wheel or caster); give the support polygon as "
+                         "base.tipover.support: [[x, y], ...] in the root frame.")
+    points = np.array(points)
+    return points[points[:, 2] <= points[:, 2].min() + CONTACT_BAND]
+
+
+@dataclass
+class Support:
+    """The support polygon in the root frame: vertices (k, 2), edges ``A p <= b`` (unit outward
+    normals A), the floor's height ``z`` in the root frame and the margin required."""
+
+    vertices: np.ndarray
+    A: np.ndarray
+    b: np.ndarray
+    z: float
+    margin: float
+
+    def margins(self, P) -> np.ndarray:
+        """Distance [m] of each point P (..., 2) inside the polygon (its nearest edge), negative outside."""
+        return (self.b - P @ self.A.T).min(-1)
+
+    def describe(self) -> dict:
+        return {"margin_m": self.margin, "support_polygon": self.vertices.tolist(), "floor_z_m": self.z}
+
+
+def support_polygon(robot, spec: TipOverSpec) -> Support:
+    """The polygon of ``spec.support`` or of the URDF's contacts (:func:`contact_points`)."""
+    from scipy.spatial import ConvexHull
+
+    if spec.support is not None:
+        points = spec.support
+        try:  # the floor's height still comes from the contacts, where there are some
+            z = float(contact_points(robot)[:, 2].mean())
+        except InputError:
+            z = 0.0
+    else:
+        contacts = contact_points(robot)
+        points, z = contacts[:, :2], float(contacts[:, 2].mean())
+    hull = ConvexHull(points)
+    eq = hull.equations  # a . p + c <= 0 inside, |a| = 1
+    vertices = points[hull.vertices]
+    support = Support(vertices, eq[:, :2], -eq[:, 2], z, spec.margin)
+    inside = support.margins(vertices.mean(0))
+    if inside <= spec.margin:
+        raise InputError(f"base.tipover.margin: {spec.margin} m leaves no room in the support polygon "
+                         f"(its centre is {inside:.4f} m from the nearest edge).")
+    return support
+
+
+def zmp(dyn, Q, V, A, m, z: float) -> np.ndarray:
+    """The ZMP (N, 2) in the root frame at configurations Q, velocities V, accelerations A (all
+    joints of ``dyn.model``) with a payload of ``m`` kg, on the floor at height ``z`` of the root frame."""
+    dyn.set_payload(m)
+    model, data = dyn.model, dyn.data
+    ix, iy, iyaw = (model.joints[model.getJointId(n)].idx_q for n in ("base_x", "base_y", "base_yaw"))
+    out = np.empty((len(Q), 2))
+    for k in range(len(Q)):
+        pin.rnea(model, data, Q[k], V[k], A[k])
+        w = data.liMi[1].act(data.f[1])  # joint 1 hangs from the world: its frame is liMi[1]
+        f, n = w.linear, w.angular
+        out[k] = (z * f[0] - n[1]) / f[2], (n[0] + z * f[1]) / f[2]
+    c, s = np.cos(Q[:, iyaw]), np.sin(Q[:, iyaw])
+    dx, dy = out[:, 0] - Q[:, ix], out[:, 1] - Q[:, iy]
+    return np.stack([c * dx + s * dy, -s * dx + c * dy], 1)

@@ -1,0 +1,71 @@
+"""Tip-over: the zero-moment point against closed forms, and the margin it leaves bounding the payload."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from conftest import MODELS, write_task
+
+from dlcc import solve
+from dlcc.problem import resolve
+from dlcc.robot import load_robot
+from dlcc.task import parse_task
+from dlcc.tipover import contact_points, zmp
+
+CART = MODELS / "diff_cart.urdf"
+G = 9.81
+
+
+def cart_task(goal=(1.0, 0.0, 0.0), time=1.0, knots=40, tipover=None, frame="deck", **extra):
+    base = {"kind": "diff_drive", **({"tipover": tipover} if tipover is not None else {})}
+    return {"payload_frame": frame, "time": time, "knots": knots, "base": base, "joints": {"planned": []},
+            "actuators": {w: {"K1": 5.0, "K2": 0.0} for w in ("wheel_right_joint", "wheel_left_joint")},
+            "start": {"joints": {"base_x": 0.0, "base_y": 0.0, "base_yaw": 0.0}},
+            "goal": {"joints": dict(zip(("base_x", "base_y", "base_yaw"), goal))}, **extra}
+
+
+def cart_problem(**kw):
+    task = parse_task(cart_task(**kw))
+    return resolve(load_robot(CART, task), task)
+
+
+def test_support_polygon_from_the_urdf():
+    """The cart stands on its two wheels and its caster: three contacts on the floor at z = 0."""
+    problem = cart_problem(tipover={"margin": 0.01})
+    points = contact_points(problem.robot)
+    assert sorted(map(tuple, np.round(points, 9).tolist())) == [(-0.2, 0.0, 0.0), (0.0, -0.2, 0.0), (0.0, 0.2, 0.0)]
+    s = problem.support
+    assert len(s.vertices) == 3 and s.z == pytest.approx(0.0, abs=1e-12)
+    assert s.margins(np.array([-0.1, 0.0])) == pytest.approx(0.1 / np.sqrt(2))
+
+
+def test_zmp_at_rest_is_the_centre_of_mass():
+    """At rest the ZMP is the horizontal projection of the centre of mass, payload included."""
+    problem = cart_problem()
+    dyn = problem.dynamics
+    q = np.array([0.3, -0.2, 0.8])
+    for m in (0.0, 7.0):
+        dyn.set_payload(m)
+        com = pin.centerOfMass(dyn.model, dyn.data, q)
+        c, s = np.cos(0.8), np.sin(0.8)
+        local = np.array([[c, s], [-s, c]]) @ (com[:2] - q[:2])
+        p = zmp(dyn, q[None], np.zeros((1, 3)), np.zeros((1, 3)), m, 0.0)[0]
+        assert np.allclose(p, local, atol=1e-12)
+
+
+def test_zmp_of_an_accelerating_cart():
+    """A cart of mass M accelerating at a along its heading, its centre of mass at height h, has its
+    ZMP at -h a / g from the centre of mass's projection, whichever way it faces."""
+    problem = cart_problem()
+    dyn = problem.dynamics
+    m, a, yaw = 3.0, 1.7, 0.6
+    q = np.array([1.0, 2.0, yaw])
+    dyn.set_payload(m)
+    com = pin.centerOfMass(dyn.model, dyn.data, q)
+    h = com[2]
+    acc = np.array([a * np.cos(yaw), a * np.sin(yaw), 0.0])
+    vel = np.array([0.5 * np.cos(yaw), 0.5 * np.sin(yaw), 0.0])  # a speed changes nothing
+    p = zmp(dyn, q[None], vel[None], acc[None], m, 0.0)[0]
+    c, s = np.cos(yaw), np.sin(yaw)
+    local = np.array([[c, s], [-s, c]]) @ (com[:2] - q[:2])
+    assert p == pytest.approx(local + [-h * a / G, 0.0], abs=1e-12)
