@@ -69,3 +69,37 @@ def test_zmp_of_an_accelerating_cart():
     c, s = np.cos(yaw), np.sin(yaw)
     local = np.array([[c, s], [-s, c]]) @ (com[:2] - q[:2])
     assert p == pytest.approx(local + [-h * a / G, 0.0], abs=1e-12)
+
+
+def test_zmp_rows_match_finite_differences():
+    """The rows' Jacobians on the state, the torques and the payload match central differences of
+    the ZMP along a perturbed trajectory."""
+    from dlcc.optimize.tipover import TipOver
+    from dlcc.problem import initial_guess
+    from dataclasses import replace
+
+    problem = cart_problem(tipover={"margin": 0.01}, knots=6)
+    traj = initial_guess(problem).trajectory
+    rng = np.random.default_rng(1)
+    traj = replace(traj, tau=rng.normal(size=traj.tau.shape), mass=4.0,
+                   V=traj.V + 0.1 * rng.normal(size=traj.V.shape))
+    tip = TipOver(problem, len(traj.tau))
+    lin = tip.linearize(traj, 1.0)
+    base = tip.violation(traj)
+    assert np.allclose(lin.value, base)
+    eps, n = 1e-5, 3
+    for i in range(2 * n):
+        Q, V = traj.Q.copy(), traj.V.copy()
+        (Q if i < n else V)[:, i % n] += eps
+        Qm, Vm = traj.Q.copy(), traj.V.copy()
+        (Qm if i < n else Vm)[:, i % n] -= eps
+        num = (tip.violation(replace(traj, Q=Q, V=V)) - tip.violation(replace(traj, Q=Qm, V=Vm))) / (2 * eps)
+        assert np.allclose(num, lin.dX[:, :, i], atol=1e-5), i
+    for i in range(2):
+        U, Um = traj.tau.copy(), traj.tau.copy()
+        U[:, i] += eps
+        Um[:, i] -= eps
+        num = (tip.violation(replace(traj, tau=U)) - tip.violation(replace(traj, tau=Um))) / (2 * eps)
+        assert np.allclose(num, lin.dtau[:, :, i], atol=1e-5)
+    num = (tip.violation(replace(traj, mass=4.0 + eps)) - tip.violation(replace(traj, mass=4.0 - eps))) / (2 * eps)
+    assert np.allclose(num, lin.dm, atol=1e-5)

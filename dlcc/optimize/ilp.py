@@ -32,6 +32,11 @@ class ILP(Method):
             raise InputError(f"formulation condensed bounds only the planned joints, and the task bounds the "
                              f"prescribed joint(s) {names}; use the sparse formulation, or give them "
                              "'bounded: false' under actuators to leave their torque-speed lines unenforced.")
+        if formulation == "condensed" and problem.support is not None:
+            from ..errors import InputError
+
+            raise InputError("formulation condensed has no rows for tip-over (base.tipover); use the sparse "
+                             "formulation.")
         super().__init__(problem, relax)
         self.formulation = formulation
         if formulation == "condensed" and self.ends.free:

@@ -30,6 +30,7 @@ from ..trajectory import Trajectory
 from .lp import LPSolution, solve_lp
 from .endpoints import EndConditions
 from .prescribed import PrescribedTorques
+from .tipover import TipOver
 from .wheels import wheel_rows
 from .transcription import Layout, StepBounds, linear_defects, make_transcription
 
@@ -127,8 +128,10 @@ class Method(ABC):
         self.ends = EndConditions(problem)
         K = self.transcription.tau_knots
         self.prescribed = PrescribedTorques(problem, K) if problem.bounded_prescribed else None
+        self.tipover = TipOver(problem, K) if problem.support is not None else None
         self.layout = Layout(self.n, self.m, K, self.n if relax else 0,
-                             self.prescribed.size if self.prescribed else 0, self.ends.size)
+                             self.prescribed.size if self.prescribed else 0, self.ends.size,
+                             self.tipover.size if self.tipover else 0)
         self.K1, self.K2 = robot.K1(robot.planned), robot.K2(robot.planned)
         limited = [i for i, n in enumerate(robot.planned) if n in robot.limits]
         self.limited = np.array(limited, dtype=int)
@@ -209,16 +212,19 @@ class Method(ABC):
                + self.defect_cost(defects))
         if self.prescribed:
             phi += self.prescribed.penalty(traj, self.defect_weight)
+        if self.tipover:
+            phi += self.tipover.penalty(traj, self.defect_weight)
         if self.relax:
             phi += np.sum(RELAX_WEIGHT / self.K1 * self.torque_excess(traj))
         return phi
 
     def feasible(self, traj: Trajectory, defects: np.ndarray) -> bool:
-        """The trajectory meets the dynamics, the goal and the prescribed joints' lines (its payload
-        is real)."""
+        """The trajectory meets the dynamics, the goal, the prescribed joints' lines and the ZMP's
+        polygon (its payload is real)."""
         tol = self.task.tolerances
         return bool(np.abs(defects).max() <= tol.defect and np.abs(self.end_error(traj)).max() <= tol.eps1
-                    and (self.prescribed is None or self.prescribed.met(traj)))
+                    and (self.prescribed is None or self.prescribed.met(traj))
+                    and (self.tipover is None or self.tipover.met(traj)))
 
     def bounds(self, traj: Trajectory) -> StepBounds:
         q = np.stack([joint_values(self.robot, traj.Q, self.robot.planned[i]) for i in self.limited], 1) \
@@ -240,7 +246,8 @@ class Method(ABC):
                           self.defect_weight * np.tile(self.row_weight, self.m),
                           relax_weight=RELAX_WEIGHT / self.K1 if self.relax else None,
                           prescribed=self.prescribed.linearize(traj, self.defect_weight)
-                          if self.prescribed else None)
+                          if self.prescribed else None,
+                          tipover=self.tipover.linearize(traj, self.defect_weight) if self.tipover else None)
 
     # -- what a method provides ------------------------------------------------------------
 
@@ -273,6 +280,9 @@ class Method(ABC):
         if self.prescribed:  # the prescribed joints' lines curve too
             bounds = replace(bounds, prescribed=self.prescribed.corrected(bounds.prescribed, self.layout,
                                                                           step.x, step.candidate))
+        if self.tipover:  # and the ZMP's rows
+            bounds = replace(bounds, tipover=self.tipover.corrected(bounds.tipover, self.layout, step.x,
+                                                                    step.candidate))
         program, expand = self.subproblem(traj, soc_lin, bounds, radius)
         best = step
         for anchored in (False, True):

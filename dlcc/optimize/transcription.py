@@ -16,7 +16,8 @@ variable is a step from the current iterate:
 with ``dX_j = (dq_j, dqd_j)`` of the planned joints, ``e`` the end-state slack of eq 32-33 and
 ``nu+ - nu-`` a virtual control on each defect row: it keeps the LP feasible from an infeasible
 iterate and is penalized in the objective, so it vanishes once the dynamics can be met. After
-them come the diagnosis's relaxations ``sigma`` and the prescribed joints' ``s`` (:mod:`.prescribed`).
+them come the diagnosis's relaxations ``sigma``, the prescribed joints' ``s`` (:mod:`.prescribed`)
+and the ZMP rows' relaxations (:mod:`.tipover`).
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ from ..dynamics import Dynamics
 from ..kinematics import set_joint
 from .lp import LP, RowBlocks
 from .prescribed import PrescribedLinearization, prescribed_rows
+from .tipover import TipOverLinearization, tipover_rows
 from ..trajectory import Trajectory
 
 from ..task import TRANSCRIPTIONS  # noqa: F401  (re-exported: the transcriptions built here)
@@ -45,6 +47,7 @@ class Layout:
     tau_knots: int  # knots that carry a torque: m (Euler) or m+1 (trapezoidal)
     relax: int = 0  # torque-bound relaxations sigma (one per planned joint) when diagnosing
     slack: int = 0  # relaxations s of the prescribed joints' lines (one per torque knot and joint)
+    tip: int = 0    # relaxations of the ZMP's rows (one per torque knot and support edge, optimize.tipover)
     end_rows: int = 0  # rows of the end conditions (endpoints.EndConditions); 0: the goal state's 2n
 
     @property
@@ -88,8 +91,12 @@ class Layout:
         return self.sigma + self.relax
 
     @property
-    def size(self):
+    def zeta(self):
         return self.rho + self.slack
+
+    @property
+    def size(self):
+        return self.zeta + self.tip
 
     def unpack(self, x):
         """Split an LP vector into (dq, dv, dtau, dm, e, nu) with knot-major shapes."""
@@ -392,6 +399,7 @@ class StepBounds:
     prescribed: PrescribedLinearization | None = None  # the bounded prescribed joints' lines
     lined: np.ndarray | None = None  # planned slots bounded by their own joint's line; None: all
     rows: tuple = ((), ())    # further (eq, ineq) row blocks (rows, cols, vals, rhs), e.g. optimize.wheels
+    tipover: TipOverLinearization | None = None  # the ZMP's rows in the support polygon
 
 
 def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: float) -> LP:
@@ -502,6 +510,12 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
         blocks, (cols, cost) = prescribed_rows(layout, bounds.prescribed, radius * bounds.scale)
         for block in blocks:
             ineq.add(*block)
+        c[cols] = cost
+
+    # The ZMP in the support polygon shrunk by the margin, each row with its priced relaxation.
+    if bounds.tipover is not None:
+        block, (cols, cost) = tipover_rows(layout, bounds.tipover)
+        ineq.add(*block)
         c[cols] = cost
     return LP.assemble(c, eq, ineq)
 
