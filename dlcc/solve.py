@@ -191,8 +191,34 @@ def _wheel_columns(problem: Problem, table: dict, Q, V, U, mass) -> dict:
     return table
 
 
+def _zmp_columns(problem: Problem, table: dict, Q, V, A, mass) -> dict:
+    """The ZMP in the root frame and its margin in the support polygon at the knots (tip-over on)."""
+    if problem.support is None:
+        return table
+    from .tipover import zmp
+
+    P = zmp(problem.dynamics, Q, V, A, mass, problem.support.z)
+    table["zmp_x"], table["zmp_y"], table["zmp_margin"] = P[:, 0], P[:, 1], problem.support.margins(P)
+    return table
+
+
 def trajectory_table(problem: Problem, traj: Trajectory) -> dict:
     """Columns of trajectory.csv: time, joint positions, velocities, torques and bounds, paths."""
+    return _zmp_columns(problem, _trajectory_table(problem, traj), *_knot_motion(problem, traj))
+
+
+def _knot_motion(problem: Problem, traj: Trajectory):
+    """Q, V, A (all joints) and the payload at the knots; Euler's last knot at rest."""
+    robot, dyn = problem.robot, problem.dynamics
+    K = len(traj.tau)
+    f = dyn.accelerations(traj.Q[:K], traj.V[:K], traj.tau, problem.profile_a[:K], traj.mass)
+    A = np.zeros_like(traj.V)
+    A[:K, robot.vp] = f
+    A[:, robot.vr] = problem.profile_a
+    return traj.Q, traj.V, A, traj.mass
+
+
+def _trajectory_table(problem: Problem, traj: Trajectory) -> dict:
     robot, dyn = problem.robot, problem.dynamics
     K = len(traj.tau)
     f = dyn.accelerations(traj.Q[:K], traj.V[:K], traj.tau, problem.profile_a[:K], traj.mass)
@@ -219,6 +245,6 @@ def initial_table(problem: Problem, guess) -> dict:
     if problem.robot.drive is not None:
         U = problem.dynamics.inputs(traj.Q, traj.V, guess.accelerations, guess.payload)[0]
         table = _wheel_columns(problem, table, traj.Q, traj.V, U, guess.payload)
-    return table
+    return _zmp_columns(problem, table, traj.Q, traj.V, guess.accelerations, guess.payload)
 
 

@@ -33,6 +33,7 @@ DRIFT_TOLERANCE = 1e-3       # m or rad: the intervals' misses of the next knot,
 DRIFT_RATE_TOLERANCE = 1e-2  # m/s or rad/s, the same for the velocities
 UNSTABLE_GROWTH = 1e3        # open-loop error growth over the motion beyond which the arm is called unstable
 SLIP_TOLERANCE = 1e-6        # m/s: a wheel's contact point sliding across or along its heading
+ZMP_TOLERANCE = 1e-3         # m: how far the ZMP may come closer to the support polygon's edge than the margin
 
 
 def problem_of(result: Result) -> Problem:
@@ -188,6 +189,9 @@ def resimulate(result: Result, problem: Problem) -> dict:
     growth = _open_loop_growth(result, problem)
     if robot.drive is not None:
         flown.update(_rolling_check(problem, times, states[:, :n] + _start(result, problem), states[:, n:]))
+    if problem.support is not None:
+        flown.update(_tipover_check(problem, mass, times, states[:, :n] + _start(result, problem), states[:, n:],
+                                    rates[:, n:]))
     return {
         "integrator": f"DOP853 rtol={RTOL:g} atol={ATOL:g}, interval by interval",
         "function_evaluations": int(evaluations),
@@ -224,6 +228,23 @@ def _rolling_check(problem: Problem, s, q_p, v_p) -> dict:
             "rolling_error": {"max_m_s": float(roll.max()),
                               "wheel": robot.drive.wheels[int(np.unravel_index(np.argmax(roll), roll.shape)[1])]},
             "axle_lateral_velocity_max_m_s": float(np.abs(robot.drive.slip(Q, V)).max())}
+
+
+def _tipover_check(problem: Problem, mass: float, s, q_p, v_p, a_p) -> dict:
+    """The ZMP's margin in the support polygon along a sampled motion (:mod:`dlcc.tipover`)."""
+    from .tipover import zmp
+
+    robot, support = problem.robot, problem.support
+    motion = _Motion(problem)
+    qr, vr, ar = motion.prescribed(s)
+    Q = np.array([motion.configuration(q_p[k] - q_p[0], qr[k]) for k in range(len(s))])
+    V, A = np.zeros((len(s), robot.model.nv)), np.zeros((len(s), robot.model.nv))
+    V[:, robot.vp], V[:, robot.vr], A[:, robot.vp], A[:, robot.vr] = v_p, vr, a_p, ar
+    P = zmp(problem.dynamics, Q, V, A, mass, support.z)
+    margin = support.margins(P)
+    k = int(np.argmin(margin))
+    return {"zmp_margin": {"min_m": float(margin[k]), "time_s": float(s[k]), "zmp_m": P[k].tolist(),
+                           "required_m": support.margin}}
 
 
 def _open_loop_growth(result: Result, problem: Problem) -> float:
@@ -324,6 +345,11 @@ def failed_checks(v: dict) -> list[str]:
         if key in v and v[key]["max_m_s"] > SLIP_TOLERANCE:
             failed.append(f"wheels: the {v[key]['wheel']} contact {what} at up to {v[key]['max_m_s']:.3g} m/s "
                           f"(tolerance {SLIP_TOLERANCE:g} m/s)")
+    if "zmp_margin" in v and v["zmp_margin"]["min_m"] < v["zmp_margin"]["required_m"] - ZMP_TOLERANCE:
+        z = v["zmp_margin"]
+        failed.append(f"tip-over: the ZMP comes within {z['min_m'] * 1e3:.2f} mm of the support polygon's edge at "
+                      f"t = {z['time_s']:.3f} s (margin {z['required_m'] * 1e3:g} mm, tolerance "
+                      f"{ZMP_TOLERANCE * 1e3:g} mm)")
     drift, rate = v["interval_position_drift"], v["interval_velocity_drift"]
     if drift > DRIFT_TOLERANCE or rate > DRIFT_RATE_TOLERANCE:
         failed.append(f"dynamics: the torques do not produce the returned knots; each interval's flow misses the "
@@ -339,6 +365,8 @@ def excess(v: dict) -> float:
               v["joint_limit_violation"]["max"] / LIMIT_TOLERANCE,
               v["interval_position_drift"] / DRIFT_TOLERANCE, v["interval_velocity_drift"] / DRIFT_RATE_TOLERANCE]
     ratios += [v[key]["max_m_s"] / SLIP_TOLERANCE for key in ("slip_velocity", "rolling_error") if key in v]
+    if "zmp_margin" in v:
+        ratios.append(max(v["zmp_margin"]["required_m"] - v["zmp_margin"]["min_m"], 0.0) / ZMP_TOLERANCE)
     return float(max(ratios))
 
 
@@ -369,6 +397,9 @@ def summary(v: dict) -> str:
             f"verification: along the motion the torques produce, {torque}; {limits}\n"
             + (f"verification: wheels: contact slip at most {v['slip_velocity']['max_m_s']:.2e} m/s, rolling error "
                f"at most {v['rolling_error']['max_m_s']:.2e} m/s\n" if "slip_velocity" in v else "")
+            + (f"verification: tip-over: the ZMP stays at least {v['zmp_margin']['min_m'] * 1e3:.2f} mm inside the "
+               f"support polygon (t = {v['zmp_margin']['time_s']:.3f} s; margin required "
+               f"{v['zmp_margin']['required_m'] * 1e3:g} mm)\n" if "zmp_margin" in v else "")
             + (f"verification failed: {'; '.join(failed_checks(v))}" if failed_checks(v) else
                "verification passed: the torques drive the robot along the returned knots within its "
                "torque-speed lines and joint limits"))

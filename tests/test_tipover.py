@@ -103,3 +103,52 @@ def test_zmp_rows_match_finite_differences():
         assert np.allclose(num, lin.dtau[:, :, i], atol=1e-5)
     num = (tip.violation(replace(traj, mass=4.0 + eps)) - tip.violation(replace(traj, mass=4.0 - eps))) / (2 * eps)
     assert np.allclose(num, lin.dm, atol=1e-5)
+
+
+MAST = MODELS / "diff_cart_mast.urdf"
+
+
+def test_tipover_binds_on_a_tall_mast(tmp_path):
+    """A load 1 m up a mast, driven 1 m in 2 s: without tip-over the wheels decide (about
+    2*K1/r * T^2/(4d) - M = 80 kg); braking then pitches the ZMP past the axle's edge. With a 2 cm
+    margin the cart carries less, the tightest margin along the re-simulated motion is 2 cm to 1 mm,
+    and the result reports the ZMP at the knots."""
+    free = solve(str(MAST), write_task(tmp_path, cart_task(time=2.0, knots=30, frame="mast_top"), "free.yaml"),
+                 log=None)
+    tipped = solve(str(MAST), write_task(tmp_path, cart_task(time=2.0, knots=30, frame="mast_top",
+                                                             tipover={"margin": 0.02}), "tip.yaml"), log=None)
+    assert free.converged and free.verified and tipped.converged and tipped.verified, tipped.message
+    assert "zmp_margin" not in free.verification
+    assert free.payload_kg == pytest.approx(80.0, rel=0.01)
+    assert tipped.payload_kg < free.payload_kg - 5.0
+    z = tipped.verification["zmp_margin"]
+    assert z["required_m"] == 0.02 and z["min_m"] == pytest.approx(0.02, abs=1e-3)
+    assert min(tipped.trajectory["zmp_margin"]) == pytest.approx(0.02, abs=1e-4)
+    assert tipped.problem["base"]["tipover"] == {"margin": 0.02}
+
+
+def test_verification_fails_below_the_margin(tmp_path):
+    """The same motion checked against a larger margin than it was solved for fails verification."""
+    from dlcc.verify import failed_checks
+
+    v = {"zmp_margin": {"min_m": 0.015, "required_m": 0.02, "time_s": 1.0, "zmp_m": [0, 0]},
+         "torque_violation": {"percent_of_K1": 0.0, "joint": "x", "time_s": 0.0, "max": 0.0},
+         "joint_limit_violation": {"max": 0.0}, "interval_position_drift": 0.0, "interval_velocity_drift": 0.0}
+    assert any(c.startswith("tip-over") for c in failed_checks(v))
+    v["zmp_margin"]["min_m"] = 0.0195
+    assert failed_checks(v) == []
+
+
+def test_tipover_inputs():
+    """base.tipover is checked: a margin that leaves no room, a fixed base, a support given by points."""
+    from dlcc.errors import InputError
+
+    with pytest.raises(InputError, match="no room"):
+        cart_problem(tipover={"margin": 0.2})
+    with pytest.raises(InputError, match="fixed base"):
+        from dlcc.base import parse_base
+
+        parse_base({"kind": "fixed", "tipover": {"margin": 0.01}}, lambda v, where: float(v))
+    problem = cart_problem(tipover={"margin": 0.0, "support": [[0.1, 0.1], [-0.1, 0.1], [-0.1, -0.1], [0.1, -0.1]]})
+    assert len(problem.support.vertices) == 4
+    assert problem.support.margins(np.zeros(2)) == pytest.approx(0.1)

@@ -47,8 +47,8 @@ class Layout:
     tau_knots: int  # knots that carry a torque: m (Euler) or m+1 (trapezoidal)
     relax: int = 0  # torque-bound relaxations sigma (one per planned joint) when diagnosing
     slack: int = 0  # relaxations s of the prescribed joints' lines (one per torque knot and joint)
-    tip: int = 0    # relaxations of the ZMP's rows (one per torque knot and support edge, optimize.tipover)
     end_rows: int = 0  # rows of the end conditions (endpoints.EndConditions); 0: the goal state's 2n
+    tip: int = 0    # relaxations of the ZMP's rows (one per torque knot and support edge, optimize.tipover)
 
     @property
     def nx(self):
