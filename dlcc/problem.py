@@ -387,4 +387,6 @@ def task_from_description(desc: dict) -> Task:
     }
     if desc.get("base", {}).get("kind", "fixed") != "fixed":
         raw["base"] = desc["base"]
+        wheels = desc["base"].get("wheels") or ()  # they drive the base: held by the drive, not locked
+        raw["joints"]["locked"] = {n: v for n, v in raw["joints"]["locked"].items() if n not in wheels}
     return parse_task(raw, "result.json problem")

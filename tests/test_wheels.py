@@ -1,5 +1,7 @@
 """Wheeled bases: the differential drive's geometry, its constrained dynamics, and solves with known answers."""
 
+import json
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -152,3 +154,19 @@ def test_scene_moves_the_base(tmp_path):
     x = model.joints[model.getJointId("base_x")].idx_q
     assert q[0, x] == pytest.approx(0.0) and q[1, x] == pytest.approx(1.0)
     assert {"base_x", "base_y", "payload_x"} <= set(result.trajectory)
+
+
+def test_dlcc_verify_reads_a_wheeled_result(tmp_path, capsys):
+    """`dlcc verify DIR` rebuilds a differential-drive result from result.json alone (the wheels are the
+    drive's, not held joints) and reaches the solve's own verdict and slip figure."""
+    from dlcc.cli import main
+
+    out = tmp_path / "out"
+    task = write_task(tmp_path, cart_task((1.0, 0.0, 0.0), time=1.0, knots=20))
+    assert main(["solve", str(CART), str(task), "--out", str(out), "--quiet", "--no-plots", "--no-html"]) in (0, 1)
+    solved = json.loads((out / "result.json").read_text())
+    capsys.readouterr()
+    code = main(["verify", str(out)])
+    text = capsys.readouterr().out
+    assert code == (0 if solved["verified"] else 1)
+    assert f"contact slip at most {solved['verification']['slip_velocity']['max_m_s']:.2e} m/s" in text
