@@ -204,27 +204,24 @@ def _zmp_columns(problem: Problem, table: dict, Q, V, A, mass) -> dict:
 
 def trajectory_table(problem: Problem, traj: Trajectory) -> dict:
     """Columns of trajectory.csv: time, joint positions, velocities, torques and bounds, paths."""
-    return _zmp_columns(problem, _trajectory_table(problem, traj), *_knot_motion(problem, traj))
+    A = _knot_accelerations(problem, traj)
+    return _zmp_columns(problem, _trajectory_table(problem, traj, A), traj.Q, traj.V, A, traj.mass)
 
 
-def _knot_motion(problem: Problem, traj: Trajectory):
-    """Q, V, A (all joints) and the payload at the knots; Euler's last knot at rest."""
+def _knot_accelerations(problem: Problem, traj: Trajectory) -> np.ndarray:
+    """Accelerations of all joints at the knots (forward dynamics of the planned ones); Euler's last
+    knot at rest."""
+    robot, K = problem.robot, len(traj.tau)
+    A = np.zeros_like(traj.V)
+    A[:K, robot.vp] = problem.dynamics.accelerations(traj.Q[:K], traj.V[:K], traj.tau, problem.profile_a[:K],
+                                                     traj.mass)
+    A[:, robot.vr] = problem.profile_a
+    return A
+
+
+def _trajectory_table(problem: Problem, traj: Trajectory, A: np.ndarray) -> dict:
     robot, dyn = problem.robot, problem.dynamics
     K = len(traj.tau)
-    f = dyn.accelerations(traj.Q[:K], traj.V[:K], traj.tau, problem.profile_a[:K], traj.mass)
-    A = np.zeros_like(traj.V)
-    A[:K, robot.vp] = f
-    A[:, robot.vr] = problem.profile_a
-    return traj.Q, traj.V, A, traj.mass
-
-
-def _trajectory_table(problem: Problem, traj: Trajectory) -> dict:
-    robot, dyn = problem.robot, problem.dynamics
-    K = len(traj.tau)
-    f = dyn.accelerations(traj.Q[:K], traj.V[:K], traj.tau, problem.profile_a[:K], traj.mass)
-    A = np.zeros_like(traj.V)
-    A[:K, robot.vp] = f
-    A[:, robot.vr] = problem.profile_a
     tau = dyn.inverse_dynamics(traj.Q, traj.V, A, traj.mass)
     if robot.drive is not None:  # the wheels' torques sit in the base's slots
         U = traj.tau if K == len(traj.Q) else \

@@ -103,9 +103,6 @@ class WheeledDynamics(Dynamics):
         X = np.linalg.solve(K, rhs)[:, :n]
         return a, X[:, :, :n], X[:, :, n: 2 * n], X[:, :, 2 * n: 3 * n], X[:, :, -1]
 
-    def _acceleration_jacobians(self, Q, V, f, A_r, rows):  # pragma: no cover - refused at load
-        raise NotImplementedError("prescribed joints on a wheeled base")
-
     # -- what the lines bound --------------------------------------------------------------
 
     def inputs(self, Q, V, A, m):

@@ -44,6 +44,29 @@ class RowBlocks:
         return cat(self.rows, np.int64), cat(self.cols, np.int64), cat(self.vals, float), cat(self.rhs, float)
 
 
+def knot_rows(layout, j, k, dX, dtau, dm, slack0: int):
+    """One LP row per (knot ``j``, row ``k``) of a quantity linearized at the torque knots, on the
+    knot's state and torques, the payload, and its own relaxation ``s`` at ``slack0 + j*R + k``
+    (``R = dX.shape[1]``), coefficient -1.
+
+    Args:
+        dX, dtau, dm: The quantity's Jacobians (K, R, 2n), (K, R, n), (K, R).
+
+    Returns:
+        (rows, cols, slope): local row indices, columns and the coefficients without the relaxation's,
+        which come last in ``cols`` (one per row).
+    """
+    nx, n, R = dX.shape[2], dtau.shape[2], dX.shape[1]
+    count = len(j)
+    row = np.arange(count)
+    xcols = layout.X + j[:, None] * nx + np.arange(nx)
+    tcols = layout.tau + j[:, None] * n + np.arange(n)
+    rows = np.concatenate([np.repeat(row, nx), np.repeat(row, n), row, row])
+    cols = np.concatenate([xcols.ravel(), tcols.ravel(), np.full(count, layout.mass), slack0 + j * R + k])
+    slope = np.concatenate([dX[j, k].ravel(), dtau[j, k].ravel(), dm[j, k]])
+    return rows, cols, slope
+
+
 @dataclass
 class LP:
     """A built LP: objective ``c``, constraint matrix ``A`` (CSC), ``b``, cone sizes; with ``P``

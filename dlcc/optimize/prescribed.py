@@ -23,6 +23,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..trajectory import Trajectory
+from .lp import knot_rows
 
 TOLERANCE = 1e-6  # fraction of K1 a prescribed torque may pass its line at a knot and still meet it
 
@@ -135,15 +136,8 @@ def prescribed_rows(layout, lin: PrescribedLinearization, reach=None):
         span = (np.abs(lin.dX) * sX).sum(2) + (np.abs(lin.dtau) * sT).sum(2) + np.abs(lin.dm) * reach[layout.mass]
         keep = np.abs(lin.line) + span >= (1.0 - 1e-6) * lin.K1
     j, k = np.nonzero(keep)  # knot and joint of each kept row
-    count = len(j)
-    row = np.arange(count)
-    xcols = layout.X + j[:, None] * nx + np.arange(nx)
-    tcols = layout.tau + j[:, None] * n + np.arange(n)
-    scols = layout.rho + j * r + k
-    rows = np.concatenate([np.repeat(row, nx), np.repeat(row, n), row, row])
-    cols = np.concatenate([xcols.ravel(), tcols.ravel(), np.full(count, layout.mass), scols])
-    slope = np.concatenate([lin.dX[j, k].ravel(), lin.dtau[j, k].ravel(), lin.dm[j, k]])
-    relax = -np.ones(count)
+    rows, cols, slope = knot_rows(layout, j, k, lin.dX, lin.dtau, lin.dm, layout.rho)
+    relax = -np.ones(len(j))
     K1, line = lin.K1[k], lin.line[j, k]
     blocks = [(rows, cols, np.r_[slope, relax], K1 - line),      # eq 36
               (rows, cols, np.r_[-slope, relax], K1 + line)]     # eq 37

@@ -22,6 +22,7 @@ import pinocchio as pin
 
 from ..tipover import zmp
 from ..trajectory import Trajectory
+from .lp import knot_rows
 
 TOLERANCE = 1e-5   # m: how far the ZMP may pass the shrunk polygon at a knot and still meet it
 STEP = 1e-6        # central-difference step on q, qd, qdd (rad, m, per s, per s^2) and m_L (kg)
@@ -149,18 +150,10 @@ def tipover_rows(layout, lin: TipOverLinearization):
     Returns:
         ``(rows, cols, vals, rhs)`` with local row indices, and ``(cols, cost)`` of the objective on ``s``.
     """
-    K, E, nx = lin.dX.shape
-    n = lin.dtau.shape[2]
+    K, E = lin.dX.shape[:2]
     j, k = np.meshgrid(np.arange(K), np.arange(E), indexing="ij")
     j, k = j.ravel(), k.ravel()
-    count = len(j)
-    row = np.arange(count)
-    xcols = layout.X + j[:, None] * nx + np.arange(nx)
-    tcols = layout.tau + j[:, None] * n + np.arange(n)
-    scols = layout.zeta + j * E + k
-    rows = np.concatenate([np.repeat(row, nx), np.repeat(row, n), row, row])
-    cols = np.concatenate([xcols.ravel(), tcols.ravel(), np.full(count, layout.mass), scols])
-    vals = np.concatenate([lin.dX[j, k].ravel(), lin.dtau[j, k].ravel(), lin.dm[j, k], -np.ones(count)])
-    block = (rows, cols, vals, -lin.value[j, k])
+    rows, cols, slope = knot_rows(layout, j, k, lin.dX, lin.dtau, lin.dm, layout.zeta)
+    block = (rows, cols, np.r_[slope, -np.ones(len(j))], -lin.value[j, k])
     every = layout.zeta + np.arange(K * E)
     return block, (every, np.full(K * E, lin.weight))
