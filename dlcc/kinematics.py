@@ -170,13 +170,6 @@ def pose_ik(robot: Robot, q: np.ndarray, target: PoseTarget, iterations: int = 5
 IK_RESTARTS = 30  # random starts of a free end's IK when the guess does not reach the pose
 
 
-def _masked_difference(robot: Robot, q0: np.ndarray, q1: np.ndarray, keep) -> np.ndarray:
-    """``q1 - q0`` in the tangent space, zero on the coordinates ``keep``."""
-    d = pin.difference(robot.model, q0, q1)
-    d[keep] = 0.0
-    return d
-
-
 def _solve_free_endpoint(robot: Robot, q: np.ndarray, end: Endpoint, where: str) -> np.ndarray:
     """The IK guess of a free end: the pose reached with the least joint motion from ``q``."""
     target = PoseTarget(end.position, end.orientation)
@@ -187,11 +180,12 @@ def _solve_free_endpoint(robot: Robot, q: np.ndarray, end: Endpoint, where: str)
     guess = q
     q, miss = pose_ik(robot, guess, target)
     if miss > 1e-8:  # stuck from the guess (a joint limit, a fold): restart, keep what lands nearest
-        rng = np.random.default_rng(0)
+        rng = np.random.default_rng(0)  # seeded: the same task gives the same restarts
+        ranges = np.array([robot.limits.get(n, (-np.pi, np.pi)) for n in robot.planned])
         for _ in range(IK_RESTARTS):
-            start = pin.randomConfiguration(robot.model)
-            keep = np.setdiff1d(np.arange(robot.model.nv), robot.vp)  # locked, prescribed: as given
-            start = pin.integrate(robot.model, guess, _masked_difference(robot, guess, start, keep))
+            start = guess.copy()  # locked and prescribed joints as given, the planned ones drawn
+            for n, value in zip(robot.planned, rng.uniform(ranges[:, 0], ranges[:, 1])):
+                set_joint(robot, start, n, value)
             other, other_miss = pose_ik(robot, start, target)
             if other_miss <= 1e-8 and (miss > 1e-8 or np.linalg.norm(pin.difference(robot.model, guess, other))
                                        < np.linalg.norm(pin.difference(robot.model, guess, q))):

@@ -12,8 +12,12 @@ import math
 import operator
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .errors import InputError, read_user_text
+
+if TYPE_CHECKING:
+    from .base import BaseSpec
 
 AXES = ("x", "y", "z")
 PROFILES = ("quintic", "cubic")
@@ -104,7 +108,7 @@ class Task:
     max_knots: int | None = None   # knot cap of the refinement of a result that does not verify
     description: str = ""
     source: str = ""
-    base: "BaseSpec | None" = None  # dlcc.base.BaseSpec; None: fixed
+    base: BaseSpec | None = None  # the mobile base; None: fixed
 
 
 _OPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,

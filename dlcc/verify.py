@@ -61,6 +61,16 @@ class _Motion:
             set_joint(robot, q, n, qr[k])
         return q
 
+    def sampled(self, s, q_p, v_p, a_p):
+        """Configurations, rates and accelerations (len(s), nq or nv) of all moving joints at times
+        ``s``, the planned joints' values given there, the prescribed ones on their profile."""
+        robot = self.robot
+        qr, vr, ar = self.prescribed(s)
+        Q = np.array([self.configuration(q_p[k] - q_p[0], qr[k]) for k in range(len(s))])
+        V, A = np.zeros((len(s), robot.model.nv)), np.zeros((len(s), robot.model.nv))
+        V[:, robot.vp], V[:, robot.vr], A[:, robot.vp], A[:, robot.vr] = v_p, vr, a_p, ar
+        return Q, V, A
+
 
 def _torque_function(result: Result, problem: Problem):
     """The returned planned torques at any time (scalar or array): held over each interval for
@@ -180,18 +190,18 @@ def resimulate(result: Result, problem: Problem) -> dict:
         states.append(own.sol(s).T)
     times, states = np.concatenate(times + [t[-1:]]), np.vstack(states + [X[-1:]])
     rates = rhs.many(times, states)
-    flown = _bounds_check(problem, mass, times, states[:, :n] + _start(result, problem), states[:, n:],
-                          rates[:, n:])
+    q_p = states[:, :n] + _start(result, problem)
+    sampled = motion.sampled(times, q_p, states[:, n:], rates[:, n:])
+    flown = _bounds_check(problem, mass, times, q_p, *sampled)
     qr, _, _ = (a[0] for a in motion.prescribed(np.array([t[-1]])))
     q_end = motion.configuration(y[:n], qr)
     dq = pin.difference(robot.model, problem.q_goal, q_end)[robot.vp]
     ee = payload_position(robot, q_end) - payload_position(robot, problem.q_goal)
     growth = _open_loop_growth(result, problem)
     if robot.drive is not None:
-        flown.update(_rolling_check(problem, times, states[:, :n] + _start(result, problem), states[:, n:]))
+        flown.update(_rolling_check(problem, times, *sampled[:2]))
     if problem.support is not None:
-        flown.update(_tipover_check(problem, mass, times, states[:, :n] + _start(result, problem), states[:, n:],
-                                    rates[:, n:]))
+        flown.update(_tipover_check(problem, mass, times, *sampled))
     return {
         "integrator": f"DOP853 rtol={RTOL:g} atol={ATOL:g}, interval by interval",
         "function_evaluations": int(evaluations),
@@ -211,16 +221,11 @@ def resimulate(result: Result, problem: Problem) -> dict:
     }
 
 
-def _rolling_check(problem: Problem, s, q_p, v_p) -> dict:
+def _rolling_check(problem: Problem, s, Q, V) -> dict:
     """Slip and rolling error of the wheels along a sampled motion (:func:`dlcc.base.contact_velocities`)."""
     from .base import contact_velocities
 
     robot = problem.robot
-    motion = _Motion(problem)
-    qr = motion.prescribed(s)[0]
-    Q = np.array([motion.configuration(q_p[k] - q_p[0], qr[k]) for k in range(len(s))])
-    V = np.zeros((len(s), robot.model.nv))
-    V[:, robot.vp] = v_p
     c = contact_velocities(robot, Q, V)
     slip, roll = np.abs(c["slip_m_s"]), np.abs(c["rolling_m_s"])
     k, w = np.unravel_index(np.argmax(slip), slip.shape)
@@ -230,16 +235,11 @@ def _rolling_check(problem: Problem, s, q_p, v_p) -> dict:
             "axle_lateral_velocity_max_m_s": float(np.abs(robot.drive.slip(Q, V)).max())}
 
 
-def _tipover_check(problem: Problem, mass: float, s, q_p, v_p, a_p) -> dict:
+def _tipover_check(problem: Problem, mass: float, s, Q, V, A) -> dict:
     """The ZMP's margin in the support polygon along a sampled motion (:mod:`dlcc.tipover`)."""
     from .tipover import zmp
 
-    robot, support = problem.robot, problem.support
-    motion = _Motion(problem)
-    qr, vr, ar = motion.prescribed(s)
-    Q = np.array([motion.configuration(q_p[k] - q_p[0], qr[k]) for k in range(len(s))])
-    V, A = np.zeros((len(s), robot.model.nv)), np.zeros((len(s), robot.model.nv))
-    V[:, robot.vp], V[:, robot.vr], A[:, robot.vp], A[:, robot.vr] = v_p, vr, a_p, ar
+    support = problem.support
     P = zmp(problem.dynamics, Q, V, A, mass, support.z)
     margin = support.margins(P)
     k = int(np.argmin(margin))
@@ -269,17 +269,11 @@ def _start(result: Result, problem: Problem) -> np.ndarray:
     return np.array([result.trajectory[f"q_{n}"][0] for n in problem.robot.planned])
 
 
-def _bounds_check(problem: Problem, mass: float, s, q_p, v_p, a_p) -> dict:
-    """Inverse-dynamics torque of a sampled motion (planned q, qd, qdd at times ``s``) against the
-    torque-speed lines (eq 36-37), and its positions against the joint limits (eq 29)."""
+def _bounds_check(problem: Problem, mass: float, s, q_p, Q, V, A) -> dict:
+    """Inverse-dynamics torque of a sampled motion (at times ``s``; the planned joints' values ``q_p``,
+    all joints' Q, V, A from :meth:`_Motion.sampled`) against the torque-speed lines (eq 36-37), and
+    its positions against the joint limits (eq 29)."""
     robot, dyn = problem.robot, problem.dynamics
-    motion = _Motion(problem)
-    qr, vr, ar = motion.prescribed(s)
-    start = q_p[0]
-    Q = np.array([motion.configuration(q_p[k] - start, qr[k]) for k in range(len(s))])
-    V = np.zeros((len(s), robot.model.nv))
-    A = np.zeros_like(V)
-    V[:, robot.vp], V[:, robot.vr], A[:, robot.vp], A[:, robot.vr] = v_p, vr, a_p, ar
     names = problem.bounded  # every joint whose line the LP enforces: planned and bounded prescribed
     if robot.drive is not None:  # the wheels in the slots of base_x and base_y; base_yaw's is unused
         names = [n for n in names if n != "base_yaw"]
@@ -316,7 +310,9 @@ def interpolated_check(result: Result, problem: Problem, samples: int = SAMPLES)
                                 np.column_stack([tr[f"qd_{n}"] for n in robot.planned]))
     inner = t[:-1, None] + np.diff(t)[:, None] * np.arange(samples)[None, :] / samples
     s = np.r_[inner.ravel(), t[-1]]
-    check = _bounds_check(problem, float(result.payload_kg), s, spline(s), spline(s, 1), spline(s, 2))
+    q_p = spline(s)
+    check = _bounds_check(problem, float(result.payload_kg), s, q_p,
+                          *_Motion(problem).sampled(s, q_p, spline(s, 1), spline(s, 2)))
     return {"interpolated_torque_violation": check["torque_violation"]}
 
 

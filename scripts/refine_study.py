@@ -53,7 +53,7 @@ def main() -> None:
         t0 = time.perf_counter()
         r = dlcc.solve(model, path, log=None, method=args.method, max_knots=args.max_knots)
         wall = time.perf_counter() - t0
-        first, last = r.refinement[0], r.refinement[-1]
+        first = r.refinement[0]
         row = {"task": name, "knots": first["knots"], "status_at_knots": first["status"],
                "verified_at_knots": first["verified"], "failed_at_knots": first["failed_checks"],
                "wall_at_knots_s": round(first["wall_time_s"], 2), "payload_at_knots_kg": round(first["payload_kg"], 4),
