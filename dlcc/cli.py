@@ -53,6 +53,21 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("dir", help="folder written by dlcc solve")
     g = sub.add_parser("plot", help="write the PNG figures of a result")
     g.add_argument("dir", help="folder written by dlcc solve")
+    w = sub.add_parser("sweep", help="solve a task over a grid of one or more of its fields")
+    w.add_argument("model", help="robot model: .urdf or .xacro")
+    w.add_argument("task", help="task YAML file (the point the sweep varies)")
+    w.add_argument("--vary", action="append", default=[], metavar="NAME=START:STOP:COUNT",
+                   help="a numeric task field by its dotted name (time, goal.position.x, actuators.track.K1, "
+                        "...) and its values, START:STOP:COUNT or A,B,C; repeat for a grid")
+    w.add_argument("--sweep", default=None, metavar="FILE", help="sweep YAML with the fields under 'vary:'")
+    w.add_argument("--out", default="dlcc_sweep", help="output folder (default: dlcc_sweep); run again to resume")
+    w.add_argument("--knots", type=int, default=None, help="override the task's number of knots m")
+    w.add_argument("--workers", type=int, default=None, help="local processes (default: one per core)")
+    w.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="run the points on the Dask cluster of this scheduler (the dask extra)")
+    w.add_argument("--no-warm-start", action="store_true",
+                   help="start every point from the task's guess, not from its nearest solved neighbour")
+    w.add_argument("--no-plots", action="store_true", help="do not write the PNG figures of the sweep")
     return p
 
 
@@ -90,6 +105,31 @@ def _solve(args) -> int:
 
         serve(out, open_browser=args.open)
     return result.exit_code
+
+
+def _sweep(args) -> int:
+    from .sweep.runner import TABLE_FILE, plan, run
+    from .sweep.spec import load_sweep, parse_vary
+
+    if args.knots is not None:
+        check_knots(args.knots, "--knots")
+    varies = [parse_vary(v) for v in args.vary] + (load_sweep(args.sweep) if args.sweep else [])
+    _writable_folder(Path(args.out))
+    sweep = plan(args.model, args.task, varies, Path(args.out), args.knots)
+    outcome = run(sweep, workers=args.workers, scheduler=args.scheduler, warm=not args.no_warm_start)
+    table = Path(args.out) / TABLE_FILE
+    if outcome.interrupted:
+        print(f"dlcc: sweep interrupted; {table} holds every point finished so far. Run the same command again "
+              "to solve the rest.", file=sys.stderr)
+        return 130
+    if not args.no_plots:
+        from .viz.sweep_plots import write_sweep_plots
+
+        for path in write_sweep_plots(Path(args.out)):
+            print(f"wrote {path}")
+    print(f"{outcome.solved} points solved, {outcome.skipped} already in the table, {outcome.failed} not "
+          f"converged, in {outcome.wall_time_s:.1f} s; wrote {table}")
+    return EXIT_OK
 
 
 def _writable_folder(out: Path) -> Path | None:
@@ -134,6 +174,8 @@ def main(argv=None) -> int:
     try:
         if args.command == "solve":
             return _solve(args)
+        if args.command == "sweep":
+            return _sweep(args)
         if args.command == "verify":
             return _verify(Path(args.dir))
         if args.command == "plot":

@@ -23,7 +23,7 @@ from .verify import record_verification, summary, verify
 
 def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: str | None = None,
           check: bool = True, formulation: str = "sparse", method: str = "qp",
-          max_knots: int | None = None) -> Result:
+          max_knots: int | None = None, seed: Result | None = None) -> Result:
     """Largest payload and its trajectory for ``task`` on the robot in ``model``.
 
     Args:
@@ -38,6 +38,8 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
             (the paper's LP per iteration); see :mod:`dlcc.optimize`.
         max_knots: Override the task's knot cap: a converged result that does not verify is solved
             again on twice the knots, from itself, up to this many (:mod:`dlcc.refine`).
+        seed: A related task's result (a neighbour in a sweep) whose motion and payload to start
+            from instead of the task's initial guess (:mod:`dlcc.warmstart`).
     """
     start = time.perf_counter()
     task = task if isinstance(task, Task) else load_task(task)
@@ -59,9 +61,18 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
         return Result(0.0, 0.0, None, capacity, False, "infeasible", message, [],
                       time.perf_counter() - start, described, diagnosis=diagnosis)
 
-    guess = initial_guess(problem)
-    kind = {"joint_quintic": "quintic rest-to-rest in joint space",
-            "cartesian_line": "straight Cartesian line, rest-to-rest"}[task.initial_guess]
+    guess, kind = None, None
+    if seed is not None:
+        from .warmstart import seed_guess
+
+        guess = seed_guess(problem, seed.trajectory, seed.payload_kg) if seed.trajectory else None
+        kind = "the neighbour's motion, retimed and blended onto the ends"
+        if guess is None:
+            say("warm start: the neighbour's trajectory does not fit this task; starting from the task's guess")
+    if guess is None:
+        guess = initial_guess(problem)
+        kind = {"joint_quintic": "quintic rest-to-rest in joint space",
+                "cartesian_line": "straight Cartesian line, rest-to-rest"}[task.initial_guess]
     if guess.violation:
         v = guess.violation
         say(f"initial guess: {kind} carries no payload: the {v['joint']} joint "

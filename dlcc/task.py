@@ -364,8 +364,8 @@ def parse_task(raw, source: str = "<task>") -> Task:
                 max_knots=max_knots, description=str(raw.get("description", "")), source=source)
 
 
-def load_task(path) -> Task:
-    """Read and validate a task YAML file."""
+def load_task_mapping(path) -> dict:
+    """Read a task YAML file as a mapping, unvalidated (sweeps vary its fields before validating)."""
     import yaml  # here, not at the top: the command line imports this module to parse arguments
 
     path = Path(path)
@@ -373,10 +373,14 @@ def load_task(path) -> Task:
         raise InputError(f'task file "{path}" does not exist; pass the path of a task YAML file.')
     text = read_user_text(path, "task", "YAML")
     try:
-        raw = yaml.safe_load(text)
+        return yaml.safe_load(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         raise InputError(f'task file "{path}" is not valid YAML{at}: '
                          f'{getattr(exc, "problem", exc)}. Fix the syntax (indentation, colons).') from None
-    return parse_task(raw, str(path))
+
+
+def load_task(path) -> Task:
+    """Read and validate a task YAML file."""
+    return parse_task(load_task_mapping(path), str(path))
