@@ -1,7 +1,13 @@
 """``dlcc solve | show | plot``: a thin layer over the Python API.
 
 Exit codes: 0 solved and converged; 1 a valid task that is infeasible or did not converge (with
-the diagnosis); 2 bad input (the message names the problem and the fix, no traceback).
+the diagnosis); 2 bad input (the message names the problem and the fix, no traceback); 130
+interrupted.
+
+Interrupting ``dlcc solve`` (Ctrl-C or SIGTERM) stops the iteration: the folder gets a complete
+result with status "interrupted" (the best payload found that meets the dynamics, not verified;
+no figures, no HTML page). A second Ctrl-C stops at once and writes nothing new. A folder holding
+result.json is always complete: the trajectory CSVs are written first, result.json last.
 """
 
 from __future__ import annotations
@@ -12,11 +18,12 @@ import sys
 import tempfile
 from pathlib import Path
 
+from . import interrupt
 from .errors import DlccError
 from .optimize import METHODS
 from .task import TRANSCRIPTIONS, check_knots
 
-EXIT_OK, EXIT_INFEASIBLE, EXIT_INPUT = 0, 1, 2
+EXIT_OK, EXIT_INFEASIBLE, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -63,18 +70,27 @@ def _solve(args) -> int:
         check_knots(args.knots, "--knots")
     if args.max_knots is not None:
         check_knots(args.max_knots, "--max-knots")
-    created = _writable_folder(Path(args.out))
     log = None if args.quiet else sys.stdout
+    created = None if Path(args.out).exists() else Path(args.out)
     try:
-        result = solve(args.model, args.task, log=log, knots=args.knots, transcription=args.transcription,
-                       formulation=args.formulation, method=args.method, max_knots=args.max_knots)
+        with interrupt.stop_on_signal():  # a first Ctrl-C or SIGTERM ends the iteration, a second stops at once
+            _writable_folder(Path(args.out))
+            result = solve(args.model, args.task, log=log, knots=args.knots, transcription=args.transcription,
+                           formulation=args.formulation, method=args.method, max_knots=args.max_knots)
+            if args.quiet and result.status != "interrupted":
+                print(result.message)
+            out = result.save(Path(args.out))
+            stopped = interrupt.requested()
     except BaseException:
-        if created and not any(created.iterdir()):
-            created.rmdir()  # bad input writes nothing
+        if created and created.is_dir() and not any(created.iterdir()):
+            created.rmdir()  # bad input or a second interrupt writes nothing
         raise
-    if args.quiet:
-        print(result.message)
-    out = result.save(Path(args.out))
+    if stopped:  # no figures, no page: the user asked to stop
+        if result.status == "interrupted":
+            print(f"dlcc: interrupted: wrote {out}/ (status interrupted, {result.payload_kg:.4f} kg, not verified)")
+        else:
+            print(f"dlcc: interrupted after the solve ended: wrote {out}/ ({result.status}; no figures, no HTML page)")
+        return result.exit_code
     if result.trajectory:
         if not args.no_plots:
             from .viz.plots import write_plots
@@ -156,7 +172,7 @@ def main(argv=None) -> int:
         return EXIT_INPUT
     except KeyboardInterrupt:
         print("dlcc: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
     except BrokenPipeError:  # the reader went away (``| head``): stop quietly
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return EXIT_INFEASIBLE

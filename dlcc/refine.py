@@ -17,6 +17,7 @@ from dataclasses import replace
 import numpy as np
 import pinocchio as pin
 
+from . import interrupt
 from .problem import Problem
 from .trajectory import Trajectory
 from .verify import excess
@@ -98,7 +99,8 @@ PROGRESS = 0.8  # a refinement must take the failed checks' excess below this sh
 
 def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambda *a: None):
     """Solve ``problem`` from ``initial``; while the result converges but does not verify, double
-    the knots (at most ``max_knots``) and solve again from the result interpolated onto them.
+    the knots (at most ``max_knots``) and solve again from the result interpolated onto them. A stop
+    request (:mod:`dlcc.interrupt`) starts no further solve: the result's status becomes "interrupted".
 
     Args:
         run: ``run(problem, seed) -> (Result, Trajectory)``: one solve and its verification.
@@ -120,6 +122,11 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
         first = len(iterations)
         iterations += [{**r, "iteration": first + k + 1, "knots": m} for k, r in enumerate(result.iterations)]
         if not (result.converged and result.verified is False) or m >= max_knots:
+            break
+        if interrupt.requested():  # a stop request: no further solve
+            result.status = "interrupted"
+            result.message += f". Interrupted before refining beyond m = {m}"
+            say(f"interrupted: not refining beyond m = {m}")
             break
         if len(history) > 1 and history[-1]["excess"] > PROGRESS * history[-2]["excess"]:
             say(f"refining from m = {history[-2]['knots']} to m = {m} did not bring the failed checks closer to "

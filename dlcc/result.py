@@ -12,9 +12,11 @@ from pathlib import Path
 
 import numpy as np
 
+from . import interrupt
 from .errors import InputError
 
 RESULT_FILE, TRAJECTORY_FILE, INITIAL_FILE = "result.json", "trajectory.csv", "initial_trajectory.csv"
+EXIT_INTERRUPTED = 130  # as a shell reports a command stopped by SIGINT
 
 
 @dataclass
@@ -24,7 +26,8 @@ class Result:
     Attributes:
         payload_kg: The largest payload found (0 when infeasible).
         status: "converged", "not_verified" (converged, but a verification check fails),
-            "infeasible" or "not_converged".
+            "infeasible", "not_converged" or "interrupted" (a stop was requested: the best payload
+            found that meets the dynamics, not verified; 0 and no trajectory if none).
         verified: Whether every check of :mod:`dlcc.verify` passes (None when not verified).
         failed_checks: The checks that fail, one sentence each.
         message: One paragraph: what was found, or the diagnosis.
@@ -56,7 +59,9 @@ class Result:
 
     @property
     def exit_code(self) -> int:
-        """0 only for a converged result that is not known to fail verification."""
+        """0 only for a converged result that is not known to fail verification; 130 interrupted."""
+        if self.status == "interrupted":
+            return EXIT_INTERRUPTED
         return 0 if self.converged and self.verified is not False else 1
 
     def summary(self) -> dict:
@@ -67,31 +72,55 @@ class Result:
         return {k: getattr(self, k) for k in keys}
 
     def save(self, out_dir) -> Path:
-        """Write result.json and the trajectory CSVs into ``out_dir``, each file atomically."""
+        """Write result.json and the trajectory CSVs into ``out_dir``: a folder holding result.json is
+        complete. Each file goes to a temporary one first; then an old result.json is removed, the
+        CSVs are renamed into place (a stale one removed) and result.json comes last."""
         out = Path(out_dir)
         if out.exists() and not out.is_dir():
             raise InputError(f'output path "{out}" exists and is not a folder; pass a folder for --out.')
         out.mkdir(parents=True, exist_ok=True)
-        write_atomic(out / RESULT_FILE, json.dumps(_plain(self.summary()), indent=2) + "\n")
-        if self.trajectory:
-            write_atomic(out / TRAJECTORY_FILE, table_csv(self.trajectory))
-        if self.initial_trajectory:
-            write_atomic(out / INITIAL_FILE, table_csv(self.initial_trajectory))
+        files = {TRAJECTORY_FILE: self.trajectory, INITIAL_FILE: self.initial_trajectory}
+        texts = {name: table_csv(table) for name, table in files.items() if table}
+        texts[RESULT_FILE] = json.dumps(_plain(self.summary()), indent=2) + "\n"
+        temps = {}
+        try:
+            for name, text in texts.items():
+                temps[name] = _write_temporary(out / name, text)
+            with interrupt.held():  # a second Ctrl-C waits until every file is in place
+                (out / RESULT_FILE).unlink(missing_ok=True)
+                for name in files:
+                    if name in temps:
+                        os.replace(temps.pop(name), out / name)
+                    else:
+                        (out / name).unlink(missing_ok=True)
+                os.replace(temps.pop(RESULT_FILE), out / RESULT_FILE)
+        finally:
+            for tmp in temps.values():
+                Path(tmp).unlink(missing_ok=True)
         return out
 
 
 def write_atomic(path: Path, text: str) -> None:
     """Write ``text`` to ``path`` through a temporary file and ``os.replace``."""
+    tmp = _write_temporary(path, text)
+    try:
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _write_temporary(path: Path, text: str) -> str:
+    """``text`` in a new hidden file beside ``path``; its name (removed again on failure)."""
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
     try:
         with os.fdopen(fd, "w", newline="") as f:
             f.write(text)
         os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
     except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+        Path(tmp).unlink(missing_ok=True)
         raise
+    return tmp
 
 
 def table_csv(table: dict) -> str:

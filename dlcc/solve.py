@@ -38,6 +38,10 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
             (the paper's LP per iteration); see :mod:`dlcc.optimize`.
         max_knots: Override the task's knot cap: a converged result that does not verify is solved
             again on twice the knots, from itself, up to this many (:mod:`dlcc.refine`).
+
+    Under :func:`dlcc.interrupt.stop_on_signal` a first SIGINT or SIGTERM ends the iteration: the
+    result's status is "interrupted", its payload the best found that meets the dynamics (0 and no
+    trajectory if none), not verified and not refined.
     """
     start = time.perf_counter()
     task = task if isinstance(task, Task) else load_task(task)
@@ -104,7 +108,13 @@ def _result(problem, optimizer, outcome, guess, capacity, described, initial, st
     wall = time.perf_counter() - start
     diagnosis = None
     count = len(outcome.iterations)
-    if outcome.converged:
+    if outcome.interrupted:  # no diagnosis and no verification: the user asked to stop
+        status = "interrupted"
+        message = (f"interrupted after {count} iterations; the best motion found that meets the dynamics and "
+                   f"the goal carries {traj.mass:.4f} kg (not verified)" if outcome.feasible else
+                   f"interrupted after {count} iterations, before any iterate met the dynamics and the goal: "
+                   "no payload and no trajectory")
+    elif outcome.converged:
         status = "converged"
         message = (f"payload {traj.mass:.4f} kg after {count} iterations ({outcome.reason}); initial guess "
                    f"{guess.payload:.4f} kg, static capacity {min(capacity.values()):.4f} kg")
@@ -130,8 +140,9 @@ def _result(problem, optimizer, outcome, guess, capacity, described, initial, st
         static_capacity_kg=capacity, converged=outcome.converged, status=status, message=message,
         iterations=[record_dict(r) for r in outcome.iterations], wall_time_s=wall, problem=described,
         lp={"rows": outcome.lp_size[0], "columns": outcome.lp_size[1], "nonzeros": outcome.lp_nnz},
-        diagnosis=diagnosis, trajectory=trajectory_table(problem, traj), initial_trajectory=initial)
-    if check and outcome.feasible:
+        diagnosis=diagnosis, trajectory=trajectory_table(problem, traj)
+        if outcome.feasible or not outcome.interrupted else {}, initial_trajectory=initial)
+    if check and outcome.feasible and not outcome.interrupted:
         record_verification(result, verify(result, problem))
         say(summary(result.verification))
         if result.converged and not result.verified:

@@ -24,6 +24,7 @@ import numpy as np
 import pinocchio as pin
 import scipy.sparse as sp
 
+from .. import interrupt
 from ..kinematics import joint_values
 from ..problem import Problem
 from ..trajectory import Trajectory
@@ -68,6 +69,7 @@ class Outcome:
     Attributes:
         trajectory: The last accepted iterate (converged) or the best one that meets the dynamics.
         feasible: Whether ``trajectory`` meets the dynamics and the goal (the payload it carries is real).
+        interrupted: A stop was requested (:mod:`dlcc.interrupt`) and the iteration ended early.
     """
 
     trajectory: Trajectory
@@ -78,6 +80,7 @@ class Outcome:
     lp_nnz: int = 0
     feasible: bool = False
     last: Trajectory | None = None
+    interrupted: bool = False
 
 
 HEADER = (" iter  payload[kg]   end err    defect     change   radius    ratio  step     LP status   LP[s]")
@@ -314,7 +317,8 @@ class Method(ABC):
         return replace(program, c=program.c - w * x, P=P)
 
     def run(self, initial: Trajectory, log=sys.stdout) -> Outcome:
-        """Iterate from ``initial`` until eq 47-49 hold, the trust region collapses, or the cap."""
+        """Iterate from ``initial`` until eq 47-49 hold, the trust region collapses, the cap, or a
+        stop request (:func:`dlcc.interrupt.requested`, read once per iteration)."""
         tol, task = self.task.tolerances, self.task
         self.defect_weight = self.initial_defect_weight
         traj = replace(initial, tau=initial.tau[: self.layout.tau_knots])
@@ -335,6 +339,9 @@ class Method(ABC):
                 print(_line(rec), file=log, flush=True)
 
         for it in range(1, task.max_iterations + 1):
+            if interrupt.requested():
+                out.reason, out.interrupted = "interrupted", True
+                break
             t1 = time.perf_counter()
             bounds = self.bounds(traj)
             program, expand = self.subproblem(traj, lin, bounds, radius)
