@@ -3,7 +3,10 @@
 ``dlcc.solve(model, task) -> Result`` computes the heaviest payload a robot carries between two
 rest states in a given time within its actuators' torque-speed lines, and the trajectory.
 
-``solve``, ``Result`` and ``load_result`` load on first use (PEP 562), so ``import dlcc`` and the
+``dlcc.min_time(model, task, kg)`` finds the shortest motion time that carries ``kg``; sweeps are
+``dlcc.sweep.runner.plan`` and ``run``.
+
+``solve``, ``min_time``, ``Result`` and ``load_result`` load on first use (PEP 562), so ``import dlcc`` and the
 command line's argument parsing do not import Pinocchio, SciPy or the solvers.
 """
 
@@ -12,10 +15,10 @@ import types
 
 from .errors import DlccError, InputError, SolverError
 
-__all__ = ["solve", "Result", "load_result", "DlccError", "InputError", "SolverError"]
+__all__ = ["solve", "min_time", "Result", "load_result", "DlccError", "InputError", "SolverError"]
 __version__ = "0.1.0"
 
-_LAZY = {"solve": "solve", "Result": "result", "load_result": "result"}  # name -> submodule
+_LAZY = {"solve": "solve", "min_time": "sweep.mintime", "Result": "result", "load_result": "result"}  # -> submodule
 
 
 def __getattr__(name):

@@ -75,6 +75,19 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--no-warm-start", action="store_true",
                    help="start every point from the task's guess, not from its nearest solved neighbour")
     w.add_argument("--no-plots", action="store_true", help="do not write the PNG figures of the sweep")
+    t = sub.add_parser("mintime", help="the shortest motion time for which a task carries a payload")
+    t.add_argument("model", help="robot model: .urdf or .xacro")
+    t.add_argument("task", help="task YAML file (its time is where the search starts)")
+    t.add_argument("--payload", type=float, required=True, metavar="KG", help="the load to carry [kg]")
+    t.add_argument("--out", default="dlcc_mintime", help="output folder (default: dlcc_mintime)")
+    t.add_argument("--tolerance", type=float, default=0.005,
+                   help="relative width of the final bracket on T (default 0.005)")
+    t.add_argument("--knots", type=int, default=None, help="override the task's number of knots m")
+    t.add_argument("--warm-start", action="store_true",
+                   help="start each solve from the solution at the nearest time solved so far")
+    t.add_argument("--quiet", action="store_true", help="no progress lines")
+    t.add_argument("--no-plots", action="store_true", help="do not write the PNG figures")
+    t.add_argument("--no-html", action="store_true", help="do not write the Meshcat HTML page")
     return p
 
 
@@ -107,20 +120,52 @@ def _solve(args) -> int:
             print(f"dlcc: interrupted after the solve ended: wrote {out}/ ({result.status}; no figures, no HTML page)")
         return result.exit_code
     if result.trajectory:
-        if not args.no_plots:
-            from .viz.plots import write_plots
-
-            write_plots(out)
-        if not args.no_html:
-            from .viz.meshcat_view import write_html
-
-            write_html(out, out / "scene.html")
+        _figures(out, args)
     print(f"wrote {out}/", file=sys.stdout)
     if args.show and result.trajectory:
         from .viz.meshcat_view import serve
 
         serve(out, open_browser=args.open)
     return result.exit_code
+
+
+def _figures(out: Path, args) -> None:
+    """The PNG figures and the Meshcat page of a result folder, unless the options leave them out."""
+    if not args.no_plots:
+        from .viz.plots import write_plots
+
+        write_plots(out)
+    if not args.no_html:
+        from .viz.meshcat_view import write_html
+
+        write_html(out, out / "scene.html")
+
+
+def _mintime(args) -> int:
+    import json
+
+    from .result import write_atomic
+    from .sweep.mintime import min_time
+
+    if args.knots is not None:
+        check_knots(args.knots, "--knots")
+    out = Path(args.out)
+    created = _writable_folder(out)
+    try:
+        answer = min_time(args.model, args.task, args.payload, tolerance=args.tolerance, knots=args.knots,
+                          warm=args.warm_start, log=None if args.quiet else sys.stdout)
+    except BaseException:
+        if created and created.is_dir() and not any(created.iterdir()):
+            created.rmdir()
+        raise
+    if args.quiet:
+        print(answer.message)
+    if answer.result is not None:
+        answer.result.save(out)
+        _figures(out, args)
+    write_atomic(out / "mintime.json", json.dumps(answer.summary(), indent=2) + "\n")
+    print(f"wrote {out}/")
+    return answer.exit_code
 
 
 def _sweep(args) -> int:
@@ -192,6 +237,8 @@ def main(argv=None) -> int:
             return _solve(args)
         if args.command == "sweep":
             return _sweep(args)
+        if args.command == "mintime":
+            return _mintime(args)
         if args.command == "verify":
             return _verify(Path(args.dir))
         if args.command == "plot":

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import os
 import xml.dom.minidom
 from dataclasses import dataclass, field
@@ -30,6 +31,9 @@ SCALAR_JOINTS = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevo
 def render_urdf(path: str | os.PathLike, xacro_args: dict | None = None) -> str:
     """Return the URDF text of ``path``, running xacro first when the file is a xacro.
 
+    A process reads each file once (while it is unchanged): a sweep's worker solves many points of
+    one model.
+
     Args:
         path: A ``.urdf`` or ``.xacro`` (``.urdf.xacro``) file.
         xacro_args: ``name: value`` mappings for xacro ``<xacro:arg>`` (ignored for plain URDF).
@@ -37,6 +41,15 @@ def render_urdf(path: str | os.PathLike, xacro_args: dict | None = None) -> str:
     path = model_file(path)
     if not path.is_file():
         raise InputError(f'model file "{path}" does not exist; pass the path of a .urdf or .xacro file.')
+    args = tuple(sorted((str(k), str(v)) for k, v in (xacro_args or {}).items()))
+    return _rendered(str(path.resolve()), path.stat().st_mtime_ns, args)
+
+
+@functools.lru_cache(maxsize=16)
+def _rendered(path: str, mtime_ns: int, xacro_args: tuple) -> str:
+    """The URDF text of one version of a model file (see :func:`render_urdf`)."""
+    path = Path(path)
+    xacro_args = dict(xacro_args)
     if path.suffix == ".xacro":
         import xacro  # imported here: it is slow to import and only xacro files need it
 

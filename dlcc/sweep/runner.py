@@ -299,6 +299,7 @@ def _write_spec(sweep: Sweep) -> None:
     from ..result import write_atomic
 
     path = sweep.out / SPEC_FILE
+    sweep.out.mkdir(parents=True, exist_ok=True)
     if not path.exists():
         write_atomic(path, json.dumps({"spec": sweep.spec(), "points": sweep.points}, indent=2) + "\n")
 
