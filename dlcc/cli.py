@@ -51,8 +51,8 @@ def _parser() -> argparse.ArgumentParser:
     v.add_argument("--open", action="store_true", help="open a browser on the served page")
     c = sub.add_parser("verify", help="re-simulate a result and check its torques between the knots")
     c.add_argument("dir", help="folder written by dlcc solve")
-    g = sub.add_parser("plot", help="write the PNG figures of a result")
-    g.add_argument("dir", help="folder written by dlcc solve")
+    g = sub.add_parser("plot", help="write the PNG figures of a result or of a sweep")
+    g.add_argument("dir", help="folder written by dlcc solve, or by dlcc sweep")
     w = sub.add_parser("sweep", help="solve a task over a grid of one or more of its fields")
     w.add_argument("model", help="robot model: .urdf or .xacro")
     w.add_argument("task", help="task YAML file (the point the sweep varies)")
@@ -132,6 +132,26 @@ def _sweep(args) -> int:
     return EXIT_OK
 
 
+def _plot(out: Path) -> int:
+    """The figures of a result folder, or of a sweep folder (one with a sweep.json)."""
+    from .sweep.runner import SPEC_FILE
+
+    if (out / SPEC_FILE).is_file():
+        from .viz.sweep_plots import sweep_data, write_sweep_plots
+
+        paths = write_sweep_plots(out)
+        if not paths:
+            print(f"dlcc: a sweep over {len(sweep_data(out).names)} fields has no figure (one field: a curve, "
+                  "two: a map).", file=sys.stderr)
+    else:
+        from .viz.plots import write_plots
+
+        paths = write_plots(out)
+    for path in paths:
+        print(f"wrote {path}")
+    return EXIT_OK
+
+
 def _writable_folder(out: Path) -> Path | None:
     """Check before solving that ``out`` is a folder dlcc can write; returns it if it was created."""
     if out.exists() and not out.is_dir():
@@ -179,11 +199,7 @@ def main(argv=None) -> int:
         if args.command == "verify":
             return _verify(Path(args.dir))
         if args.command == "plot":
-            from .viz.plots import write_plots
-
-            for path in write_plots(Path(args.dir)):
-                print(f"wrote {path}")
-            return EXIT_OK
+            return _plot(Path(args.dir))
         if args.command == "show":
             from .viz.meshcat_view import serve, write_html
 
