@@ -72,8 +72,10 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--workers", type=int, default=None, help="local processes (default: one per core)")
     w.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="run the points on the Dask cluster of this scheduler (the dask extra)")
-    w.add_argument("--no-warm-start", action="store_true",
-                   help="start every point from the task's guess, not from its nearest solved neighbour")
+    w.add_argument("--warm-start", action="store_true",
+                   help="start each point from its nearest solved neighbour's solution instead of the task's "
+                        "guess (fewer iterations for most points, the same total time; the table then depends "
+                        "on the order the points finish in)")
     w.add_argument("--no-plots", action="store_true", help="do not write the PNG figures of the sweep")
     t = sub.add_parser("mintime", help="the shortest motion time for which a task carries a payload")
     t.add_argument("model", help="robot model: .urdf or .xacro")
@@ -177,7 +179,7 @@ def _sweep(args) -> int:
     varies = [parse_vary(v) for v in args.vary] + (load_sweep(args.sweep) if args.sweep else [])
     _writable_folder(Path(args.out))
     sweep = plan(args.model, args.task, varies, Path(args.out), args.knots)
-    outcome = run(sweep, workers=args.workers, scheduler=args.scheduler, warm=not args.no_warm_start)
+    outcome = run(sweep, workers=args.workers, scheduler=args.scheduler, warm=args.warm_start)
     table = Path(args.out) / TABLE_FILE
     if outcome.interrupted:
         print(f"dlcc: sweep interrupted; {table} holds every point finished so far. Run the same command again "

@@ -50,7 +50,9 @@ def one(kind: str, out: Path, points: int, knots: int, workers: int) -> dict:
             "median_point_s": round(statistics.median(per_point), 3), "sum_point_s": round(sum(per_point), 2),
             "median_iterations": statistics.median(int(r["iterations"] or 0) for r in rows),
             "converged": sum(r["status"] == "converged" for r in rows), "solved": outcome.solved,
-            "warm_started": sum(r["warm_start"] == "True" for r in rows)}
+            "warm_started": sum(r["warm_start"] == "True" for r in rows),
+            "payloads": {int(r["point"]): float(r["payload_kg"] or 0.0) for r in rows},
+            "point_s": {int(r["point"]): float(r["wall_time_s"]) for r in rows}}
 
 
 def main() -> None:
@@ -65,7 +67,7 @@ def main() -> None:
         for kind in args.runs.split(","):
             r = one(kind, Path(tmp) / kind, args.points, args.knots, args.workers)
             results.append(r)
-            print(json.dumps(r), flush=True)
+            print(json.dumps({k: v for k, v in r.items() if k not in ("payloads", "point_s")}), flush=True)
     by = {r["run"]: r for r in results}
     summary = {}
     if "serial" in by:
@@ -73,7 +75,13 @@ def main() -> None:
             if k in by:
                 summary[f"speedup_{k}"] = round(by["serial"]["wall_s"] / by[k]["wall_s"], 2)
         if "warm_serial" in by:
-            summary["warm_over_cold_per_point"] = round(by["warm_serial"]["sum_point_s"] / by["serial"]["sum_point_s"], 3)
+            cold, warm = by["serial"], by["warm_serial"]
+            summary["warm_over_cold_per_point"] = round(warm["sum_point_s"] / cold["sum_point_s"], 3)
+            ratios = [warm["point_s"][k] / cold["point_s"][k] for k in cold["point_s"]]
+            summary["median_point_time_ratio_warm_over_cold"] = round(statistics.median(ratios), 3)
+            diff = [(warm["payloads"][k] - cold["payloads"][k]) / max(cold["payloads"][k], 1e-9)
+                    for k in cold["payloads"] if cold["payloads"][k] > 0]
+            summary["warm_payload_rel_diff_min_max"] = [round(min(diff), 5), round(max(diff), 5)] if diff else None
     print(json.dumps({"summary": summary}))
 
 

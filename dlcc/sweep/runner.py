@@ -1,8 +1,10 @@
 """A sweep's points solved on local processes or a Dask cluster, recorded as they finish.
 
-The driver keeps one point per worker in flight, in grid order. A point starts from the solution
-of its nearest finished neighbour on the grid (one step along one or more axes) when there is
-one (:mod:`dlcc.warmstart`), else from the task's own guess. Every finished point is saved under
+The driver keeps one point per worker in flight, in grid order. Each point starts from the task's
+own guess, or, warm, from the solution of its nearest finished neighbour on the grid (one step
+along one or more axes) when there is one (:mod:`dlcc.warmstart`). On the PUMA's capacity curve a
+warm start halves the median point's time but not the sweep's (a few points take longer), and it
+makes the table depend on the order the points finish in, so it is not the default. Every finished point is saved under
 ``points/NNNN/`` (``result.json``, ``trajectory.csv``: ``dlcc show`` and ``dlcc plot`` read it), then
 appended to ``sweep.csv``; a point that fails or is infeasible is recorded with its status, exit
 code and message, and the sweep goes on. Run again, the sweep skips the points in the table.
@@ -212,7 +214,7 @@ class SweepRun:
     interrupted: bool = False
 
 
-def run(sweep: Sweep, workers: int | None = None, scheduler: str | None = None, warm: bool = True,
+def run(sweep: Sweep, workers: int | None = None, scheduler: str | None = None, warm: bool = False,
         progress=None) -> SweepRun:
     """Solve the sweep's points that are not in its table yet.
 
@@ -330,7 +332,7 @@ class Progress:
         payload = row.get("payload_kg")
         what = f"{row['status']}, {payload:.4f} kg" if isinstance(payload, float) else str(row["status"])
         print(f"point {k} ({_label(point)}): {what} in {row.get('wall_time_s', 0.0):.1f} s; "
-              f"{self.done}/{self.total} done, {self.failed} not converged, about {left:.0f} s left",
+              f"{self.done}/{self.total} done, {self.failed} infeasible or failed, about {left:.0f} s left",
               file=self.stream, flush=True)
 
     def close(self) -> None:
