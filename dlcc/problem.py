@@ -116,7 +116,8 @@ class Problem:
             "tolerances": vars(task.tolerances),
             "weights": {"W": task.end_weight, "defect": task.defect_weight},
             "base": {**(r.drive.describe() if r.drive is not None else {"kind": r.base_kind}),
-                     **({"tipover": task.base.tipover.describe()} if self.support is not None else {})},
+                     **({"tipover": task.base.tipover.describe(), **self.support.describe()}
+                        if self.support is not None else {})},
         }
 
 
@@ -386,7 +387,7 @@ def task_from_description(desc: dict) -> Task:
         "transcription": desc.get("transcription", "rk4"),
     }
     if desc.get("base", {}).get("kind", "fixed") != "fixed":
-        raw["base"] = desc["base"]
+        raw["base"] = {k: v for k, v in desc["base"].items() if k not in ("support_polygon", "floor_z_m")}
         wheels = desc["base"].get("wheels") or ()  # they drive the base: held by the drive, not locked
         raw["joints"]["locked"] = {n: v for n, v in raw["joints"]["locked"].items() if n not in wheels}
     return parse_task(raw, "result.json problem")

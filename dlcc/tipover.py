@@ -138,7 +138,19 @@ class Support:
         return (self.b - P @ self.A.T).min(-1)
 
     def describe(self) -> dict:
-        return {"margin_m": self.margin, "support_polygon": self.vertices.tolist(), "floor_z_m": self.z}
+        """The polygon's vertices (counterclockwise) [m] and the floor's height [m], root frame."""
+        return {"support_polygon": self.vertices.tolist(), "floor_z_m": self.z}
+
+
+def inset_polygon(vertices, margin: float) -> np.ndarray:
+    """The vertices (k, 2) of a convex polygon (counterclockwise vertices (k, 2)) with every edge
+    moved ``margin`` [m] inwards: where the ZMP keeps the margin."""
+    V = np.asarray(vertices, float)
+    edge = np.roll(V, -1, axis=0) - V
+    normal = np.stack([edge[:, 1], -edge[:, 0]], 1) / np.linalg.norm(edge, axis=1)[:, None]  # outward
+    # vertex i joins edge i-1 and edge i: both moved inwards by the margin
+    N = np.stack([np.roll(normal, 1, axis=0), normal], 1)
+    return V - margin * np.linalg.solve(N, np.ones((len(V), 2, 1)))[..., 0]
 
 
 def support_polygon(robot, spec: TipOverSpec) -> Support:

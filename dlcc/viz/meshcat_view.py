@@ -38,7 +38,11 @@ PAYLOAD_DENSITY = 7850.0  # [kg/m^3]: the payload is drawn as a steel ball of it
 PAYLOAD_MIN_RADIUS = 0.025  # [m]: a light or zero payload still shows
 ROOT = "dlcc"
 COLORS = {"payload": 0x9E0142, "load_optimal": 0x1A9850, "load_initial": 0x5A5A5A,
-          "base": 0x7B3294, "target": 0x202020}
+          "base": 0x7B3294, "target": 0x202020,
+          "support": 0x2166AC, "margin": 0x4EB3D3, "zmp": 0xE7298A}
+ZMP_RADIUS = 0.8 * PAYLOAD_MIN_RADIUS  # [m]
+# The support polygon and the ZMP lie under the base: drawn last and through the robot.
+ON_TOP = {"transparent": True, "depthTest": False}
 BACKGROUND = ([0.97, 0.97, 0.98], [0.72, 0.76, 0.82])  # top, bottom (RGB in [0, 1])
 CAMERA_DIRECTION = np.array([-0.5, -1.0, 0.6])  # from the scene's centre, world frame
 CAMERA_FOV_DEG = 40.0  # vertical field of view; narrower than Meshcat's 75 deg to keep verticals upright
@@ -203,8 +207,61 @@ def _path_line(table: dict, prefix: str, color: int) -> mg.Line:
     return mg.Line(mg.PointsGeometry(points), mg.LineBasicMaterial(color=color))
 
 
+def root_poses(scene: Scene, Q: np.ndarray) -> np.ndarray:
+    """World transforms (N, 4, 4) of a moving base's root frame at configurations Q (N, nq): the
+    virtual joints base_x, base_y (along the world's x and y) and base_yaw (about z)."""
+    model = scene.model
+    x, y, yaw = (Q[:, model.joints[model.getJointId(n)].idx_q] for n in ("base_x", "base_y", "base_yaw"))
+    M = np.tile(np.eye(4), (len(Q), 1, 1))
+    M[:, 0, 0], M[:, 0, 1], M[:, 1, 0], M[:, 1, 1] = np.cos(yaw), -np.sin(yaw), np.sin(yaw), np.cos(yaw)
+    M[:, 0, 3], M[:, 1, 3] = x, y
+    return M
+
+
+def zmp_positions(scene: Scene, times: np.ndarray, poses: np.ndarray) -> np.ndarray:
+    """World positions (N, 3) [m] of the ZMP at ``times``: the root frame's ``poses`` (N, 4, 4)
+    applied to (zmp_x, zmp_y) on the floor, linear between knots."""
+    table = scene.result.trajectory
+    z = scene.result.problem["base"].get("floor_z_m", 0.0)
+    P = np.column_stack([np.interp(times, table["time"], table["zmp_x"]),
+                         np.interp(times, table["time"], table["zmp_y"]), np.full(len(times), z)])
+    return np.einsum("nij,nj->ni", poses[:, :3, :3], P) + poses[:, :3, 3]
+
+
+def has_tipover(scene: Scene) -> bool:
+    """The result checks tip-over: its trajectory has the ZMP's columns."""
+    return {"zmp_x", "zmp_y"} <= scene.result.trajectory.keys()
+
+
+def _loop(vertices: np.ndarray, z: float, color: int) -> mg.LineLoop:
+    points = np.column_stack([vertices, np.full(len(vertices), z)]).T.astype(np.float32)
+    return mg.LineLoop(mg.PointsGeometry(points), mg.LineBasicMaterial(color=color, **ON_TOP))
+
+
+def _draw_tipover(node: meshcat.Visualizer, scene: Scene, pose: np.ndarray, zmp: np.ndarray,
+                  path: np.ndarray) -> None:
+    """The support polygon and its inset by the margin in the root frame (node ``base``, at
+    ``pose``), the ZMP's ball at ``zmp`` and its world ``path`` (N, 3) on the floor."""
+    from ..tipover import inset_polygon
+
+    base = scene.result.problem["base"]
+    if "support_polygon" in base:
+        polygon, z = np.asarray(base["support_polygon"], float), base["floor_z_m"]
+        node["base"].set_transform(pose)
+        node["base"]["support polygon"].set_object(_loop(polygon, z, COLORS["support"]))
+        margin = base.get("tipover", {}).get("margin", 0.0)
+        if margin > 0:
+            inset = inset_polygon(polygon, margin)
+            node["base"]["margin polygon"].set_object(_loop(inset, z, COLORS["margin"]))
+    node["ZMP"].set_object(mg.Sphere(ZMP_RADIUS), mg.MeshPhongMaterial(color=COLORS["zmp"], **ON_TOP))
+    node["ZMP"].set_transform(mtf.translation_matrix(zmp))
+    node["ZMP path"].set_object(mg.Line(mg.PointsGeometry(path.T.astype(np.float32)),
+                                        mg.LineBasicMaterial(color=COLORS["zmp"], **ON_TOP)))
+
+
 def draw(vis: meshcat.Visualizer, scene: Scene, at_time: float | None = None) -> None:
-    """Load the scene into ``vis``: robot, payload ball, paths, camera and the motion.
+    """Load the scene into ``vis``: robot, payload ball, paths, camera and the motion; with tip-over,
+    the support polygon (and its inset by the margin) riding with the base and the ZMP in it.
 
     Args:
         vis: A Meshcat visualizer (its root path).
@@ -216,8 +273,9 @@ def draw(vis: meshcat.Visualizer, scene: Scene, at_time: float | None = None) ->
     if at_time is not None and not (np.isfinite(at_time) and -1e-9 <= at_time <= T + 1e-9):
         raise InputError(f"at_time must lie in the motion's time span [0, {T:g}] s, found {at_time}.")
     times, fps = frame_times(T)
-    frames = [placements(scene, q) for q in configurations(scene, times)]
-    pose0, payload0 = placements(scene, configurations(scene, [at_time or 0.0])[0])
+    Q, q0 = configurations(scene, times), configurations(scene, [at_time or 0.0])
+    frames = [placements(scene, q) for q in Q]
+    pose0, payload0 = placements(scene, q0[0])
     lower, upper = _bounds(scene, frames)
     centre = (lower + upper) / 2
 
@@ -248,6 +306,11 @@ def draw(vis: meshcat.Visualizer, scene: Scene, at_time: float | None = None) ->
     for name, k in (("start", 0), ("goal", -1)):
         root["targets"][name].set_object(marker, mg.MeshPhongMaterial(color=COLORS["target"]))
         root["targets"][name].set_transform(mtf.translation_matrix([opt[f"payload_{a}"][k] for a in "xyz"]))
+    tipover = has_tipover(scene)
+    if tipover:  # the support polygon rides with the base; the ZMP moves within it
+        bases, base0 = root_poses(scene, Q), root_poses(scene, q0)
+        zmps, zmp0 = zmp_positions(scene, times, bases), zmp_positions(scene, [at_time or 0.0], base0)
+        _draw_tipover(root["tipover"], scene, base0[0], zmp0[0], zmps)
 
     if at_time is not None:
         return
@@ -257,6 +320,9 @@ def draw(vis: meshcat.Visualizer, scene: Scene, at_time: float | None = None) ->
             for v in scene.visuals:
                 frame[f"{ROOT}/robot/{v.name}"].set_transform(poses[v.name])
             frame[f"{ROOT}/payload"].set_transform(mtf.translation_matrix(payload))
+            if tipover:
+                frame[f"{ROOT}/tipover/base"].set_transform(bases[k])
+                frame[f"{ROOT}/tipover/ZMP"].set_transform(mtf.translation_matrix(zmps[k]))
     vis.set_animation(anim, play=True, repetitions=1)
 
 

@@ -28,8 +28,8 @@ OPTIMAL, INITIAL = dict(ls="-", lw=1.8), dict(ls="--", lw=1.2)
 def write_plots(out_dir: Path) -> list[Path]:
     """Write the figures of the result in ``out_dir`` next to it.
 
-    Files: ``payload_iterations.png``, ``joints.png``, ``paths.png`` and one
-    ``torque_<joint>.png`` per joint with torque-speed bounds.
+    Files: ``payload_iterations.png``, ``joints.png``, ``paths.png``, ``zmp_margin.png`` (with
+    tip-over only) and one ``torque_<joint>.png`` per joint with torque-speed bounds.
 
     Returns:
         The paths written, in that order.
@@ -44,6 +44,8 @@ def write_plots(out_dir: Path) -> list[Path]:
     figures = {"payload_iterations.png": payload_figure(result),
                "joints.png": joints_figure(result, kinds),
                "paths.png": paths_figure(result)}
+    if "zmp_margin" in result.trajectory:
+        figures["zmp_margin.png"] = zmp_margin_figure(result)
     for joint in actuated_joints(result):
         figures[f"torque_{joint}.png"] = torque_figure(result, joint, kinds)
     paths = []
@@ -168,6 +170,30 @@ def paths_figure(result: Result) -> Figure:
     top.set_title("Top view (x-y)")
     side.set_title("Side view (x-z)")
     side.legend(loc="best", fontsize="small")
+    fig.tight_layout()
+    return fig
+
+
+def zmp_margin_figure(result: Result) -> Figure:
+    """The ZMP's margin in the support polygon along the motion, the margin required dashed and
+    the smallest margin marked."""
+    opt, ini = result.trajectory, result.initial_trajectory
+    required = result.problem.get("base", {}).get("tipover", {}).get("margin", 0.0)
+    fig = new_figure((7, 4))
+    ax = fig.subplots()
+    if "zmp_margin" in ini:
+        ax.plot(ini["time"], 1e3 * np.asarray(ini["zmp_margin"]), color="0.5", label="initial", **INITIAL)
+    margin = 1e3 * np.asarray(opt["zmp_margin"])
+    ax.plot(opt["time"], margin, color="tab:blue", label="optimal", **OPTIMAL)
+    ax.axhline(1e3 * required, color="tab:red", lw=1.2, ls="--", label=f"required {1e3 * required:g} mm")
+    k = int(np.argmin(margin))
+    ax.plot(opt["time"][k], margin[k], "o", color="tab:blue", ms=5)
+    ax.annotate(f"smallest {margin[k]:.2f} mm at t = {opt['time'][k]:.3f} s", (opt["time"][k], margin[k]),
+                xytext=(0, 18), textcoords="offset points", ha="center", fontsize="small",
+                arrowprops=dict(arrowstyle="-", color="0.4", lw=0.8))
+    ax.set(xlabel="time [s]", ylabel="ZMP margin [mm]", title="ZMP distance to the support polygon's edge")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize="small")
     fig.tight_layout()
     return fig
 
