@@ -128,14 +128,16 @@ class _Rates:
         bias = pin.rnea(dyn.model, dyn.data, q, v, a0)[self.vp]
         return np.concatenate((y[n:], np.linalg.solve(M, self.torque(s) - bias)))
 
-    def many(self, s, Y):
-        """Rates at times ``s`` (N,) and states ``Y`` (N, 2n), as rows of :meth:`__call__`."""
+    def many(self, s, Y, torques=None):
+        """Rates at times ``s`` (N,) and states ``Y`` (N, 2n), as rows of :meth:`__call__`; with
+        ``torques`` (N, n) in place of the returned torques at ``s``."""
         n = self.n
         qr, vr, ar = self.motion.prescribed(s)
         Q = np.array([self.motion.configuration(y[:n], r) for y, r in zip(Y, qr)])
         V = np.zeros((len(s), self.nv))
         V[:, self.vp], V[:, self.vr] = Y[:, n:], vr
-        return np.hstack([Y[:, n:], self.dyn.accelerations(Q, V, self.torque(s), ar, self.mass)])
+        tau = self.torque(s) if torques is None else torques
+        return np.hstack([Y[:, n:], self.dyn.accelerations(Q, V, tau, ar, self.mass)])
 
 
 def _planned_positions(result: Result, problem: Problem) -> np.ndarray:
@@ -173,22 +175,15 @@ def resimulate(result: Result, problem: Problem) -> dict:
     n = robot.n
     mass = float(result.payload_kg)
 
-    def step(j, y, dense=False):  # interval by interval: the torque may jump at the knots
-        return solve_ivp(rhs, (t[j], t[j + 1]), y, method="DOP853", rtol=RTOL, atol=ATOL, dense_output=dense)
-
     t = problem.t
     X = _planned_state(result, problem)
-    y, evaluations, local = np.zeros(2 * n), 0, np.zeros_like(X[1:])
-    times, states = [], []
-    for j in range(len(t) - 1):
-        sol = step(j, y)
+    # Open loop, interval by interval: the torques' slope (or, for Euler, the torques) jump at the
+    # knots, and one run across them costs the integrator eight times the evaluations.
+    y, evaluations = np.zeros(2 * n), 0
+    for span in zip(t[:-1], t[1:]):
+        sol = solve_ivp(rhs, span, y, method="DOP853", rtol=RTOL, atol=ATOL)
         y, evaluations = sol.y[:, -1], evaluations + sol.nfev
-        own = step(j, X[j], dense=True)  # from the returned knot: the motion the torques produce
-        local[j] = own.y[:, -1] - X[j + 1]
-        s = t[j] + (t[j + 1] - t[j]) * np.arange(SAMPLES) / SAMPLES
-        times.append(s)
-        states.append(own.sol(s).T)
-    times, states = np.concatenate(times + [t[-1:]]), np.vstack(states + [X[-1:]])
+    local, times, states = _from_the_knots(result, problem, rhs, X)
     rates = rhs.many(times, states)
     q_p = states[:, :n] + _start(result, problem)
     sampled = motion.sampled(times, q_p, states[:, n:], rates[:, n:])
@@ -203,7 +198,8 @@ def resimulate(result: Result, problem: Problem) -> dict:
     if problem.support is not None:
         flown.update(_tipover_check(problem, mass, times, *sampled))
     return {
-        "integrator": f"DOP853 rtol={RTOL:g} atol={ATOL:g}, interval by interval",
+        "integrator": f"DOP853 rtol={RTOL:g} atol={ATOL:g}; open loop, and every interval at once from "
+                      "its knot",
         "function_evaluations": int(evaluations),
         "final_position_error": dict(zip(robot.planned, dq.tolist())),
         "final_velocity_error": dict(zip(robot.planned, y[n:].tolist())),
@@ -219,6 +215,37 @@ def resimulate(result: Result, problem: Problem) -> dict:
         "samples_per_interval": SAMPLES,
         **flown,
     }
+
+
+def _from_the_knots(result: Result, problem: Problem, rhs: _Rates, X: np.ndarray):
+    """Every interval integrated at once from its returned knot state, the motion the torques
+    produce: one DOP853 run in the interval's own time ``sigma`` in [0, 1] (each interval its own
+    torques, held or linear), the intervals' states side by side.
+
+    Returns:
+        The end-of-interval misses (m, 2n), and the sample times and states of the torque check
+        (``SAMPLES`` per interval, then the last knot).
+    """
+    from scipy.integrate import solve_ivp
+
+    t = problem.t
+    m, width = len(t) - 1, X.shape[1]
+    h = np.diff(t)
+    tau = np.asarray(rhs.torque(t), float)
+    held = result.problem.get("transcription", "euler") == "euler"
+    tau0, tau1 = tau[:-1], (tau[:-1] if held else tau[1:])
+
+    def rates(sigma, flat):
+        Y = flat.reshape(m, width)
+        return (rhs.many(t[:-1] + sigma * h, Y, tau0 + sigma * (tau1 - tau0)) * h[:, None]).ravel()
+
+    sol = solve_ivp(rates, (0.0, 1.0), X[:-1].ravel(), method="DOP853", rtol=RTOL, atol=ATOL, dense_output=True)
+    local = sol.y[:, -1].reshape(m, width) - X[1:]
+    sigma = np.arange(SAMPLES) / SAMPLES
+    sampled = sol.sol(sigma).reshape(m, width, SAMPLES)           # (interval, state, sample)
+    times = np.concatenate([(t[:-1, None] + h[:, None] * sigma).ravel(), t[-1:]])
+    states = np.vstack([np.swapaxes(sampled, 1, 2).reshape(m * SAMPLES, width), X[-1:]])
+    return local, times, states
 
 
 def _rolling_check(problem: Problem, s, Q, V) -> dict:
