@@ -177,9 +177,14 @@ def _sweep(args) -> int:
     if args.knots is not None:
         check_knots(args.knots, "--knots")
     varies = [parse_vary(v) for v in args.vary] + (load_sweep(args.sweep) if args.sweep else [])
-    _writable_folder(Path(args.out))
-    sweep = plan(args.model, args.task, varies, Path(args.out), args.knots)
-    outcome = run(sweep, workers=args.workers, scheduler=args.scheduler, warm=args.warm_start)
+    created = _writable_folder(Path(args.out))
+    try:
+        sweep = plan(args.model, args.task, varies, Path(args.out), args.knots)
+        outcome = run(sweep, workers=args.workers, scheduler=args.scheduler, warm=args.warm_start)
+    except BaseException:
+        if created and created.is_dir() and not any(created.iterdir()):
+            created.rmdir()  # bad input writes nothing
+        raise
     table = Path(args.out) / TABLE_FILE
     if outcome.interrupted:
         print(f"dlcc: sweep interrupted; {table} holds every point finished so far. Run the same command again "

@@ -192,3 +192,18 @@ def test_a_killed_sweep_resumes_with_the_missing_points_only(tmp_path):
     for r in first:  # the rows written before the kill are kept as they were
         assert next(x for x in rows if x["point"] == r["point"]) == r
     assert all(not p.name.startswith(".") for p in out.rglob("*"))
+
+
+@pytest.mark.parametrize("argv, says", [
+    (["sweep", MODEL, TASK, "--vary", "goal.positon.x=1:2:3"], 'no "goal.positon"'),
+    (["sweep", MODEL, TASK, "--vary", "time=1:2"], "START:STOP:COUNT"),
+    (["sweep", MODEL, TASK], "at least one --vary"),
+    (["mintime", MODEL, TASK, "--payload", "-3"], "positive number of kg"),
+])
+def test_bad_sweep_input_is_exit_2_and_writes_nothing(tmp_path, argv, says):
+    out = tmp_path / "out"
+    run = subprocess.run([sys.executable, "-m", "dlcc.cli", *argv, "--out", str(out)], cwd=ROOT,
+                         capture_output=True, text=True, timeout=60)
+    assert run.returncode == 2 and says in run.stderr and "Traceback" not in run.stderr
+    assert run.stderr.count("\n") == 1
+    assert not out.exists()
