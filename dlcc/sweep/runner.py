@@ -315,9 +315,12 @@ class Progress:
         self.start, self.first = time.perf_counter(), done
         self.bar = None
         if getattr(self.stream, "isatty", lambda: False)():
+            import shutil
+
             from tqdm import tqdm
 
-            self.bar = tqdm(total=total, initial=done, unit="point", file=self.stream, dynamic_ncols=True)
+            width = shutil.get_terminal_size((100, 20)).columns or 100  # a terminal without a size: 100
+            self.bar = tqdm(total=total, initial=done, unit="point", file=self.stream, ncols=min(width, 120))
             self.bar.set_postfix(failed=failed)
 
     def update(self, k: int, point: dict, row: dict) -> None:
