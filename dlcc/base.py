@@ -276,16 +276,18 @@ def diff_drive_geometry(spec: BaseSpec, urdf: str, full_model, where: str) -> Di
                      float(pos[:, 0].mean()))
 
 
-def turn_drive_turn(t: np.ndarray, T: float, start, goal, track: float):
+def turn_drive_turn(t: np.ndarray, T: float, start, goal, track: float, least: float = 0.0):
     """A rest-to-rest base motion that meets the rolling constraints: turn on the spot towards the
     goal (or away from it, to drive backwards, whichever turns less), drive straight, turn to the
     goal's yaw. Each phase is a quintic; the time is shared by the square root of each phase's
-    wheel travel.
+    wheel travel, and each phase that moves lasts at least ``least`` (a short turn, e.g. to a goal
+    slightly aside, would otherwise fall between two knots, which then miss its torques).
 
     Args:
         t: Knot times (m+1,) [s].
         start, goal: (x, y, yaw) of the base [m, m, rad].
         track: Distance between the wheels [m] (turning moves each wheel by track/2 per rad).
+        least: Shortest phase [s] (a few knot intervals); ignored when the phases cannot all have it.
 
     Returns:
         Q, V, A of the virtual joints, each (m+1, 3).
@@ -307,7 +309,8 @@ def turn_drive_turn(t: np.ndarray, T: float, start, goal, track: float):
     effort = np.sqrt([abs(turns[0]) * track / 2, length, abs(turns[1]) * track / 2])
     if effort.sum() < 1e-12:
         effort = np.ones(3)
-    ends = np.r_[0.0, np.cumsum(effort) / effort.sum()] * T
+    spans = phase_spans(effort, T, least)
+    ends = np.r_[0.0, np.cumsum(spans)]
     Q, V, A = np.zeros((len(t), 3)), np.zeros((len(t), 3)), np.zeros((len(t), 3))
     Q[:] = [x0, y0, a0]
     moves = [np.array([0.0, 0.0, turns[0]]), np.array([dx, dy, 0.0]), np.array([0.0, 0.0, turns[1]])]
@@ -321,6 +324,23 @@ def turn_drive_turn(t: np.ndarray, T: float, start, goal, track: float):
         V += np.outer(np.where(inside, sd, 0.0) / span, move)
         A += np.outer(np.where(inside, sdd, 0.0) / span**2, move)
     return Q, V, A
+
+
+def phase_spans(effort, T: float, least: float) -> np.ndarray:
+    """Durations of phases shared in proportion to ``effort``, each nonzero one at least ``least``."""
+    effort = np.asarray(effort, float)
+    spans = effort / effort.sum() * T
+    moving = effort > 0
+    if least * moving.sum() >= T:
+        return spans
+    short = np.zeros(len(spans), bool)
+    while True:  # pin the short phases at ``least``, share the rest of the time among the others
+        short |= moving & (spans < least)
+        free = ~short & moving
+        spans = np.where(short, least, 0.0)
+        spans[free] = effort[free] / effort[free].sum() * (T - least * short.sum())
+        if not (free & (spans < least)).any():
+            return spans
 
 
 def contact_velocities(robot, Q, V) -> dict:

@@ -135,12 +135,15 @@ def static_capacity(dyn: Dynamics, q, names) -> StaticCapacity:
     return StaticCapacity(float(kg), names[k], float(g0[idx][k]), float(K1[k]))
 
 
+PHASE_INTERVALS = 3  # knot intervals a turn or drive of a differential drive's guess lasts at least
 MOTION_PRICE = 1e-3  # kg per rad (or m) of joint motion in the search for the strongest configuration
 
 
 def strongest_configuration(dyn: Dynamics, q: np.ndarray, target: PoseTarget, names: list[str],
-                            iterations: int = 100):
-    """The configuration on a free end's pose with the largest static capacity, from ``q``.
+                            iterations: int = 100, enough: float = np.inf):
+    """The configuration on a free end's pose with the largest static capacity, from ``q``, or the
+    first one found that holds ``enough`` [kg] (what a fixed other end holds: more would only move
+    the joints away from the guess, e.g. a light wrist to its limits).
 
     Sequential LP on the end alone: maximize m_L subject to the linearized pose, the linearized
     holding torques ``|g + dg/dq dq + gL dm| <= K1`` and the joint limits, within a trust region;
@@ -158,7 +161,7 @@ def strongest_configuration(dyn: Dynamics, q: np.ndarray, target: PoseTarget, na
     lo = np.array([robot.limits.get(name, (-np.inf, np.inf))[0] for name in robot.planned])
     hi = np.array([robot.limits.get(name, (-np.inf, np.inf))[1] for name in robot.planned])
     best = static_capacity(dyn, q, names).kg
-    if not np.isfinite(best):
+    if not np.isfinite(best) or best >= enough:
         return q
     radius = 0.2
     for _ in range(iterations):
@@ -190,6 +193,8 @@ def strongest_configuration(dyn: Dynamics, q: np.ndarray, target: PoseTarget, na
         if kg > best + 1e-6:
             q, best = trial, kg
             radius = min(2 * radius, 0.5)
+            if best >= enough:
+                break
         else:
             radius *= 0.5
             if radius < 1e-3:
@@ -213,11 +218,15 @@ def resolve(robot: Robot, task: Task) -> Problem:
                for where, end in (("start", task.start), ("goal", task.goal))}
     t = np.linspace(0.0, task.time, task.knots + 1)
     problem = Problem(robot, task, dyn, q_start, q_goal, t, None, None, None)
-    # A free end's guess: the configuration on its pose that holds the most at rest.
+    # A free end's guess: the configuration on its pose that holds the most at rest, or as much as
+    # a fixed other end.
+    held = lambda where, q: static_capacity(dyn, q, problem.bounded).kg if targets[where] is None else np.inf
     if targets["start"] is not None:
-        problem.q_start = q_start = strongest_configuration(dyn, q_start, targets["start"], problem.bounded)
+        problem.q_start = q_start = strongest_configuration(dyn, q_start, targets["start"], problem.bounded,
+                                                            enough=held("goal", q_goal))
     if targets["goal"] is not None:
-        problem.q_goal = q_goal = strongest_configuration(dyn, q_goal, targets["goal"], problem.bounded)
+        problem.q_goal = q_goal = strongest_configuration(dyn, q_goal, targets["goal"], problem.bounded,
+                                                          enough=held("start", q_start))
     pq, pv, pa = problem.prescribed_motion(t)
     problem.profile_q, problem.profile_v, problem.profile_a = pq, pv, pa
     problem.capacity = {"start": static_capacity(dyn, q_start, problem.bounded),
@@ -271,7 +280,7 @@ def quintic_guess(problem: Problem) -> InitialGuess:
         from .base import turn_drive_turn
 
         Q[:, :3], V[:, :3], A[:, :3] = turn_drive_turn(problem.t, T, problem.q_start[:3], problem.q_goal[:3],
-                                                       robot.drive.track)
+                                                       robot.drive.track, least=PHASE_INTERVALS * problem.h)
     return guess_from_motion(problem, Q, V, A)
 
 

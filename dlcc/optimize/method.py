@@ -149,7 +149,8 @@ class Method(ABC):
         self.end_weight = self.ends.weights(task.end_weight)
         # The final constraint of section 4 bounds m_L by the static capacity at fixed ends; at free
         # ends the holding-torque rows (endpoints.EndConditions.holding_rows) take its place.
-        self.capacity = np.inf if self.ends.free else problem.payload_bound
+        self.capacity = min((problem.capacity[w].kg for w in ("start", "goal") if problem.targets.get(w) is None),
+                            default=np.inf)
 
     # -- the problem's figures -------------------------------------------------------------
 
