@@ -85,8 +85,12 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
     else:
         say(f"initial guess: {kind} carries {guess.payload:.4f} kg")
     say(f"static capacity: {capacity['start']:.4f} kg at the start, {capacity['goal']:.4f} kg at the goal")
+    if task.transcription == "rk4" or robot.base_kind != "fixed":
+        substeps, rate = rk4_substeps(problem, guess.trajectory)
+        if robot.base_kind != "fixed":
+            check_interval(problem, rate)
     if task.transcription == "rk4":
-        problem.substeps, rate = rk4_substeps(problem, guess.trajectory)
+        problem.substeps = substeps
         if problem.substeps > RK4_SUBSTEPS:
             say(f"rk4: {problem.substeps} steps per interval, to resolve the arm's fastest mode ({rate:.3g} 1/s)")
 
@@ -101,6 +105,27 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
                        initial, start, check, say), outcome.trajectory
 
     return refine(problem, guess.trajectory, run, cap, say)
+
+
+MODE_INTERVAL = 2.5  # largest knot interval times the fastest mode's rate that a moving base's iteration follows
+
+
+def check_interval(problem: Problem, rate: float) -> None:
+    """Refuse knot intervals too long for the fastest mode of a moving base's dynamics.
+
+    On a moving base each joint's defect rows are priced by its inertia, so a light wrist's, whose
+    flow the linearized shooting over one long interval cannot follow, cost next to nothing: the
+    steps break its dynamics and the iteration diverges (TIAGo at 20 knots in 6 s, h*rate = 5).
+    """
+    from .errors import InputError
+
+    h, T = problem.h, problem.task.time
+    if h * rate > MODE_INTERVAL:
+        need = int(np.ceil(1.2 * T * rate / MODE_INTERVAL))  # a margin: the rate moves with the guess
+        raise InputError(
+            f"knots: {problem.m} intervals of {h:.3g} s are too long for the fastest mode of the dynamics along "
+            f"the initial guess ({rate:.3g} 1/s; h*rate = {h * rate:.2f} > {MODE_INTERVAL}): on a moving base the "
+            f"linearized steps cannot follow it, and the iteration diverges. Use knots: {need} or more.")
 
 
 def _result(problem, optimizer, outcome, guess, capacity, described, initial, start, check, say) -> Result:

@@ -119,3 +119,19 @@ def test_cartesian_goal_on_a_diff_drive(solved):
                            tr["payload_z"][-1] - GOAL[2]]) < 1e-3
     assert tr["q_base_x"][-1] > 0.5  # the base drove there
     assert 0.0 < result.payload_kg <= result.static_capacity_kg["start"] + 1e-6
+
+
+def test_long_intervals_on_a_moving_base_are_refused(tmp_path):
+    """TIAGo at 20 knots in 6 s (h*rate about 4.4 for its wrist) diverges whatever its ends: the solve
+    refuses it up front and names the knots to use."""
+    import yaml
+
+    from conftest import ROOT
+    from dlcc.errors import InputError
+
+    task = yaml.safe_load((ROOT / "tasks" / "tiago_table_shelf.yaml").read_text())
+    guess = {**task["goal"]["joints"]}
+    task.update(knots=20, goal={"position": [2.0, 0.6, 0.9], "guess": guess})
+    with pytest.raises(InputError, match=r"knots: 20 intervals .* Use knots: \d+ or more"):
+        solve("example-robot-data/robots/tiago_description/robots/tiago_no_hand.urdf",
+              write_task(tmp_path, task), log=None)
