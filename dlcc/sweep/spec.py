@@ -50,7 +50,8 @@ def linspace(start: float, stop: float, count: int) -> tuple[float, ...]:
     """``count`` evenly spaced values from ``start`` to ``stop``, both included."""
     if count == 1:
         return (start,)
-    return tuple(start + (stop - start) * k / (count - 1) for k in range(count))
+    # 12 significant digits: 1.7, not 1.7000000000000002, in the table and the folder names
+    return tuple(float(f"{start + (stop - start) * k / (count - 1):.12g}") for k in range(count))
 
 
 def parse_vary(text: str) -> Vary:
