@@ -3,8 +3,9 @@
 The driver keeps one point per worker in flight, in grid order. Each point starts from the task's
 own guess, or, warm, from the solution of its nearest finished neighbour on the grid (one step
 along one or more axes) when there is one (:mod:`dlcc.warmstart`). On the PUMA's capacity curve a
-warm start halves the median point's time but not the sweep's (a few points take longer), and it
-makes the table depend on the order the points finish in, so it is not the default. Every finished point is saved under
+warm start cuts the median point's iterations by a factor 3 but the sweep's time by a tenth (a few
+points take longer), and it makes the table depend on the order the points finish in, so it is
+not the default. Every finished point is saved under
 ``points/NNNN/`` (``result.json``, ``trajectory.csv``: ``dlcc show`` and ``dlcc plot`` read it), then
 appended to ``sweep.csv``; a point that fails or is infeasible is recorded with its status, exit
 code and message, and the sweep goes on. Run again, the sweep skips the points in the table.
