@@ -195,8 +195,8 @@ def _sweep(args) -> int:
 
         for path in write_sweep_plots(Path(args.out)):
             print(f"wrote {path}")
-    print(f"{outcome.solved} points solved, {outcome.skipped} already in the table, {outcome.failed} not "
-          f"converged, in {outcome.wall_time_s:.1f} s; wrote {table}")
+    print(f"{outcome.solved} points solved, {outcome.skipped} already in the table, {outcome.failed} "
+          f"infeasible or failed, in {outcome.wall_time_s:.1f} s; wrote {table}")
     return EXIT_OK
 
 
