@@ -34,30 +34,32 @@ def payload_position(robot: Robot, q: np.ndarray) -> np.ndarray:
     return data.oMf[robot.payload_frame_id].translation.copy()
 
 
-def augmented_jacobian(robot: Robot, q: np.ndarray, axes) -> np.ndarray:
+def augmented_jacobian(robot: Robot, q: np.ndarray, axes, held=()) -> np.ndarray:
     """``J_a = (J; J_z)`` of eq 5 over all moving joints, columns in velocity order.
 
     ``J`` is the payload frame's linear Jacobian on ``axes``; ``J_z`` holds one selector row per
-    prescribed joint (the redundancy variable of eq 6 is the joint itself, e.g. eq 50).
+    prescribed joint (the redundancy variable of eq 6 is the joint itself, e.g. eq 50) and per
+    planned joint ``held`` at the end.
     """
     model, data = robot.model, robot.model.createData()
     J = pin.computeFrameJacobian(model, data, q, robot.payload_frame_id, LWA).reshape(6, -1)[:3]
     rows = [J[[AXES.index(a) for a in axes]]]
-    Jz = np.zeros((len(robot.vr), model.nv))
-    Jz[np.arange(len(robot.vr)), robot.vr] = 1.0
+    selected = list(robot.vr) + [robot.v_index(n) for n in held]
+    Jz = np.zeros((len(selected), model.nv))
+    Jz[np.arange(len(selected)), selected] = 1.0
     rows.append(Jz)
     return np.vstack(rows)
 
 
-def check_singularity(robot: Robot, q: np.ndarray, axes, where: str) -> float:
+def check_singularity(robot: Robot, q: np.ndarray, axes, where: str, held=()) -> float:
     """Return ``det(J_a)`` at ``q``; refuse a (near-)singular endpoint, naming the lost motion."""
-    Ja = augmented_jacobian(robot, q, axes)
+    Ja = augmented_jacobian(robot, q, axes, held)
     names = [robot.model.names[i] for i in range(1, robot.model.njoints)]
     if Ja.shape[0] != Ja.shape[1]:
         raise InputError(
             f"the augmented Jacobian at the {where} is {Ja.shape[0]}x{Ja.shape[1]}: {len(axes)} task "
-            f"axes plus {len(robot.prescribed)} prescribed joint(s) must equal the {Ja.shape[1]} moving "
-            "joints; prescribe or lock joints, or constrain more axes.")
+            f"axes plus {len(robot.prescribed) + len(held)} prescribed or held joint(s) must equal the "
+            f"{Ja.shape[1]} moving joints; prescribe or lock joints, or constrain more axes.")
     U, s, Vt = np.linalg.svd(Ja)
     if s[-1] <= SINGULAR_RATIO * s[0]:
         null = Vt[-1]
@@ -66,26 +68,28 @@ def check_singularity(robot: Robot, q: np.ndarray, axes, where: str) -> float:
         raise InputError(
             f"the {where} pose is singular: det(J_a) = {np.linalg.det(Ja):.3g} (eq 7), smallest singular "
             f"value {s[-1]:.2e}. The joint motion ({moving}) does not move the payload frame along "
-            f"{'/'.join(axes)} nor the prescribed joints. Move the {where} point or choose another "
+            f"{'/'.join(axes)} nor the prescribed or held joints. Move the {where} point or choose another "
             "branch with 'guess'.")
     return float(np.linalg.det(Ja))
 
 
-def newton_ik(robot: Robot, q: np.ndarray, axes, target: np.ndarray, iterations: int = 200):
+def newton_ik(robot: Robot, q: np.ndarray, axes, target: np.ndarray, iterations: int = 200, held=()):
     """Planned joints moving the payload frame to ``target`` on ``axes`` from ``q`` (eq 9, damped
-    Newton on the manifold); returns the configuration and the remaining distance [m]."""
+    Newton on the manifold), the ``held`` ones kept where they are; returns the configuration and
+    the remaining distance [m]."""
     model, data = robot.model, robot.model.createData()
     rows = [AXES.index(a) for a in axes]
+    vp = np.array([robot.v_index(n) for n in robot.planned if n not in held], dtype=int)
     dq = np.zeros(model.nv)
     for _ in range(iterations):
         pin.framesForwardKinematics(model, data, q)
         r = data.oMf[robot.payload_frame_id].translation[rows] - target
         if np.linalg.norm(r) < 1e-12:
             break
-        J = pin.computeFrameJacobian(model, data, q, robot.payload_frame_id, LWA).reshape(6, -1)[rows][:, robot.vp]
-        step = -np.linalg.solve(J.T @ J + 1e-10 * np.eye(robot.n), J.T @ r)
+        J = pin.computeFrameJacobian(model, data, q, robot.payload_frame_id, LWA).reshape(6, -1)[rows][:, vp]
+        step = -np.linalg.solve(J.T @ J + 1e-10 * np.eye(len(vp)), J.T @ r)
         dq[:] = 0.0
-        dq[robot.vp] = step * min(1.0, 0.5 / max(np.abs(step).max(), 1e-300))
+        dq[vp] = step * min(1.0, 0.5 / max(np.abs(step).max(), 1e-300))
         q = pin.integrate(model, q, dq)
     pin.framesForwardKinematics(model, data, q)
     return q, float(np.linalg.norm(data.oMf[robot.payload_frame_id].translation[rows] - target))
@@ -93,27 +97,36 @@ def newton_ik(robot: Robot, q: np.ndarray, axes, target: np.ndarray, iterations:
 
 class PoseTarget:
     """The payload frame's pose at a free rest state: a position on some axes, and optionally a
-    rotation or one axis kept along a world direction.
+    rotation or one axis kept along a world direction; and the planned joints ``held`` there.
 
-    Its residual vanishes on the pose; with more planned joints than task rows the end
-    configuration is left to the optimizer, tied to the pose by the residual's linearization.
+    Its residual vanishes on the pose with the held joints at their values; with more planned
+    joints than task rows the end configuration is left to the optimizer, tied to the pose by the
+    residual's linearization.
     """
 
-    def __init__(self, position: dict[str, float], orientation: Orientation | None):
+    def __init__(self, position: dict[str, float], orientation: Orientation | None,
+                 held: dict[str, float] | None = None):
         self.axes = [AXES.index(a) for a in position]
         self.position = np.array(list(position.values()), float)
         self.rotation = pin.rpy.rpyToMatrix(*orientation.rpy) if orientation and orientation.rpy else None
         self.axis = AXES.index(orientation.axis) if orientation and orientation.axis else None
         self.along = np.array(orientation.along) if self.axis is not None else None
+        self.held = dict(held or {})
+
+    @property
+    def turns(self) -> int:
+        """Rows of the orientation."""
+        return 3 if self.rotation is not None or self.axis is not None else 0
 
     @property
     def rows(self) -> int:
-        return len(self.axes) + (3 if self.rotation is not None or self.axis is not None else 0)
+        return len(self.axes) + self.turns + len(self.held)
 
     @property
     def rank(self) -> int:
         """Independent rows: an axis kept along a direction fixes two of the three rotations."""
-        return len(self.axes) + (3 if self.rotation is not None else 2 if self.axis is not None else 0)
+        return len(self.axes) + (3 if self.rotation is not None else 2 if self.axis is not None else 0) \
+            + len(self.held)
 
     def residual_and_jacobian(self, robot: Robot, q: np.ndarray):
         """The residual (rows,) at ``q`` and its Jacobian (rows, nv) over all velocity coordinates."""
@@ -130,13 +143,22 @@ class PoseTarget:
             u = pose.rotation[:, self.axis]
             r.append(u - self.along)
             G.append(-pin.skew(u) @ J[3:])
+        if self.held:  # each held joint's offset from its value (angles wrapped), a selector row
+            off = np.array([float(joint_values(robot, q, n)) - v for n, v in self.held.items()])
+            wrap = np.array([not robot.is_scalar(n) for n in self.held])
+            off[wrap] = np.angle(np.exp(1j * off[wrap]))
+            S = np.zeros((len(self.held), model.nv))
+            S[np.arange(len(self.held)), [robot.v_index(n) for n in self.held]] = 1.0
+            r.append(off)
+            G.append(S)
         return np.concatenate(r), np.vstack(G)
 
 
 def is_free(robot: Robot, end: Endpoint) -> bool:
     """A Cartesian end leaves its configuration free when the pose does not fix every planned joint
-    (more planned joints than position axes, or an orientation given)."""
-    return end.position is not None and (end.orientation is not None or len(end.position) != robot.n)
+    it does not hold (more of them than position axes, or an orientation given)."""
+    return end.position is not None and (end.orientation is not None
+                                         or len(end.position) != robot.n - len(end.joints))
 
 
 def pose_ik(robot: Robot, q: np.ndarray, target: PoseTarget, iterations: int = 500):
@@ -171,20 +193,23 @@ IK_RESTARTS = 30  # random starts of a free end's IK when the guess does not rea
 
 
 def _solve_free_endpoint(robot: Robot, q: np.ndarray, end: Endpoint, where: str) -> np.ndarray:
-    """The IK guess of a free end: the pose reached with the least joint motion from ``q``."""
-    target = PoseTarget(end.position, end.orientation)
+    """The IK guess of a free end: the pose reached with the least joint motion from ``q``, the
+    joints the end lists held."""
+    target = PoseTarget(end.position, end.orientation, end.joints)
+    moving = [n for n in robot.planned if n not in end.joints]
     if target.rank > robot.n:
         raise InputError(
-            f"{where}: the pose fixes {target.rank} coordinates of the payload frame but only {robot.n} joints "
-            f"are planned ({', '.join(robot.planned)}); plan more joints or constrain fewer axes.")
+            f"{where}: the pose fixes {target.rank - len(end.joints)} coordinates of the payload frame but only "
+            f"{len(moving)} joints are planned{' and not held' if end.joints else ''} ({', '.join(moving)}); "
+            "plan more joints, hold fewer, or constrain fewer axes.")
     guess = q
     q, miss = pose_ik(robot, guess, target)
     if miss > 1e-8:  # stuck from the guess (a joint limit, a fold): restart, keep what lands nearest
         rng = np.random.default_rng(0)  # seeded: the same task gives the same restarts
-        ranges = np.array([robot.limits.get(n, (-np.pi, np.pi)) for n in robot.planned])
+        ranges = np.array([robot.limits.get(n, (-np.pi, np.pi)) for n in moving])
         for _ in range(IK_RESTARTS):
-            start = guess.copy()  # locked and prescribed joints as given, the planned ones drawn
-            for n, value in zip(robot.planned, rng.uniform(ranges[:, 0], ranges[:, 1])):
+            start = guess.copy()  # locked, prescribed and held joints as given, the other planned ones drawn
+            for n, value in zip(moving, rng.uniform(ranges[:, 0], ranges[:, 1])):
                 set_joint(robot, start, n, value)
             other, other_miss = pose_ik(robot, start, target)
             if other_miss <= 1e-8 and (miss > 1e-8 or np.linalg.norm(pin.difference(robot.model, guess, other))
@@ -193,9 +218,9 @@ def _solve_free_endpoint(robot: Robot, q: np.ndarray, end: Endpoint, where: str)
     if miss > 1e-8:
         raise InputError(
             f"the {where} pose (position {end.position} m{', with its orientation' if end.orientation else ''}) "
-            f"is not reachable within the joint limits: the closest the payload frame came is {miss:.3g} "
-            "(m and rad) away. Move the point, change the orientation, or give a 'guess' near the "
-            "intended configuration.")
+            f"is not reachable within the joint limits{held_note(end)}: the closest the payload frame came is "
+            f"{miss:.3g} (m and rad) away. Move the point, change the orientation, "
+            f"{'change the held joints, ' if end.joints else ''}or give a 'guess' near the intended configuration.")
     _, G = target.residual_and_jacobian(robot, q)
     s = np.linalg.svd(G[:, robot.vp], compute_uv=False)
     if s[target.rank - 1] <= SINGULAR_RATIO * s[0]:
@@ -210,7 +235,8 @@ def solve_endpoint(robot: Robot, end: Endpoint, prescribed: dict[str, float], wh
     """Configuration of a rest endpoint: prescribed joints set, planned joints by IK through J_a.
 
     Args:
-        end: The endpoint; Cartesian ``position`` or planned ``joints``.
+        end: The endpoint; Cartesian ``position``, planned ``joints``, or a position with some
+            planned joints held.
         prescribed: ``name: value`` of the prescribed joints at this endpoint.
         where: "start" or "goal", for messages.
     """
@@ -218,9 +244,18 @@ def solve_endpoint(robot: Robot, end: Endpoint, prescribed: dict[str, float], wh
     q = pin.neutral(model)
     for n, (lo, hi) in robot.limits.items():
         set_joint(robot, q, n, 0.5 * (lo + hi) if not lo <= 0 <= hi else 0.0)
-    unknown = [n for n in {**end.joints, **end.guess} if n not in robot.planned]
-    if unknown:
-        raise InputError(f"{where}: {', '.join(unknown)} not planned joints; planned: {', '.join(robot.planned)}.")
+    for key, names in (("joints", end.joints), ("guess", end.guess)):
+        unknown = [n for n in names if n not in robot.planned]
+        if unknown:
+            raise InputError(f"{where}.{key}: {', '.join(unknown)} "
+                             f"{'is not a planned joint' if len(unknown) == 1 else 'are not planned joints'}; "
+                             f"an end gives values of planned joints only (planned: {', '.join(robot.planned)}).")
+    if end.position is not None:  # held at a Cartesian end: the IK keeps them, so they must lie within limits
+        for n, v in end.joints.items():
+            lo, hi = robot.limits.get(n, (-np.inf, np.inf))
+            if not lo <= v <= hi:
+                raise InputError(f'{where}.joints.{n}: {v:g} is outside the joint\'s limits [{lo:g}, {hi:g}]; '
+                                 "hold it within them.")
     for n, v in {**end.guess, **end.joints}.items():
         set_joint(robot, q, n, v)
     for n, v in prescribed.items():
@@ -234,11 +269,11 @@ def solve_endpoint(robot: Robot, end: Endpoint, prescribed: dict[str, float], wh
         return _solve_free_endpoint(robot, q, end, where)
     axes = list(end.position)
     target = np.array([end.position[a] for a in axes])
-    q, miss = newton_ik(robot, q, axes, target)
+    q, miss = newton_ik(robot, q, axes, target, held=end.joints)
     if miss > 1e-9:
         raise InputError(
             f"the {where} position {target.tolist()} m is not reachable with the prescribed joints at "
-            f"{prescribed}: the closest the payload frame came is {miss:.3g} m away. Move "
+            f"{prescribed}{held_note(end)}: the closest the payload frame came is {miss:.3g} m away. Move "
             "the point, or give a 'guess' near the intended branch.")
     for n, (lo, hi) in robot.limits.items():
         value = float(joint_values(robot, q, n))
@@ -246,8 +281,15 @@ def solve_endpoint(robot: Robot, end: Endpoint, prescribed: dict[str, float], wh
             raise InputError(
                 f'the {where} position is reached only with joint "{n}" at {value:.4f}, outside its limits '
                 f"[{lo:.4f}, {hi:.4f}]. Give a 'guess' for another branch, move the point, or widen the limit.")
-    check_singularity(robot, q, axes, where)
+    check_singularity(robot, q, axes, where, held=end.joints)
     return q
+
+
+def held_note(end: Endpoint) -> str:
+    """" with ... held at ..." for messages about an end that holds joints, else ""."""
+    if end.position is None or not end.joints:
+        return ""
+    return " with " + ", ".join(f"{n} held at {v:g}" for n, v in end.joints.items())
 
 
 def rest_to_rest(tau: np.ndarray, profile: str = "quintic"):

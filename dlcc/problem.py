@@ -215,7 +215,7 @@ def resolve(robot: Robot, task: Task) -> Problem:
     goals = {n: task.prescribed[n].goal for n in robot.prescribed}
     q_start = solve_endpoint(robot, task.start, starts, "start")
     q_goal = solve_endpoint(robot, task.goal, goals, "goal")
-    targets = {where: PoseTarget(end.position, end.orientation) if is_free(robot, end) else None
+    targets = {where: PoseTarget(end.position, end.orientation, end.joints) if is_free(robot, end) else None
                for where, end in (("start", task.start), ("goal", task.goal))}
     t = np.linspace(0.0, task.time, task.knots + 1)
     problem = Problem(robot, task, dyn, q_start, q_goal, t, None, None, None)
@@ -296,6 +296,9 @@ def cartesian_line_guess(problem: Problem) -> InitialGuess:
         raise InputError("initial_guess cartesian_line maps a straight line through a square J_a (eq 8-9), but "
                          "this task leaves an end configuration free (redundant joints or an orientation); "
                          "use initial_guess joint_quintic.")
+    if task.start.joints and task.start.position is not None or task.goal.joints and task.goal.position is not None:
+        raise InputError("initial_guess cartesian_line moves every planned joint along the line, but an end of this "
+                         "task holds some joints; use initial_guess joint_quintic.")
     if task.start.position is None or task.goal.position is None or \
             list(task.start.position) != list(task.goal.position):
         raise InputError("initial_guess cartesian_line needs Cartesian start and goal positions on the same "

@@ -48,11 +48,12 @@ class Orientation:
 
 @dataclass
 class Endpoint:
-    """A rest state: a Cartesian pose of the payload frame, or joint values.
+    """A rest state: a Cartesian pose of the payload frame, joint values, or a pose with some joints held.
 
     Attributes:
         position: ``axis: value`` [m] for the axes the task constrains (None for joint-space).
-        joints: ``name: value`` of planned joints when given in joint space (else empty).
+        joints: ``name: value`` of planned joints: every one in joint space; with a position, the
+            ones held at these values while the others reach the pose.
         guess: ``name: value`` of planned joints to start the IK from (picks the branch).
         orientation: The payload frame's orientation, if the task constrains it.
     """
@@ -207,10 +208,11 @@ def _endpoint(raw, where: str) -> Endpoint:
     if extra:
         raise InputError(f"{where}: unknown key(s) {sorted(extra)}; allowed: position, orientation, joints, "
                          "guess.")
-    if ("position" in raw) == ("joints" in raw):
-        raise InputError(f"{where}: give exactly one of 'position' (Cartesian [x, y, z] of the payload "
-                         "frame, or a mapping of some axes such as {x: 1.0, z: 0.5}; optionally with "
-                         "'orientation') or 'joints' (planned joint values).")
+    if "position" not in raw and "joints" not in raw:
+        raise InputError(f"{where}: give 'position' (Cartesian [x, y, z] of the payload frame, or a mapping "
+                         "of some axes such as {x: 1.0, z: 0.5}; optionally with 'orientation'), 'joints' "
+                         "(planned joint values), or both (the listed joints held, the others reaching the "
+                         "position).")
     if "orientation" in raw and "position" not in raw:
         raise InputError(f"{where}: 'orientation' goes with a Cartesian 'position'; with 'joints' the "
                          "orientation follows from the joint values.")

@@ -3,7 +3,8 @@
 A *fixed* end is a state in joint space: the start's ``dX_0 = 0`` (eq 28), the goal's
 ``|X(m) - X_f| <= e`` (eq 32-33). A *free* end is a pose of the payload frame at rest
 (:class:`dlcc.kinematics.PoseTarget`): its configuration is a decision variable, tied to the
-pose by the linearized forward kinematics, ``|r(q) + G dq| <= e``, with zero velocity. IK gives
+pose by the linearized forward kinematics, ``|r(q) + G dq| <= e``, with zero velocity; the
+planned joints it holds are rows of ``r`` too, like a fixed end's (at the start, held exactly). IK gives
 only the initial guess; the optimizer picks the configuration, and the static capacity there
 (the final constraint of section 4) becomes linearized holding-torque rows
 ``|g(q, m_L) + dg/dq dq + gL dm_L| <= K1`` in place of a fixed bound on m_L.
@@ -44,14 +45,19 @@ class EndConditions:
         return start + goal
 
     def fixed_start(self) -> np.ndarray:
-        """Indices of ``dX_0`` held at zero: the whole start state, or its velocities when free."""
-        return np.arange(self.n if self.start is not None else 0, 2 * self.n)
+        """Indices of ``dX_0`` held at zero: the whole start state, or, when free, its velocities and
+        the positions of the joints it holds."""
+        if self.start is None:
+            return np.arange(2 * self.n)
+        held = [self.robot.planned.index(j) for j in self.start.held]
+        return np.r_[np.array(held, dtype=int), np.arange(self.n, 2 * self.n)]
 
     def labels(self) -> list[tuple[str, str]]:
         """What each residual row measures: (joint or axis name, kind), for messages."""
         pose = lambda target, where: [(f"payload frame {a}", f"{where} position") for a in
                                       np.array(["x", "y", "z"])[target.axes]] + \
-            [(f"payload frame rotation {a}", f"{where} orientation") for a in "xyz"][: target.rows - len(target.axes)]
+            [(f"payload frame rotation {a}", f"{where} orientation") for a in "xyz"][: target.turns] + \
+            [(j, "position") for j in target.held]
         out = pose(self.start, "start") if self.start is not None else []
         if self.goal is not None:
             return out + pose(self.goal, "goal") + [(n, "velocity") for n in self.robot.planned]

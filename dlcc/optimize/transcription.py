@@ -476,7 +476,7 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
 
     # eq 29: joint limits at knots 1..m (and at a free start).
     if len(bounds.limited):
-        first = 0 if bounds.start_fixed is not None and bounds.start_fixed[0] >= n else 1
+        first = 0 if bounds.start_fixed is not None and len(bounds.start_fixed) < nx else 1
         jj, ll = np.meshgrid(np.arange(first, m + 1), np.arange(len(bounds.limited)), indexing="ij")
         qcol = (layout.X + jj * nx + bounds.limited[ll]).ravel()
         pos = bounds.position[first:]
