@@ -200,7 +200,7 @@ def _solve_free_endpoint(robot: Robot, q: np.ndarray, end: Endpoint, where: str)
     if target.rank > robot.n:
         raise InputError(
             f"{where}: the pose fixes {target.rank - len(end.joints)} coordinates of the payload frame but only "
-            f"{len(moving)} joints are planned{' and not held' if end.joints else ''} ({', '.join(moving)}); "
+            f"{len(moving)} joint(s) are planned{' and not held' if end.joints else ''} ({', '.join(moving)}); "
             "plan more joints, hold fewer, or constrain fewer axes.")
     guess = q
     q, miss = pose_ik(robot, guess, target)
@@ -272,8 +272,8 @@ def solve_endpoint(robot: Robot, end: Endpoint, prescribed: dict[str, float], wh
     q, miss = newton_ik(robot, q, axes, target, held=end.joints)
     if miss > 1e-9:
         raise InputError(
-            f"the {where} position {target.tolist()} m is not reachable with the prescribed joints at "
-            f"{prescribed}{held_note(end)}: the closest the payload frame came is {miss:.3g} m away. Move "
+            f"the {where} position {target.tolist()} m is not reachable"
+            f"{f' with the prescribed joints at {prescribed}' if prescribed else ''}{held_note(end)}: the closest the payload frame came is {miss:.3g} m away. Move "
             "the point, or give a 'guess' near the intended branch.")
     for n, (lo, hi) in robot.limits.items():
         value = float(joint_values(robot, q, n))

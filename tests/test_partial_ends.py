@@ -76,3 +76,11 @@ def test_held_joint_not_planned(tmp_path, capsys):
     assert code == 2 and result is None
     err = capsys.readouterr().err
     assert "goal.joints" in err and "wheel_left_joint" in err and "not a planned joint" in err
+
+
+def test_unreachable_with_its_joints_held(tmp_path, capsys):
+    """A position out of reach from the held base is the unreachable-end error, saying what was held."""
+    goal = {"position": {"x": 2.5}, "joints": BASE}
+    code, _, _ = cli_solve(cart_arm(tmp_path), write_task(tmp_path, cart_arm_task(goal)), tmp_path / "out")
+    err = capsys.readouterr().err
+    assert code == 2 and "not reachable" in err and "base_x held at 0.8" in err, err
