@@ -273,8 +273,9 @@ def solve_endpoint(robot: Robot, end: Endpoint, prescribed: dict[str, float], wh
     if miss > 1e-9:
         raise InputError(
             f"the {where} position {target.tolist()} m is not reachable"
-            f"{f' with the prescribed joints at {prescribed}' if prescribed else ''}{held_note(end)}: the closest the payload frame came is {miss:.3g} m away. Move "
-            "the point, or give a 'guess' near the intended branch.")
+            f"{f' with the prescribed joints at {prescribed}' if prescribed else ''}{held_note(end)}: the closest "
+            f"the payload frame came is {miss:.3g} m away. Move the point, or give a 'guess' near the intended "
+            "branch.")
     for n, (lo, hi) in robot.limits.items():
         value = float(joint_values(robot, q, n))
         if not lo - 1e-9 <= value <= hi + 1e-9:

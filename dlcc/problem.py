@@ -296,7 +296,7 @@ def cartesian_line_guess(problem: Problem) -> InitialGuess:
         raise InputError("initial_guess cartesian_line maps a straight line through a square J_a (eq 8-9), but "
                          "this task leaves an end configuration free (redundant joints or an orientation); "
                          "use initial_guess joint_quintic.")
-    if task.start.joints and task.start.position is not None or task.goal.joints and task.goal.position is not None:
+    if any(end.joints and end.position is not None for end in (task.start, task.goal)):
         raise InputError("initial_guess cartesian_line moves every planned joint along the line, but an end of this "
                          "task holds some joints; use initial_guess joint_quintic.")
     if task.start.position is None or task.goal.position is None or \

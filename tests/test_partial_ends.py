@@ -7,7 +7,6 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import yaml
-
 from conftest import ROOT, write_task
 from test_wheeled_ends import cart_arm, cart_arm_task, tool_position
 
