@@ -200,7 +200,7 @@ def _solve_free_endpoint(robot: Robot, q: np.ndarray, end: Endpoint, where: str)
     if target.rank > robot.n:
         raise InputError(
             f"{where}: the pose fixes {target.rank - len(end.joints)} coordinates of the payload frame but only "
-            f"{len(moving)} joint(s) are planned{' and not held' if end.joints else ''} ({', '.join(moving)}); "
+            f"{len(moving)} joints are planned{' and not held' if end.joints else ''} ({', '.join(moving)}); "
             "plan more joints, hold fewer, or constrain fewer axes.")
     guess = q
     q, miss = pose_ik(robot, guess, target)
