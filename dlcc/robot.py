@@ -220,9 +220,9 @@ def load_robot(model_path, task) -> Robot:
 
     # Locked joints are welded at the task's value; unlisted ones at the neutral pose within limits.
     held = [n for n in names if roles.get(n, "locked") == "locked"]
-    if drive is not None and task.prescribed:
-        raise InputError("prescribed joints are not supported on a diff_drive base yet; plan or lock "
-                         f"{', '.join(task.prescribed)}.")
+    if drive is not None and any(n in VIRTUAL for n in task.prescribed):
+        raise InputError("a diff_drive base rolls where its wheels drive it: plan base_x, base_y and "
+                         "base_yaw rather than prescribe them.")
     locked = {n: held_value(full, n, task) for n in held}
     q_ref = pin.neutral(full)
     for n, value in locked.items():

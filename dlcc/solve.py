@@ -222,11 +222,12 @@ def _table(problem: Problem, Q, V, tau_full, mass) -> dict:
     return table
 
 
-def _wheel_columns(problem: Problem, table: dict, Q, V, U, mass) -> dict:
-    """A differential drive's wheels in the table: angle (integrated spin), spin, torque and its
-    bounds, and the floor's lateral force on the axle; the base's own torque columns become the
-    generalized forces the wheels and the floor put on the virtual joints."""
-    robot, dyn = problem.robot, problem.dynamics
+def _wheel_columns(problem: Problem, table: dict, Q, V, U, lateral) -> dict:
+    """A differential drive's wheels in the table: angle (integrated spin), spin, torque (``U``,
+    the torque slots, the wheels' first) and its bounds, and the floor's lateral force on the axle
+    (``lateral``); the base's own torque columns are the generalized forces the wheels and the
+    floor put on the virtual joints."""
+    robot = problem.robot
     spin = robot.drive.wheel_speeds(Q, V)
     t = problem.t
     angle = np.vstack([np.zeros((1, 2)), np.cumsum(0.5 * (spin[1:] + spin[:-1]) * np.diff(t)[:, None], axis=0)])
@@ -234,7 +235,7 @@ def _wheel_columns(problem: Problem, table: dict, Q, V, U, mass) -> dict:
         a = robot.actuators[w]
         table[f"q_{w}"], table[f"qd_{w}"], table[f"tau_{w}"] = angle[:, k], spin[:, k], U[:, k]
         table[f"tau_min_{w}"], table[f"tau_max_{w}"] = -a.K1 - a.K2 * spin[:, k], a.K1 - a.K2 * spin[:, k]
-    table["lateral_force"] = dyn.lateral_force(Q, V, U, mass)
+    table["lateral_force"] = lateral
     return table
 
 
@@ -271,12 +272,16 @@ def _trajectory_table(problem: Problem, traj: Trajectory, A: np.ndarray) -> dict
     K = len(traj.tau)
     tau = dyn.inverse_dynamics(traj.Q, traj.V, A, traj.mass)
     if robot.drive is not None:  # the wheels' torques sit in the base's slots
-        U = traj.tau if K == len(traj.Q) else \
-            np.vstack([traj.tau, dyn.inputs(traj.Q[K:], traj.V[K:], A[K:], traj.mass)[0]])  # Euler's last knot
-        tau[:K] = dyn.generalized_forces(traj.Q[:K], traj.tau) + \
-            dyn.lateral_force(traj.Q[:K], traj.V[:K], traj.tau, traj.mass)[:, None] * \
-            dyn._constraint(traj.Q[:K], traj.V[:K])[0]
-        return _wheel_columns(problem, _table(problem, traj.Q, traj.V, tau, traj.mass), traj.Q, traj.V, U, traj.mass)
+        Qk, Vk = traj.Q[:K], traj.V[:K]
+        U, lateral = traj.tau[:, :2], dyn.lateral_force(Qk, Vk, traj.tau, problem.profile_a[:K], traj.mass)
+        if K < len(traj.Q):  # Euler's last knot
+            U_end, lateral_end = dyn.inputs(traj.Q[K:], traj.V[K:], A[K:], traj.mass)
+            U, lateral = np.vstack([U, U_end[:, :2]]), np.r_[lateral, lateral_end]
+        # the planned rows' forces; the prescribed joints' torques are their inverse dynamics
+        tau[:K, robot.vp] = dyn.generalized_forces(Qk, traj.tau) + \
+            lateral[:K, None] * dyn._constraint(Qk, Vk)[0][:, robot.vp]
+        table = _table(problem, traj.Q, traj.V, tau, traj.mass)
+        return _wheel_columns(problem, table, traj.Q, traj.V, U, lateral)
     tau[:K, robot.vp] = traj.tau  # the LP's torques (Euler: held over each interval, eq 13)
     return _table(problem, traj.Q, traj.V, tau, traj.mass)
 
@@ -287,8 +292,8 @@ def initial_table(problem: Problem, guess) -> dict:
     tau = problem.dynamics.inverse_dynamics(traj.Q, traj.V, guess.accelerations, guess.payload)
     table = _table(problem, traj.Q, traj.V, tau, guess.payload)
     if problem.robot.drive is not None:
-        U = problem.dynamics.inputs(traj.Q, traj.V, guess.accelerations, guess.payload)[0]
-        table = _wheel_columns(problem, table, traj.Q, traj.V, U, guess.payload)
+        U, lateral = problem.dynamics.inputs(traj.Q, traj.V, guess.accelerations, guess.payload)
+        table = _wheel_columns(problem, table, traj.Q, traj.V, U, lateral)
     return _zmp_columns(problem, table, traj.Q, traj.V, guess.accelerations, guess.payload)
 
 

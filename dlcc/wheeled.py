@@ -1,14 +1,17 @@
 """Dynamics of a robot on a differential drive: the rolling constraint held by its multiplier.
 
-With the configuration ``q = (x, y, yaw, arm)`` (every moving joint planned), the wheel torques
-``u`` in the torque slots of x and y (the slot of yaw unused) and the arm's torques in theirs,
-the planned accelerations solve the KKT system of the constrained equation of motion::
+With the configuration ``q = (x, y, yaw, arm)``, the wheel torques ``u`` in the torque slots of x
+and y (the slot of yaw unused) and the arm's torques in theirs, the planned accelerations ``a_p``
+and the multiplier solve the KKT system of the planned rows of the constrained equation of motion,
+the prescribed joints' accelerations ``a_r`` given (as in :mod:`dlcc.dynamics`)::
 
-    M qdd - J_c^T lambda = B(yaw) u - b(q, qd),     J_c qdd = gamma = yawd (cos yaw xd + sin yaw yd)
+    M_pp a_p - J_c^T lambda = B(yaw) u - rnea(q, qd, [0, a_r])_p,     J_c a_p = gamma
 
-(``J_c = (-sin yaw, cos yaw, x_a, 0 ..)`` of eq 3, ``gamma = -Jd_c qd``). Its Jacobians follow by
-differentiating both rows, with Pinocchio's analytic RNEA derivatives at the constrained
-accelerations for ``M qdd + b``; the constraint's own terms depend only on yaw and the base rates.
+(``J_c = (-sin yaw, cos yaw, x_a, 0 ..)`` of eq 3 on the planned joints, ``gamma = -Jd_c qd =
+yawd (cos yaw xd + sin yaw yd)``; prescribed joints are arm joints, so J_c has no column of
+theirs). Its Jacobians follow by differentiating both rows, with Pinocchio's analytic RNEA
+derivatives at the constrained accelerations; the constraint's own terms depend only on yaw and
+the base rates.
 """
 
 from __future__ import annotations
@@ -27,17 +30,15 @@ class WheeledDynamics(Dynamics):
     def __init__(self, robot: Robot):
         super().__init__(robot)
         self.drive: DiffDrive = robot.drive
-        nv = self.model.nv
-        if len(self.vp) != nv or list(self.vp[:3]) != [0, 1, 2]:
+        if list(self.vp[:3]) != [0, 1, 2]:
             from .errors import InputError
 
-            raise InputError("a diff_drive base needs every moving joint planned (lock or plan the others; "
-                             "prescribed joints are not supported on a wheeled base).")
+            raise InputError("a diff_drive base needs base_x, base_y and base_yaw planned.")
 
     # -- the constraint and the input map, batched over knots -------------------------------
 
     def _constraint(self, Q, V):
-        """J_c (N, n) and gamma (N,)."""
+        """J_c (N, nv) on all moving joints and gamma (N,)."""
         yaw = Q[:, 2]
         c, s = np.cos(yaw), np.sin(yaw)
         J = np.zeros((len(Q), self.model.nv))
@@ -46,68 +47,93 @@ class WheeledDynamics(Dynamics):
         return J, gamma
 
     def generalized_forces(self, Q, U):
-        """Generalized forces (N, n) of the torque slots ``U`` (N, n): wheels on x, y, yaw; arm as is."""
+        """Generalized forces of the torque slots ``U`` (N, k), the base's first: wheels on x, y, yaw;
+        arm as is."""
         F = np.array(U, float, copy=True)
         F[:, :3] = np.einsum("kaw,kw->ka", self.drive.input_map(Q[:, 2]), U[:, :2])
         return F
 
     def _kkt(self, Q, J):
+        """The KKT matrices (N, n+1, n+1) on the planned joints, J the planned columns of J_c."""
+        ix = np.ix_(self.vp, self.vp)
         M = np.array([pin.crba(self.model, self.data, q) for q in Q])
-        M = np.triu(M) + np.swapaxes(np.triu(M, 1), 1, 2)
+        M = (np.triu(M) + np.swapaxes(np.triu(M, 1), 1, 2))[:, ix[0], ix[1]]
         N, n = J.shape
         K = np.zeros((N, n + 1, n + 1))
         K[:, :n, :n], K[:, :n, n], K[:, n, :n] = M, -J, J
         return K
 
-    def _solve(self, Q, V, tau_p, m):
+    def _prescribed(self, Q, A_r):
+        """The prescribed accelerations (N, r); None for none."""
+        return np.zeros((len(Q), len(self.vr))) if A_r is None else A_r
+
+    def _solve(self, Q, V, tau_p, A_r, m):
+        """Planned accelerations (N, n), multiplier (N,), KKT matrices and planned J_c."""
         self.set_payload(m)
         J, gamma = self._constraint(Q, V)
-        zero = np.zeros(self.model.nv)
-        bias = np.array([pin.rnea(self.model, self.data, q, v, zero) for q, v in zip(Q, V)])
+        J = J[:, self.vp]
+        A0 = self._full_accelerations(np.zeros((len(Q), len(self.vp))), self._prescribed(Q, A_r))
+        bias = np.array([pin.rnea(self.model, self.data, q, v, a) for q, v, a in zip(Q, V, A0)])[:, self.vp]
         K = self._kkt(Q, J)
         rhs = np.hstack([self.generalized_forces(Q, tau_p) - bias, gamma[:, None]])
         x = np.linalg.solve(K, rhs[..., None])[..., 0]
         return x[:, :-1], x[:, -1], K, J
 
     def accelerations(self, Q, V, tau_p, A_r, m) -> np.ndarray:
-        return self._solve(Q, V, tau_p, m)[0]
+        return self._solve(Q, V, tau_p, A_r, m)[0]
 
-    def lateral_force(self, Q, V, tau_p, m) -> np.ndarray:
+    def lateral_force(self, Q, V, tau_p, A_r, m) -> np.ndarray:
         """The floor's lateral force on the axle [N] (the multiplier of eq 3), shape (N,)."""
-        return self._solve(Q, V, tau_p, m)[1]
+        return self._solve(Q, V, tau_p, A_r, m)[1]
 
-    def linearize(self, Q, V, tau_p, A_r, m):
-        a, lam, K, J = self._solve(Q, V, tau_p, m)
+    def _jacobians(self, Q, V, tau_p, A_r, m, rows=()):
+        """``f``, its Jacobians (fq, fv, ftau, fm), and the RNEA derivatives (dq, dv, M, load) of
+        the joints at velocity indices ``rows`` on the planned columns."""
+        a, lam, K, _ = self._solve(Q, V, tau_p, A_r, m)
         N, n = a.shape
-        dq, dv, _, load = self._rnea_derivatives(Q, V, a, self.vp)
+        A = self._full_accelerations(a, self._prescribed(Q, A_r))
+        dq, dv, M, load = self._rnea_derivatives(Q, V, A, np.r_[self.vp, np.asarray(rows, dtype=int)])
         yaw = Q[:, 2]
         c, s = np.cos(yaw), np.sin(yaw)
         B = self.drive.input_map(yaw)                          # (N, 3, 2)
         force = (self.drive.sense / self.drive.radius * tau_p[:, :2]).sum(1)   # forward force [N]
         rhs = np.zeros((N, n + 1, 3 * n + 1))
         # q: minus d(rnea - B u - J^T lambda)/dq; B's and J's rows turn with the yaw.
-        rhs[:, :n, :n] = -dq
+        rhs[:, :n, :n] = -dq[:, :n]
         rhs[:, 0, 2] += -s * force - c * lam
         rhs[:, 1, 2] += c * force - s * lam
         # J a = gamma: d/dyaw of (J a - gamma)
         xd, yd, wd = V[:, 0], V[:, 1], V[:, 2]
         rhs[:, n, 2] = -(-c * a[:, 0] - s * a[:, 1]) + wd * (-s * xd + c * yd)
         # v
-        rhs[:, :n, n: 2 * n] = -dv
+        rhs[:, :n, n: 2 * n] = -dv[:, :n]
         rhs[:, n, n + 0], rhs[:, n, n + 1], rhs[:, n, n + 2] = wd * c, wd * s, c * xd + s * yd
         # u
         rhs[:, :3, 2 * n: 2 * n + 2] = B
         rhs[:, 3:n, 2 * n + 3: 3 * n] = np.eye(n - 3)
         # m
-        rhs[:, :n, -1] = -load
+        rhs[:, :n, -1] = -load[:, :n]
         X = np.linalg.solve(K, rhs)[:, :n]
-        return a, X[:, :, :n], X[:, :, n: 2 * n], X[:, :, 2 * n: 3 * n], X[:, :, -1]
+        return (a, X[:, :, :n], X[:, :, n: 2 * n], X[:, :, 2 * n: 3 * n], X[:, :, -1],
+                dq[:, n:], dv[:, n:], M[:, n:], load[:, n:])
+
+    def linearize(self, Q, V, tau_p, A_r, m):
+        return self._jacobians(Q, V, tau_p, A_r, m)[:5]
+
+    def torque_linearize(self, Q, V, tau_p, A_r, m, rows):
+        """:meth:`Dynamics.torque_linearize` on the constraint: the rolling constraint's force has
+        no arm component, so ``tau_r = rnea(q, qd, [f, A_r])_r`` as on a fixed base."""
+        rows = np.asarray(rows, dtype=int)
+        f, fq, fv, ftau, fm, dq, dv, M, load = self._jacobians(Q, V, tau_p, A_r, m, rows)
+        tau = self.inverse_dynamics(Q, V, self._full_accelerations(f, self._prescribed(Q, A_r)), m)[:, rows]
+        return (tau, dq + M @ fq, dv + M @ fv, M @ ftau, load + np.einsum("kri,ki->kr", M, fm))
 
     # -- what the lines bound --------------------------------------------------------------
 
     def inputs(self, Q, V, A, m):
-        """Torque slots (N, n) that produce the motion (Q, V, A) on the constraint, and the lateral
-        force (N,): the base rows of ``rnea = B u + J_c^T lambda`` solved for (u_right, u_left, lambda)."""
+        """Torque slots (N, nv) of all moving joints that produce the motion (Q, V, A) on the
+        constraint, and the lateral force (N,): the base rows of ``rnea = B u + J_c^T lambda`` solved
+        for (u_right, u_left, lambda); the arm's slots, prescribed joints' too, their inverse dynamics."""
         tau = self.inverse_dynamics(Q, V, A, m)
         J, _ = self._constraint(Q, V)
         G = np.concatenate([self.drive.input_map(Q[:, 2]), J[:, :3, None]], axis=2)  # (N, 3, 3)
