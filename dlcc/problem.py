@@ -109,6 +109,9 @@ class Problem:
             "locked": r.locked,
             "q_start": {n: value(self.q_start, n) for n in r.planned + r.prescribed},
             "q_goal": {n: value(self.q_goal, n) for n in r.planned + r.prescribed},
+            # joints an end holds besides its pose (a Cartesian end that also lists joints)
+            "held_at_ends": {where: sorted(end.joints) for where, end in (("start", task.start), ("goal", task.goal))
+                             if end.position is not None and end.joints},
             "actuators": {n: {"K1": a.K1, "K2": a.K2, **({"bounded": False} if n in task.unbounded else {})}
                           for n, a in r.actuators.items()},
             "limits": {n: list(v) for n, v in r.limits.items()},

@@ -34,6 +34,7 @@ def test_cart_ends_with_its_base_held(tmp_path, position, free):
     code, result, table = cli_solve(model, write_task(tmp_path, cart_arm_task(goal)), tmp_path / "out")
     assert code == 0 and result["status"] == "converged" and result["verified"], result["message"]
     assert result["problem"].get("free_ends", []) == (["goal"] if free else [])
+    assert result["problem"]["held_at_ends"] == {"goal": sorted(BASE)}
     for n, v in BASE.items():
         assert abs(table[f"q_{n}"][-1] - v) < 1e-6, n
     end = tool_position(model.read_text(), *(table[f"q_{n}"][-1] for n in ("base_x", "base_y", "base_yaw",
@@ -55,6 +56,7 @@ def test_track_held_at_the_goal(tmp_path):
     code, result, table = cli_solve(model, write_task(tmp_path, task), tmp_path / "out")
     assert code == 0 and result["status"] == "converged" and result["verified"], result["message"]
     assert result["problem"]["free_ends"] == ["start", "goal"]
+    assert result["problem"]["held_at_ends"] == {"goal": ["track"]}
     assert abs(table["q_track"][-1] - 1.7) < 1e-6
     assert table["q_track"][0] != pytest.approx(1.7, abs=0.1)  # the start's track is free
     robot = pin.buildModelFromXML(render_urdf(model))
