@@ -13,6 +13,7 @@ result.json is always complete: the trajectory CSVs are written first, result.js
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import sys
 import tempfile
@@ -101,20 +102,14 @@ def _solve(args) -> int:
     if args.max_knots is not None:
         check_knots(args.max_knots, "--max-knots")
     log = None if args.quiet else sys.stdout
-    created = None if Path(args.out).exists() else Path(args.out)
-    try:
-        with interrupt.stop_on_signal():  # a first Ctrl-C or SIGTERM ends the iteration, a second stops at once
-            _writable_folder(Path(args.out))
-            result = solve(args.model, args.task, log=log, knots=args.knots, transcription=args.transcription,
-                           formulation=args.formulation, method=args.method, max_knots=args.max_knots)
-            if args.quiet and result.status != "interrupted":
-                print(result.message)
-            out = result.save(Path(args.out))
-            stopped = interrupt.requested()
-    except BaseException:
-        if created and created.is_dir() and not any(created.iterdir()):
-            created.rmdir()  # bad input or a second interrupt writes nothing
-        raise
+    # a first Ctrl-C or SIGTERM ends the iteration, a second stops at once (and writes nothing)
+    with interrupt.stop_on_signal(), _output_folder(Path(args.out)):
+        result = solve(args.model, args.task, log=log, knots=args.knots, transcription=args.transcription,
+                       formulation=args.formulation, method=args.method, max_knots=args.max_knots)
+        if args.quiet and result.status != "interrupted":
+            print(result.message)
+        out = result.save(Path(args.out))
+        stopped = interrupt.requested()
     if stopped:  # no figures, no page: the user asked to stop
         if result.status == "interrupted":
             print(f"dlcc: interrupted: wrote {out}/ (status interrupted, {result.payload_kg:.4f} kg, not verified)")
@@ -152,14 +147,9 @@ def _mintime(args) -> int:
     if args.knots is not None:
         check_knots(args.knots, "--knots")
     out = Path(args.out)
-    created = _writable_folder(out)
-    try:
+    with _output_folder(out):
         answer = min_time(args.model, args.task, args.payload, tolerance=args.tolerance, knots=args.knots,
                           warm=args.warm_start, log=None if args.quiet else sys.stdout)
-    except BaseException:
-        if created and created.is_dir() and not any(created.iterdir()):
-            created.rmdir()
-        raise
     if args.quiet:
         print(answer.message)
     if answer.result is not None:
@@ -177,14 +167,9 @@ def _sweep(args) -> int:
     if args.knots is not None:
         check_knots(args.knots, "--knots")
     varies = [parse_vary(v) for v in args.vary] + (load_sweep(args.sweep) if args.sweep else [])
-    created = _writable_folder(Path(args.out))
-    try:
+    with _output_folder(Path(args.out)):
         sweep = plan(args.model, args.task, varies, Path(args.out), args.knots)
         outcome = run(sweep, workers=args.workers, scheduler=args.scheduler, warm=args.warm_start)
-    except BaseException:
-        if created and created.is_dir() and not any(created.iterdir()):
-            created.rmdir()  # bad input writes nothing
-        raise
     table = Path(args.out) / TABLE_FILE
     if outcome.interrupted:
         print(f"dlcc: sweep interrupted; {table} holds every point finished so far. Run the same command again "
@@ -218,6 +203,19 @@ def _plot(out: Path) -> int:
     for path in paths:
         print(f"wrote {path}")
     return EXIT_OK
+
+
+@contextlib.contextmanager
+def _output_folder(out: Path):
+    """Check before any work that ``out`` is a folder dlcc can write; if the work fails (bad input,
+    a second interrupt) a folder this created and left empty is removed: nothing is written."""
+    created = _writable_folder(out)
+    try:
+        yield out
+    except BaseException:
+        if created and created.is_dir() and not any(created.iterdir()):
+            created.rmdir()
+        raise
 
 
 def _writable_folder(out: Path) -> Path | None:
