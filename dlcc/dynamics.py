@@ -123,10 +123,15 @@ class Dynamics:
             tau_r (N, r), dtau_dq (N, r, n), dtau_dv (N, r, n), dtau_dtau (N, r, n), dtau_dm (N, r).
         """
         rows = np.asarray(rows, dtype=int)
-        f = self.accelerations(Q, V, tau_p, A_r, m)
-        fq, fv, ftau, fm, dq, dv, M, load = self._acceleration_jacobians(Q, V, f, A_r, rows)
+        f, fq, fv, ftau, fm, dq, dv, M, load = self._torque_rows(Q, V, tau_p, A_r, m, rows)
         tau = self.inverse_dynamics(Q, V, self._full_accelerations(f, A_r), m)[:, rows]
         return (tau, dq + M @ fq, dv + M @ fv, M @ ftau, load + np.einsum("kri,ki->kr", M, fm))
+
+    def _torque_rows(self, Q, V, tau_p, A_r, m, rows):
+        """The planned accelerations ``f``, their Jacobians (fq, fv, ftau, fm), and the RNEA
+        derivatives (dq, dv, M, load) of the joints at velocity indices ``rows``."""
+        f = self.accelerations(Q, V, tau_p, A_r, m)
+        return (f,) + self._acceleration_jacobians(Q, V, f, A_r, rows)
 
     def inverse_dynamics(self, Q, V, A, m) -> np.ndarray:
         """Joint torques of all moving joints along a motion, shape (N, nv)."""

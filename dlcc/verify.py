@@ -72,6 +72,11 @@ class _Motion:
         return Q, V, A
 
 
+def _held(result: Result) -> bool:
+    """Whether the result's torques are held over each interval (Euler's) rather than linear."""
+    return result.problem.get("transcription", "euler") == "euler"
+
+
 def _torque_function(result: Result, problem: Problem):
     """The returned planned torques at any time (scalar or array): held over each interval for
     Euler, linear between the knots otherwise."""
@@ -81,7 +86,7 @@ def _torque_function(result: Result, problem: Problem):
     tau = np.column_stack([np.zeros(len(t)) if robot.drive is not None and n == "base_yaw" else
                            tr[f"tau_{robot.label(n)}"] for n in robot.planned]).astype(float)
     last = len(t) - 2
-    if result.problem.get("transcription", "euler") == "euler":
+    if _held(result):
         return lambda s: tau[np.minimum(np.searchsorted(t, s, side="right") - 1, last)]
     slope = (tau[1:] - tau[:-1]) / (t[1:] - t[:-1])[:, None]
 
@@ -232,8 +237,7 @@ def _from_the_knots(result: Result, problem: Problem, rhs: _Rates, X: np.ndarray
     m, width = len(t) - 1, X.shape[1]
     h = np.diff(t)
     tau = np.asarray(rhs.torque(t), float)
-    held = result.problem.get("transcription", "euler") == "euler"
-    tau0, tau1 = tau[:-1], (tau[:-1] if held else tau[1:])
+    tau0, tau1 = tau[:-1], (tau[:-1] if _held(result) else tau[1:])
 
     def rates(sigma, flat):
         Y = flat.reshape(m, width)

@@ -120,13 +120,10 @@ class WheeledDynamics(Dynamics):
     def linearize(self, Q, V, tau_p, A_r, m):
         return self._jacobians(Q, V, tau_p, A_r, m)[:5]
 
-    def torque_linearize(self, Q, V, tau_p, A_r, m, rows):
-        """:meth:`Dynamics.torque_linearize` on the constraint: the rolling constraint's force has
-        no arm component, so ``tau_r = rnea(q, qd, [f, A_r])_r`` as on a fixed base."""
-        rows = np.asarray(rows, dtype=int)
-        f, fq, fv, ftau, fm, dq, dv, M, load = self._jacobians(Q, V, tau_p, A_r, m, rows)
-        tau = self.inverse_dynamics(Q, V, self._full_accelerations(f, self._prescribed(Q, A_r)), m)[:, rows]
-        return (tau, dq + M @ fq, dv + M @ fv, M @ ftau, load + np.einsum("kri,ki->kr", M, fm))
+    def _torque_rows(self, Q, V, tau_p, A_r, m, rows):
+        """:meth:`Dynamics._torque_rows` on the constraint: the rolling constraint's force has no
+        arm component, so ``tau_r = rnea(q, qd, [f, A_r])_r`` as on a fixed base."""
+        return self._jacobians(Q, V, tau_p, A_r, m, rows)
 
     # -- what the lines bound --------------------------------------------------------------
 

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import DlccError, InputError
-from .spec import Vary, apply, grid
+from .spec import Vary, grid, with_fields
 from .table import SweepTable
 
 TABLE_FILE, SPEC_FILE, POINTS_DIR = "sweep.csv", "sweep.json", "points"
@@ -50,6 +50,10 @@ class Sweep:
         """Each point's indices along the varied axes."""
         return list(itertools.product(*(range(len(v.values)) for v in self.varies)))
 
+    def point_dir(self, k: int) -> Path:
+        """The result folder of point ``k``."""
+        return self.out / POINTS_DIR / f"{k:04d}"
+
     def spec(self) -> dict:
         return {"model": str(self.model), "task": str(self.task), "knots": self.knots,
                 "vary": {v.name: list(v.values) for v in self.varies}}
@@ -65,11 +69,8 @@ def plan(model, task, varies: list[Vary], out, knots: int | None = None) -> Swee
     raw = load_task_mapping(task)
     sweep = Sweep(str(model), str(task), raw, list(varies), Path(out), knots, grid(varies))
     for k, point in enumerate(sweep.points):
-        mapping = raw
-        for name, value in point.items():
-            mapping = apply(mapping, name, value)
         try:
-            parse_task(mapping, f"{task} at point {k} ({_label(point)})")
+            parse_task(with_fields(raw, point), f"{task} at point {k} ({_label(point)})")
         except InputError as exc:
             raise InputError(f"{exc} (the sweep sets {_label(point)})") from None
     spec_path = sweep.out / SPEC_FILE
@@ -96,9 +97,7 @@ def solve_point(model: str, raw: dict, source: str, point: dict, knots, seed):
     from ..solve import solve
     from ..task import parse_task
 
-    mapping = raw
-    for name, value in point.items():
-        mapping = apply(mapping, name, value)
+    mapping = with_fields(raw, point)
     start = time.perf_counter()
     row = {**point, "warm_start": seed is not None}
     try:
@@ -239,13 +238,18 @@ def run(sweep: Sweep, workers: int | None = None, scheduler: str | None = None, 
     finished: dict[int, object] = {}  # point -> Result with a trajectory, for warm starts
 
     def seed_for(k):
+        """The nearest finished neighbour's result with a payload (one grid step at most), or None."""
         if not warm:
             return None
-        near = [j for j in set(done) | set(finished) if max(abs(a - b) for a, b in zip(coords[j], coords[k])) <= 1]
-        for j in sorted(near, key=lambda j: (sum(abs(a - b) for a, b in zip(coords[j], coords[k])), abs(j - k))):
-            if j not in finished and j in done and done[j].get("payload_kg"):
+
+        def distance(j):
+            steps = [abs(a - b) for a, b in zip(coords[j], coords[k])]
+            return max(steps), sum(steps), abs(j - k)
+
+        for j in sorted((j for j in done if distance(j)[0] <= 1), key=distance):
+            if j not in finished and float(done[j].get("payload_kg") or 0.0) > 0:  # a row from an earlier run
                 try:
-                    finished[j] = load_result(sweep.out / POINTS_DIR / f"{j:04d}")
+                    finished[j] = load_result(sweep.point_dir(j))
                 except (DlccError, OSError, ValueError):
                     finished[j] = None
             result = finished.get(j)
@@ -276,7 +280,7 @@ def run(sweep: Sweep, workers: int | None = None, scheduler: str | None = None, 
                 row, result = future.result()
                 row["point"] = k
                 if result is not None:
-                    result.save(sweep.out / POINTS_DIR / f"{k:04d}")
+                    result.save(sweep.point_dir(k))
                     if result.trajectory and result.payload_kg > 0:
                         finished[k] = result
                 table.append(row)

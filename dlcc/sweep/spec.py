@@ -116,35 +116,41 @@ def grid(varies: list[Vary]) -> list[dict]:
 
 def apply(raw: dict, name: str, value: float) -> dict:
     """A copy of the task mapping ``raw`` with the numeric field ``name`` set to ``value``."""
+    return with_fields(raw, {name: value})
+
+
+def with_fields(raw: dict, point: dict) -> dict:
+    """A copy of the task mapping ``raw`` with each numeric field of ``point`` (name -> value) set."""
     out = copy.deepcopy(raw)
-    keys = name.split(".")
-    node = out
-    for depth, key in enumerate(keys):
-        last = depth == len(keys) - 1
-        where = ".".join(keys[: depth + 1])
-        if isinstance(node, list):
-            index = AXES.get(key, None)
-            if index is None and key.isdigit():
-                index = int(key)
-            if index is None or index >= len(node):
-                raise InputError(f'task field "{name}": "{where}" picks from a list of {len(node)}; use an '
-                                 f"index from 0 to {len(node) - 1}" + (" or x, y, z" if len(node) == 3 else "") + ".")
-            key = index
-        elif isinstance(node, dict):
-            if key not in node:
-                known = ", ".join(sorted(map(str, node))) or "none"
-                raise InputError(f'task field "{name}": the task has no "{where}" (keys there: {known}). '
-                                 "Name a numeric field of the task file by its dotted path, e.g. time, "
-                                 "actuators.track.K1, goal.position.x.")
-        else:
-            raise InputError(f'task field "{name}": "{".".join(keys[:depth])}" is a single value, not a '
-                             "mapping or a list.")
-        if last:
-            current = node[key]
-            if isinstance(current, bool) or not isinstance(current, (int, float, str)):
-                raise InputError(f'task field "{name}" is not a number (found {current!r}); only numeric '
-                                 "fields can be varied.")
-            node[key] = int(value) if isinstance(current, int) and float(value).is_integer() else float(value)
-        else:
-            node = node[key]
+    for name, value in point.items():
+        keys = name.split(".")
+        node = out
+        for depth, key in enumerate(keys):
+            node, key = _slot(node, key, name, ".".join(keys[: depth + 1]), ".".join(keys[:depth]))
+            if depth < len(keys) - 1:
+                node = node[key]
+        current = node[key]
+        if isinstance(current, bool) or not isinstance(current, (int, float, str)):
+            raise InputError(f'task field "{name}" is not a number (found {current!r}); only numeric '
+                             "fields can be varied.")
+        node[key] = int(value) if isinstance(current, int) and float(value).is_integer() else float(value)
     return out
+
+
+def _slot(node, key: str, name: str, where: str, parent: str):
+    """``(node, key)`` that holds ``where``: a mapping's key, or a list's index (an axis letter or a
+    number)."""
+    if isinstance(node, list):
+        index = AXES.get(key, int(key) if key.isdigit() else None)
+        if index is None or index >= len(node):
+            raise InputError(f'task field "{name}": "{where}" picks from a list of {len(node)}; use an '
+                             f"index from 0 to {len(node) - 1}" + (" or x, y, z" if len(node) == 3 else "") + ".")
+        return node, index
+    if isinstance(node, dict):
+        if key not in node:
+            known = ", ".join(sorted(map(str, node))) or "none"
+            raise InputError(f'task field "{name}": the task has no "{where}" (keys there: {known}). '
+                             "Name a numeric field of the task file by its dotted path, e.g. time, "
+                             "actuators.track.K1, goal.position.x.")
+        return node, key
+    raise InputError(f'task field "{name}": "{parent}" is a single value, not a mapping or a list.')
