@@ -111,6 +111,8 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
         iterations, payload, wall time) and the iterations of every solve, each tagged with its knots.
     """
     history, iterations, seed = [], [], initial
+    coarser = None  # the last result that converged without verifying, and its problem
+    failed = ""     # why a refinement that carried less than it was given up
     while True:
         t0 = time.perf_counter()
         result, traj = run(problem, seed)
@@ -121,6 +123,12 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
                         "excess": excess(result.verification) if result.verification else 0.0})
         first = len(iterations)
         iterations += [{**r, "iteration": first + k + 1, "knots": m} for k, r in enumerate(result.iterations)]
+        if coarser is not None and not result.converged and result.payload_kg < coarser[0].payload_kg:
+            # never less than found: a refinement that fails keeps the coarser result it started from
+            failed = f"refining to m = {m} did not converge ({result.status}: {result.message})"
+            say(f"{failed}; the result at m = {coarser[1].m} is kept")
+            result, problem = coarser
+            break
         if not (result.converged and result.verified is False) or m >= max_knots:
             break
         if interrupt.requested():  # a stop request: no further solve
@@ -136,9 +144,10 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
         say(f"verification failed at m = {m} ({'; '.join(result.failed_checks)}); refining to m = {finer_m} "
             f"from the current solution")
         finer = at_knots(problem, finer_m)
+        coarser = (result, problem)
         seed, problem = interpolate(traj, problem, finer), finer
     result.iterations, result.refinement = iterations, history
-    if len(history) > 1:
+    if len(history) > 1 and not failed:
         result.message += (f" (solved at m = {problem.m} after refining from m = {history[0]['knots']}: "
                            + ", ".join(f"m = {h['knots']} {'verified' if h['verified'] else 'not verified'}"
                                        for h in history) + ")")
@@ -146,6 +155,8 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
         result.message += (f". The knots reached the cap max_knots = {max_knots}; a larger max_knots "
                            "(task key or --max-knots) may verify")
         say(f"not verified at m = {problem.m} (max_knots {max_knots}): {'; '.join(result.failed_checks)}")
+    elif result.status == "not_verified" and failed:
+        result.message += f". The result at m = {problem.m} is kept: {failed}"
     elif result.status == "not_verified":
         result.message += (f". Refining to m = {problem.m} did not bring it closer to verifying, so the "
                            "refinement stopped there")

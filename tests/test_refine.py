@@ -165,3 +165,31 @@ def test_refinement_stops_when_it_does_not_help():
     assert seen == [10, 20] and result.status == "not_verified"
     assert "did not bring the failed checks closer to passing" in lines[-2]
     assert "refinement stopped there" in result.message
+
+
+def test_a_refinement_that_fails_keeps_the_coarser_result():
+    """Never less than found: when the solve on twice the knots does not converge (here: it carries
+    nothing), the converged result it started from is returned, not verified, with both runs named."""
+    from dlcc.refine import refine
+    from dlcc.result import Result
+    from dlcc.verify import record_verification
+
+    problem = pendulum(10)
+    seen, lines = [], []
+
+    def run(p, seed):
+        seen.append(p.m)
+        if p.m > 10:
+            return Result(0.0, 0.0, None, {}, False, "not_converged", "the LP was infeasible", [], 0.0, {}), seed
+        r = Result(2.5, 0.0, None, {}, True, "converged", "done", [], 0.0, {})
+        record_verification(r, {"torque_violation": {"percent_of_K1": 3.0, "joint": "pivot", "time_s": 0.1},
+                                "joint_limit_violation": {"max": 0.0, "joint": "pivot", "time_s": 0.0},
+                                "interval_position_drift": 0.0, "interval_velocity_drift": 0.0})
+        r.status = "not_verified"
+        return r, swing_on(p)
+
+    result = refine(problem, swing_on(problem), run, 400, lines.append)
+    assert seen == [10, 20]
+    assert result.payload_kg == 2.5 and result.status == "not_verified" and result.exit_code == 1
+    assert "The result at m = 10 is kept: refining to m = 20 did not converge" in result.message
+    assert [h["knots"] for h in result.refinement] == [10, 20]
