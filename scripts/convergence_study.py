@@ -188,6 +188,9 @@ def draw_puma(rng, family: str) -> dict:
             raw[key] = {"position": [_r(x) for x in payload_position(robot, q)], "guess": guess}
     else:
         raw["joints"] = {"planned": ["track", "waist", "shoulder", "elbow"]}
+        # a planned elbow is bounded by its line like every planned joint
+        raw["actuators"] = {**raw["actuators"], "elbow": {k: v for k, v in raw["actuators"]["elbow"].items()
+                                                          if k != "bounded"}}
         raw["start"], raw["goal"] = {"joints": ends[0]}, {"joints": ends[1]}
     return raw
 

@@ -16,7 +16,6 @@ actuators:
   elbow:
     K1: 6.67
     K2: 1.45
-    bounded: false  # as in tasks/puma_dynamics.yaml: the elbow cannot hold the arm
 limits:
   track:
   - 0.0
