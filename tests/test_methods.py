@@ -59,19 +59,21 @@ def test_torque_rate_terms_match_the_function():
     assert x @ (H @ x) == pytest.approx(2 * (R(tau + step) - R(tau) - g @ x), rel=1e-9)
 
 
-@pytest.mark.parametrize("method, cap", [("qp", 30), ("ilp", 50)])
+@pytest.mark.parametrize("method, cap", [("qp", 15), ("ilp", 20)])
 def test_a_capped_run_reports_its_best_feasible_payload(method, cap):
-    """Stopped by the iteration cap, a run is not converged (exit 1) and reports the largest
-    payload among its iterates that meet the dynamics and the goal, verified by re-simulation."""
+    """Stopped by the iteration cap, a run is not converged (exit 1) and reports at least the
+    largest payload among its iterates that meet the dynamics and the goal (more when its last
+    iterate, moved onto the dynamics, carries more), verified by re-simulation."""
     task = load_task(TASKS / "puma_dynamics.yaml")
     task.max_iterations = cap
     r = solve(str(PUMA), task, log=None, method=method)
     assert r.status == "not_converged" and not r.converged and r.exit_code == 1
     tol = task.tolerances
+    accepted = [it["payload_kg"] for it in r.iterations if it["accepted"]]
     feasible = [it["payload_kg"] for it in r.iterations
                 if it["accepted"] and it["max_defect"] <= tol.defect and it["end_error"] <= tol.eps1]
-    assert feasible, "the test needs a run that meets the dynamics within the cap"
-    assert r.payload_kg == pytest.approx(max(feasible), rel=1e-12) and r.payload_kg > 5.0
+    assert r.payload_kg >= max(feasible, default=0.0) - 1e-12 and r.payload_kg > 5.0
+    assert r.payload_kg <= accepted[-1] + 1e-12  # no more than the iteration reached
     assert r.verification["interval_position_error"] < 1e-6
     assert r.verification["torque_violation"]["percent_of_K1"] <= 1.0
     assert "not converged" in r.message and f"{r.payload_kg:.4f} kg" in r.message

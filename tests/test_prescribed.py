@@ -144,10 +144,11 @@ def test_condensed_formulation_refuses_bounded_prescribed_joints():
 
 @pytest.fixture(scope="module")
 def elbow_runs(tmp_path_factory):
-    """The UR5 task with the elbow's K1 below what it needs, bounded and not (40 iterations)."""
+    """The UR5 task with the elbow's K1 below what it needs, bounded and not, solved to convergence
+    (the bounded run is refined once: at 50 knots its motion breaks a line between the knots)."""
     out = {}
     for name, spec in (("bounded", {}), ("unbounded", {"bounded": False})):
-        task = parse_task(with_elbow(ur5_raw(max_iterations=40), **spec), name)
+        task = parse_task(with_elbow(ur5_raw(), **spec), name)
         result = solve(str(UR5), task, log=None)
         out[name] = (result, result.save(tmp_path_factory.mktemp(name) / "result"))
     return out
@@ -171,7 +172,7 @@ def test_bounded_prescribed_joint_lowers_the_payload_and_verifies(elbow_runs):
     bounded, b_dir = elbow_runs["bounded"]
     free, f_dir = elbow_runs["unbounded"]
     assert free.converged and free.payload_kg == pytest.approx(19.1476, abs=1e-3)  # the statics decide
-    assert bounded.payload_kg > 0 and bounded.payload_kg < free.payload_kg - 1.0
+    assert bounded.converged and 0 < bounded.payload_kg < free.payload_kg - 1.0
     assert bounded.verified, bounded.failed_checks
     assert bounded.verification["torque_violation_by_joint"]["elbow_joint"] < 0.5
     assert line_excess(read_csv(b_dir), "elbow_joint", ELBOW_K1) < 0.5

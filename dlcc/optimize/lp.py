@@ -78,6 +78,7 @@ class LP:
     n_eq: int
     n_ineq: int
     P: sp.csc_matrix | None = None
+    defect_rows: slice | None = None  # the dynamics' rows among the equalities (their multipliers price them)
 
     @classmethod
     def assemble(cls, c, eq: RowBlocks, ineq: RowBlocks) -> "LP":
@@ -99,12 +100,14 @@ class LP:
 
 @dataclass
 class LPSolution:
-    """Clarabel's answer: primal ``x``, objective value, status name and solve time [s]."""
+    """Clarabel's answer: primal ``x``, objective value, status name, solve time [s] and the rows'
+    multipliers ``z`` (``P x + c + A'z = 0``; None where a solution was mapped from another form)."""
 
     x: np.ndarray
     objective: float
     status: str
     solve_time: float
+    duals: np.ndarray | None = None
 
     @property
     def ok(self) -> bool:
@@ -134,4 +137,5 @@ def solve_lp(lp: LP, tol: float = 1e-9) -> LPSolution:
             raise
         raise SolverError(f"Clarabel failed while setting up or solving the LP: {exc}") from None
     elapsed = time.perf_counter() - start
-    return LPSolution(np.asarray(sol.x), float(sol.obj_val), str(sol.status).split(".")[-1], elapsed)
+    return LPSolution(np.asarray(sol.x), float(sol.obj_val), str(sol.status).split(".")[-1], elapsed,
+                      np.asarray(sol.z))

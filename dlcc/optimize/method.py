@@ -4,13 +4,15 @@ Each iteration linearizes the discretized dynamics about the current trajectory 
 solves one convex subproblem for a step (a method's :meth:`Method.subproblem`: the paper's LP, or
 a QP with a curvature model), and judges the step on the true nonlinear merit
 
-    phi = -m_L + R(tau) + W * |X(m) - X_f|_1 + w_d * sum |defects|
+    phi = -m_L + R(tau) + W * |X(m) - X_f|_1 + sum_i w_i |defect_i|
 
 (eq 46, a method's own torque regularization ``R``, and an exact penalty on the dynamics
-defects). The ratio of actual to predicted decrease accepts or rejects the step and grows or
-shrinks a trust region scaled per kind of variable; the paper takes every LP step in full, which
+defects, each row priced by its multiplier once the dynamics are nearly met: :mod:`.prices`).
+The ratio of actual to predicted decrease accepts or rejects the step and grows or shrinks a
+trust region scaled per kind of variable; the paper takes every LP step in full, which
 diverges on the PUMA (DESIGN.md). Termination is eq 47-49 on a trajectory whose defects vanish.
-The best iterate that meets the dynamics is kept, so a run that stops early still reports it.
+The best iterate that meets the dynamics is kept, so a run that stops early still reports it,
+or its last iterate moved onto the dynamics (:meth:`Method.restored`) where that carries more.
 """
 
 from __future__ import annotations
@@ -29,17 +31,21 @@ from ..kinematics import joint_values
 from ..problem import Problem
 from ..trajectory import Trajectory
 from .lp import LPSolution, solve_lp
+from .prices import DefectPrices
 from .endpoints import EndConditions
 from .prescribed import PrescribedTorques
 from .tipover import TipOver
 from .wheels import wheel_rows
 from .transcription import Layout, StepBounds, linear_defects, make_transcription
 
-RADIUS_MAX, RADIUS_MIN = 1.0, 1e-6
+RADIUS_MAX, RADIUS_MIN = 10.0, 1e-6
 ACCEPT, POOR, GOOD = 1e-4, 0.1, 0.5      # ratio thresholds: accept a step, shrink, grow
 REJECT_FACTOR, POOR_FACTOR, GROW_FACTOR = 0.5, 0.7, 1.5
 STALL_WINDOW = 10  # iterations over which the merit must improve by eps3 (eq 49)
 DEFECT_WEIGHT_MAX = 1e5
+PRICING_DEFECT = 100.0  # the largest defect, in tolerances, from which the multipliers price the rows
+RESTORATION_STEPS = 5      # Newton steps onto the dynamics for a last iterate that misses them
+RESTORATION_RADIUS = 1e-2  # the largest trust radius of a restoration step
 RELAX_WEIGHT = 1.0  # merit per K1 of torque-bound widening when diagnosing: cheap beside defects
 
 
@@ -146,6 +152,7 @@ class Method(ABC):
         self.initial_defect_weight = task.defect_weight
         self.defect_weight = self.initial_defect_weight
         self.row_weight = self._row_weights()
+        self.prices = DefectPrices(self._full_prices(), self.m)
         self.end_weight = self.ends.weights(task.end_weight)
         # The final constraint of section 4 bounds m_L by the static capacity at fixed ends; at free
         # ends the holding-torque rows (endpoints.EndConditions.holding_rows) take its place.
@@ -189,10 +196,25 @@ class Method(ABC):
         inertia = np.maximum(inertia, 1e-6 * inertia.max())  # a massless joint's rows stay priced
         return np.r_[inertia, inertia]
 
+    def _full_prices(self):
+        """The full price of each kind of defect row: ``w_d`` times its impulse weight (2n,), or ``w_d``."""
+        return self.defect_weight if self.row_weight is None else self.defect_weight * self.row_weight
+
     def defect_cost(self, defects: np.ndarray) -> float:
-        """``w_d * sum_rows weight * |defect|``, the merit's price of the defects (m, 2n)."""
-        d = np.abs(defects)
-        return self.defect_weight * float(d.sum() if self.row_weight is None else (d @ self.row_weight).sum())
+        """``sum_i w_i |defect_i|``, the merit's price of the defects (m, 2n) (:mod:`.prices`)."""
+        return self.prices.cost(defects)
+
+    def price_by_multipliers(self, program, solution: LPSolution, traj: Trajectory, defects) -> bool:
+        """Price the defect rows by the subproblem's multipliers, once an iterate nearly meets the
+        dynamics (:mod:`.prices`); True if the prices changed."""
+        rows = getattr(program, "defect_rows", None)
+        if rows is None or solution.duals is None or self.relax:
+            return False
+        near = PRICING_DEFECT * self.task.tolerances.defect
+        if self.prices.by_multiplier is None and not np.abs(defects).max() <= near:
+            return False
+        self.prices.update(solution.duals[rows].reshape(self.m, self.layout.nx))
+        return True
 
     def end_error(self, traj: Trajectory) -> np.ndarray:
         """Residual of the end conditions: ``X(m) - X_f`` of the planned joints at a fixed goal
@@ -259,6 +281,9 @@ class Method(ABC):
     def subproblem(self, traj: Trajectory, lin, bounds: StepBounds, radius: float):
         """The convex program of one step and the map of its solution to the layout's variables."""
 
+    def judged(self, ratio: float, accepted: bool, at_boundary: bool) -> None:
+        """What a method learns from the ratio of a judged step (a damping to adapt); none by default."""
+
 
     # -- one iteration ---------------------------------------------------------------------
 
@@ -322,6 +347,7 @@ class Method(ABC):
         stop request (:func:`dlcc.interrupt.requested`, read once per iteration)."""
         tol, task = self.task.tolerances, self.task
         self.defect_weight = self.initial_defect_weight
+        self.prices.reset(self._full_prices())
         traj = replace(initial, tau=initial.tau[: self.layout.tau_knots])
         t0 = time.perf_counter()
         lin = self.transcription.linearize(traj)
@@ -359,6 +385,8 @@ class Method(ABC):
                     out.reason = f"the LP solver reported {sol.status} even for tiny steps"
                     break
                 continue
+            if self.price_by_multipliers(program, sol, traj, lin[0]):
+                phi = self.merit(traj, lin[0])
             predicted = self.predicted(phi, traj, sol)
             step = self.corrected(traj, lin, bounds, radius, self.trial(traj, sol), phi, predicted)
             dq, dv, dtau, dm, e, nu = self.layout.unpack(step.x)
@@ -373,6 +401,7 @@ class Method(ABC):
             record(IterationRecord(it, now.mass, end_err, max_def, change, abs(dm), radius, float(ratio),
                                    bool(accepted), sol.status, step.solution.solve_time, t_lin, t_build))
             radius = _new_radius(radius, ratio, accepted, at_boundary)
+            self.judged(ratio, accepted, at_boundary)
             t_lin = 0.0
             if accepted:
                 traj, phi = step.candidate, step.merit
@@ -397,6 +426,7 @@ class Method(ABC):
             if stalled and not self.feasible(traj, lin[0]) and self.defect_weight < DEFECT_WEIGHT_MAX:
                 # An exact penalty needs a weight above the defects' multipliers: raise it and go on.
                 self.defect_weight *= 10.0
+                self.prices.reset(self._full_prices())
                 phi = self.merit(traj, lin[0])
                 history = [phi]
                 if log:
@@ -417,11 +447,39 @@ class Method(ABC):
                               "the trust region collapsed before the dynamics could be met")
                 break
         out.last = traj
+        if not (out.converged or out.interrupted) and (best is None or traj.mass > best.mass):
+            restored = self.restored(traj, radius)  # the last iterate may carry more once it meets the dynamics
+            if restored is not None and (best is None or restored.mass >= best.mass):
+                best = restored
+                if log:
+                    print(f"      the last iterate, its defects removed at {restored.mass:.5f} kg, meets the "
+                          "dynamics", file=log, flush=True)
         if out.converged or best is None:
             out.trajectory, out.feasible = traj, out.converged
         else:  # never less than found: the best iterate that meets the dynamics
             out.trajectory, out.feasible = best, True
         return out
+
+    def restored(self, traj: Trajectory, radius: float) -> Trajectory | None:
+        """``traj`` moved onto the dynamics at no more payload, or None: Newton steps on the defects,
+        each the subproblem with the payload's step held at or below zero (its defect rows at the full
+        price of their virtual controls), while the largest defect falls."""
+        lin = self.transcription.linearize(traj)
+        radius = min(max(radius, RADIUS_MIN), RESTORATION_RADIUS)  # the defects need a small step
+        for _ in range(RESTORATION_STEPS):
+            if self.feasible(traj, lin[0]):
+                return traj
+            program, expand = self.subproblem(traj, lin, self.bounds(traj), radius)
+            if getattr(program, "defect_rows", None) is None:  # a condensed program: its own repair
+                return None
+            sol = expand(solve_lp(_payload_held(program, self.layout.mass)))
+            if not sol.ok:
+                return None
+            step = self.trial(traj, sol)
+            if not np.abs(step.defects).max() < np.abs(lin[0]).max():
+                return None
+            traj, lin = step.candidate, self.transcription.linearize(step.candidate)
+        return traj if self.feasible(traj, lin[0]) else None
 
     def converged(self, traj: Trajectory, feasible: bool, change: float, dm: float, at_boundary: bool) -> str:
         """Why an accepted iterate ends the iteration, or '' to go on."""
@@ -432,6 +490,13 @@ class Method(ABC):
             return ("the payload reached the static capacity of the end points (the final constraint of "
                     "section 4) and the dynamics are met")
         return ""
+
+
+def _payload_held(program, mass_column: int):
+    """``program`` with the row ``dm_L <= 0``."""
+    row = sp.csc_matrix(([1.0], ([0], [mass_column])), shape=(1, program.A.shape[1]))
+    return replace(program, A=sp.vstack([program.A, row], format="csc"), b=np.r_[program.b, 0.0],
+                   n_ineq=program.n_ineq + 1)
 
 
 def _ratio(actual: float, predicted: float, phi: float) -> float:

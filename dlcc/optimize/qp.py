@@ -11,10 +11,16 @@ terms, solved by Clarabel with the same rows, remove both:
 - ``R(tau) = w/2 sum ((tau_{j+1} - tau_j)/K1)^2`` prices each torque's changes between knots; it is
   part of the merit, so it moves the optimum by a measured, small share of the payload;
 - ``rho/2 |dz / s|^2`` (``s`` the trust-region scales) damps the step along flat directions; it
-  vanishes at a fixed point, so it changes the path, not the answer.
+  vanishes at a fixed point, so it changes the path, not the answer. Its weight adapts as a
+  Levenberg-Marquardt damping: divided by 3 after a step whose merit fell by more than 3/4 of the
+  prediction inside the trust region, doubled after a poor or rejected one. A fixed weight that damps
+  the flat directions also shortens the steps along the payload's valley, which then shrink by a
+  constant factor per iteration while the ratio exceeds 1.
 """
 
 from __future__ import annotations
+
+import sys
 
 import numpy as np
 import scipy.sparse as sp
@@ -25,7 +31,9 @@ from .method import Method
 from .transcription import StepBounds, build_lp
 
 TORQUE_RATE_WEIGHT = 1e-4   # w per (K1)^2 of torque change between neighbouring knots, per kg of capacity
-PROXIMAL_WEIGHT = 1e-4      # rho, per squared trust-region scale of each step variable
+PROXIMAL_WEIGHT = 1e-4      # rho, per squared trust-region scale of each step variable, at the start
+DAMPING_RANGE = (1e-4, 1e3)  # the factor on rho that the steps' ratios adapt, least and largest
+DAMPING_DOWN, DAMPING_UP = 1.0 / 3.0, 2.0   # after a good step (ratio > 3/4) and a poor one (< 1/4)
 
 
 def torque_rate_terms(tau: np.ndarray, K1: np.ndarray, weight: float, column0: int, size: int):
@@ -74,14 +82,23 @@ class RegularizedQP(Method):
         step_scale[: self.layout.e] = self.scale
         self.proximal = sp.diags(np.where(np.arange(self.layout.size) < self.layout.e,
                                           rho / step_scale**2, 0.0), format="csc")
-        self.P = None  # the quadratic term does not depend on the iterate: built once
+        self.damping = 1.0
+
+    def run(self, initial: Trajectory, log=sys.stdout):
+        self.damping = 1.0
+        return super().run(initial, log)
+
+    def judged(self, ratio: float, accepted: bool, at_boundary: bool) -> None:
+        lo, hi = DAMPING_RANGE
+        if not accepted or ratio < 0.25:
+            self.damping = min(self.damping * DAMPING_UP, hi)
+        elif ratio > 0.75 and not at_boundary:
+            self.damping = max(self.damping * DAMPING_DOWN, lo)
 
     def subproblem(self, traj: Trajectory, lin, bounds: StepBounds, radius: float):
         lp = build_lp(self.layout, traj, lin, bounds, radius)
         grad, H = torque_rate_terms(traj.tau, self.K1, self.torque_rate_weight, self.layout.tau,
                                     self.layout.size)
-        if self.P is None:
-            self.P = sp.triu(H + self.proximal, format="csc")
         lp.c = lp.c + grad
-        lp.P = self.P
+        lp.P = sp.triu(H + self.damping * self.proximal, format="csc")
         return lp, lambda sol: sol

@@ -426,6 +426,7 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
     rows = np.concatenate([p[0] for p in parts] + [diag, diag])
     cols = np.concatenate([p[1] for p in parts] + [layout.nu_pos + diag, layout.nu_neg + diag])
     vals = np.concatenate([p[2] for p in parts] + [-np.ones(m * nx), np.ones(m * nx)])
+    defect_rows = slice(eq.count, eq.count + m * nx)
     eq.add(rows, cols, vals, -np.ravel(d))
 
     # eq 32-33: |X(m) - X_f| <= e; at a free end |r + G dX| <= e, the pose linearized.
@@ -517,7 +518,9 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
         block, (cols, cost) = tipover_rows(layout, bounds.tipover)
         ineq.add(*block)
         c[cols] = cost
-    return LP.assemble(c, eq, ineq)
+    lp = LP.assemble(c, eq, ineq)
+    lp.defect_rows = defect_rows
+    return lp
 
 
 
