@@ -21,7 +21,7 @@ from pathlib import Path
 
 from . import interrupt
 from .errors import DlccError
-from .optimize import METHODS
+from .optimize import LP_SOLVERS, METHODS
 from .task import TRANSCRIPTIONS, check_knots
 
 EXIT_OK, EXIT_INFEASIBLE, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -43,6 +43,9 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--method", choices=METHODS, default="qp",
                    help="qp (default): the LP with a torque-rate price and a proximal term, solved as a QP; "
                         "ilp: the paper's LP per iteration")
+    s.add_argument("--lp-solver", choices=LP_SOLVERS, default="clarabel",
+                   help="the subproblems' solver: clarabel (default), or highs with --method ilp (HiGHS's "
+                        "simplex from the last LP's basis; the highs extra)")
     s.add_argument("--formulation", choices=["sparse", "condensed"], default="sparse",
                    help="LP of one iteration: states as variables (sparse), or eliminated as in the "
                         "paper's eq 20-45 (condensed, dense: small knot counts only)")
@@ -105,7 +108,8 @@ def _solve(args) -> int:
     # a first Ctrl-C or SIGTERM ends the iteration, a second stops at once (and writes nothing)
     with interrupt.stop_on_signal(), _output_folder(Path(args.out)):
         result = solve(args.model, args.task, log=log, knots=args.knots, transcription=args.transcription,
-                       formulation=args.formulation, method=args.method, max_knots=args.max_knots)
+                       formulation=args.formulation, method=args.method, max_knots=args.max_knots,
+                       lp_solver=args.lp_solver)
         if args.quiet and result.status != "interrupted":
             print(result.message)
         out = result.save(Path(args.out))

@@ -64,6 +64,14 @@ class Result:
             return EXIT_INTERRUPTED
         return 0 if self.converged and self.verified is not False else 1
 
+    def torque_changes(self) -> dict:
+        """Per planned joint, its torque's changes summed over the knots, in units of its K1 (a
+        bang-bang switch costs about 2; a torque that chatters from knot to knot, many)."""
+        if not self.trajectory:
+            return {}
+        return {joint: float(np.abs(np.diff(self.trajectory[f"tau_{joint}"])).sum()
+                             / self.problem["actuators"][joint]["K1"]) for joint in self.problem["planned"]}
+
     def summary(self) -> dict:
         """Everything but the trajectory tables (the content of result.json)."""
         keys = ("payload_kg", "initial_payload_kg", "initial_violation", "static_capacity_kg",

@@ -23,7 +23,7 @@ from .verify import record_verification, summary, verify
 
 def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: str | None = None,
           check: bool = True, formulation: str = "sparse", method: str = "qp",
-          max_knots: int | None = None, seed: Result | None = None) -> Result:
+          max_knots: int | None = None, seed: Result | None = None, lp_solver: str = "clarabel") -> Result:
     """Largest payload and its trajectory for ``task`` on the robot in ``model``.
 
     Args:
@@ -40,6 +40,8 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
             again on twice the knots, from itself, up to this many (:mod:`dlcc.refine`).
         seed: A related task's result (a neighbour in a sweep) whose motion and payload to start
             from instead of the task's initial guess (:mod:`dlcc.warmstart`).
+        lp_solver: "clarabel" (the default) or "highs" (with method "ilp": HiGHS's simplex, each LP
+            from the last one's basis; :mod:`dlcc.optimize.highs`).
 
     Under :func:`dlcc.interrupt.stop_on_signal` a first SIGINT or SIGTERM ends the iteration: the
     result's status is "interrupted", its payload the best found that meets the dynamics (0 and no
@@ -56,7 +58,7 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
     say = (lambda *a: print(*a, file=log, flush=True)) if log else (lambda *a: None)
     say(robot.held())
     capacity = {k: c.kg for k, c in problem.capacity.items()}
-    described = {**problem.describe(), "formulation": formulation, "method": method}
+    described = {**problem.describe(), "formulation": formulation, "method": method, "lp_solver": lp_solver}
 
     static = static_infeasibility(problem)
     if static:
@@ -99,7 +101,7 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
     described["max_knots"] = cap
 
     def run(problem: Problem, seed: Trajectory):
-        optimizer = make_method(problem, method, formulation)
+        optimizer = make_method(problem, method, formulation, lp_solver)
         outcome = optimizer.run(seed, log=log)
         return _result(problem, optimizer, outcome, guess, capacity, {**described, "knots": problem.m},
                        initial, start, check, say), outcome.trajectory

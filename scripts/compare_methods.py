@@ -11,7 +11,6 @@ import json
 import time
 from pathlib import Path
 
-import numpy as np
 
 import dlcc
 
@@ -19,15 +18,6 @@ ROOT = Path(__file__).resolve().parent.parent
 TASKS = [("models/puma_track.urdf.xacro", "tasks/puma_shoulder_origin.yaml"),
          ("models/puma_track.urdf.xacro", "tasks/puma_dynamics.yaml"),
          ("models/ur5_track.urdf.xacro", "tasks/ur5_track_prescribed.yaml")]
-
-
-def torque_variation(result) -> dict:
-    """Per planned joint, the sum over the knots of its torque changes, in units of its K1."""
-    out = {}
-    for joint in result.problem["planned"]:
-        tau = np.asarray(result.trajectory[f"tau_{joint}"])
-        out[joint] = round(float(np.abs(np.diff(tau)).sum() / result.problem["actuators"][joint]["K1"]), 3)
-    return out
 
 
 def main(argv=None):
@@ -48,7 +38,7 @@ def main(argv=None):
                 "iterations": len(r.iterations), "solve_and_verify_s": round(wall, 3),
                 "payload_kg": round(r.payload_kg, 5),
                 "static_capacity_kg": round(min(r.static_capacity_kg.values()), 5),
-                "torque_changes_K1": torque_variation(r),
+                "torque_changes_K1": {j: round(v, 3) for j, v in r.torque_changes().items()},
                 "torque_violation_percent_of_K1": v.get("torque_violation", {}).get("percent_of_K1"),
                 "interval_position_error": v.get("interval_position_error")}), flush=True)
 

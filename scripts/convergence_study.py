@@ -55,7 +55,7 @@ This replaces the former ``--pairs/--times`` study (random PUMA pairs, each solv
 times, mostly statics-limited).
 
 Usage: python scripts/convergence_study.py [--robot puma|ur5|all] [--count N] [--seed 1]
-       [--method qp|ilp] [--knots M] [--reference] [--from DIR] [--write DIR] [--fresh]
+       [--method qp|ilp] [--lp-solver clarabel|highs] [--knots M] [--reference] [--from DIR] [--write DIR] [--fresh]
        [--no-solve]
 """
 
@@ -494,7 +494,8 @@ def run_task(entry: dict, robot: str, kwargs: dict, knots=None, transcription=No
            "converged": result.converged, "reason": _reason(result), "iterations": len(result.iterations),
            "wall_time_s": round(result.wall_time_s, 3), "payload_kg": round(result.payload_kg, 6),
            "static_capacity_kg": round(capacity, 6),
-           "payload_share": round(result.payload_kg / capacity, 4) if capacity > 0 else None}
+           "payload_share": round(result.payload_kg / capacity, 4) if capacity > 0 else None,
+           "torque_changes_K1": round(max(result.torque_changes().values(), default=0.0), 3)}
     ref_iterations = []
     if reference:
         tight = dict(raw, tolerances={**raw.get("tolerances", {}), **TIGHT}, max_iterations=TIGHT_ITERATIONS)
@@ -556,6 +557,8 @@ def main(argv=None):
     ap.add_argument("--method", choices=["qp", "ilp"], default="qp")
     ap.add_argument("--knots", type=int, default=None, help="override the tasks' knots")
     ap.add_argument("--transcription", default=None, help="override the tasks' transcription (rk4)")
+    ap.add_argument("--lp-solver", choices=["clarabel", "highs"], default="clarabel",
+                    help="the subproblems' solver (highs with --method ilp)")
     ap.add_argument("--reference", action="store_true",
                     help="a second, tight run per task (eps2 = eps3 = 1e-7) as the converged answer")
     ap.add_argument("--from", dest="source", metavar="DIR", default=None, help="reuse the tasks cached in DIR")
@@ -565,6 +568,8 @@ def main(argv=None):
     args = ap.parse_args(argv)
     robots = list(ROBOTS) if args.robot == "all" else [args.robot]
     kwargs = _method_kwargs(args.method)
+    if args.lp_solver != "clarabel":
+        kwargs["lp_solver"] = args.lp_solver
 
     selections = {}
     if args.source:

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from dlcc import solve
+from dlcc.errors import InputError
 from dlcc.optimize import make_method
 from dlcc.optimize.qp import torque_rate_terms
 from dlcc.problem import resolve
@@ -13,12 +14,6 @@ from dlcc.task import load_task
 from dlcc.verify import verify
 
 from conftest import PUMA, TASKS
-
-
-def _variation(result, joint):
-    """Sum over the knots of a joint's torque changes, in units of its K1."""
-    tau = np.asarray(result.trajectory[f"tau_{joint}"])
-    return np.abs(np.diff(tau)).sum() / result.problem["actuators"][joint]["K1"]
 
 
 @pytest.fixture(scope="module")
@@ -31,8 +26,10 @@ def test_torques_do_not_chatter_and_verify_between_knots(dynamics_limited):
     between the knots stays within 0.5% of K1 of its torque-speed line."""
     r = dynamics_limited
     assert r.converged and r.problem["method"] == "qp"
-    for joint in r.problem["planned"]:
-        assert _variation(r, joint) <= 8.0, joint
+    changes = r.torque_changes()
+    assert sorted(changes) == sorted(r.problem["planned"])
+    for joint, total in changes.items():
+        assert total <= 8.0, joint
     assert r.verification["torque_violation"]["percent_of_K1"] <= 0.5
     assert r.verification["interval_position_error"] < 1e-6
 
@@ -83,7 +80,6 @@ def test_a_capped_run_reports_its_best_feasible_payload(method, cap):
 
 def test_unknown_method_is_refused():
     """A method name that does not exist is an input error naming the ones that do."""
-    from dlcc.errors import InputError
 
     task = load_task(TASKS / "puma_shoulder_origin.yaml")
     problem = resolve(load_robot(str(PUMA), task), task)
@@ -106,3 +102,22 @@ def test_a_diverged_flow_is_named_as_such():
     assert "diverges near the shoulder joint" in text and "more knots" in text and "e+37" not in text.split("(")[0]
     text = describe_shortfall(robot, {**d, "short_by": 2.5, "max_defect": 0.01}, 1e-4)
     assert "would need 2.5 N*m more" in text
+
+
+def test_highs_solves_the_ilp_to_the_same_payload():
+    """HiGHS's warm-started simplex and Clarabel give the ILP the same answer on the dynamics-limited
+    task (20 knots): converged, verified, the payloads within 1e-3; the paper's task reaches its
+    static capacity (in more iterations than with Clarabel: the simplex's vertex steps wander along
+    the flat optimal faces that the interior point crosses at their centre); the QP method refuses
+    HiGHS."""
+    task = load_task(TASKS / "puma_dynamics.yaml")
+    task.knots = 20
+    runs = {s: solve(str(PUMA), task, log=None, method="ilp", lp_solver=s) for s in ("clarabel", "highs")}
+    for r in runs.values():
+        assert r.converged and r.verified and r.problem["lp_solver"] in ("clarabel", "highs")
+    assert runs["highs"].payload_kg == pytest.approx(runs["clarabel"].payload_kg, rel=1e-3)
+    paper = solve(str(PUMA), TASKS / "puma_shoulder_origin.yaml", log=None, method="ilp", lp_solver="highs")
+    assert paper.converged and paper.verified
+    assert paper.payload_kg == pytest.approx(2.8635, abs=1e-4)
+    with pytest.raises(InputError, match="--method ilp"):
+        solve(str(PUMA), TASKS / "puma_dynamics.yaml", log=None, lp_solver="highs")

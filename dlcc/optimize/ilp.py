@@ -20,11 +20,13 @@ class ILP(Method):
     Args:
         formulation: "sparse" (states as LP variables) or "condensed" (the paper's eq 20-45).
         relax: Diagnose instead of maximize (see :class:`Method`).
+        lp_solver: "clarabel" or "highs" (see :class:`Method`).
     """
 
     name = "ilp"
 
-    def __init__(self, problem: Problem, formulation: str = "sparse", relax: bool = False):
+    def __init__(self, problem: Problem, formulation: str = "sparse", relax: bool = False,
+                 lp_solver: str = "clarabel"):
         if formulation == "condensed" and problem.bounded_prescribed:
             from ..errors import InputError
 
@@ -37,7 +39,7 @@ class ILP(Method):
 
             raise InputError("formulation condensed has no rows for tip-over (base.tipover); use the sparse "
                              "formulation.")
-        super().__init__(problem, relax)
+        super().__init__(problem, relax, lp_solver)
         self.formulation = formulation
         if formulation == "condensed" and self.ends.free:
             from ..errors import InputError

@@ -14,7 +14,7 @@ import clarabel
 import numpy as np
 import scipy.sparse as sp
 
-from ..errors import SolverError
+from ..errors import InputError, SolverError
 
 
 class RowBlocks:
@@ -139,3 +139,26 @@ def solve_lp(lp: LP, tol: float = 1e-9) -> LPSolution:
     elapsed = time.perf_counter() - start
     return LPSolution(np.asarray(sol.x), float(sol.obj_val), str(sol.status).split(".")[-1], elapsed,
                       np.asarray(sol.z))
+
+
+
+class Clarabel:
+    """Clarabel's interior-point method, each LP or QP solved afresh (the default)."""
+
+    name = "clarabel"
+
+    def solve(self, lp: LP) -> LPSolution:
+        return solve_lp(lp)
+
+
+def make_lp_solver(name: str = "clarabel"):
+    """The subproblem solver a solve asks for: "clarabel" (the default) or "highs" (:mod:`.highs`)."""
+    if name == "clarabel":
+        return Clarabel()
+    if name == "highs":
+        from .highs import HiGHS
+
+        return HiGHS()
+    from . import LP_SOLVERS
+
+    raise InputError(f'LP solver "{name}" is not known; use one of {", ".join(LP_SOLVERS)}.')

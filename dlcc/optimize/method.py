@@ -30,7 +30,7 @@ from .. import interrupt
 from ..kinematics import joint_values
 from ..problem import Problem
 from ..trajectory import Trajectory
-from .lp import LPSolution, solve_lp
+from .lp import LPSolution, make_lp_solver
 from .prices import DefectPrices
 from .endpoints import EndConditions
 from .prescribed import PrescribedTorques
@@ -121,14 +121,16 @@ class Method(ABC):
     Args:
         relax: Diagnose instead of maximize: no payload, and each planned joint's torque bound
             widened by the least ``sigma`` that lets the motion be met (:meth:`torque_excess`).
+        lp_solver: The subproblems' solver, "clarabel" or "highs" (:func:`.lp.make_lp_solver`).
     """
 
     name = "method"
     torque_rate_weight = 0.0
 
-    def __init__(self, problem: Problem, relax: bool = False):
+    def __init__(self, problem: Problem, relax: bool = False, lp_solver: str = "clarabel"):
         self.problem = problem
         self.relax = relax
+        self.lp_solver = make_lp_solver(lp_solver)
         robot, task = problem.robot, problem.task
         self.robot, self.task = robot, task
         self.model = robot.model
@@ -324,7 +326,7 @@ class Method(ABC):
                         or phi - best.merit >= GOOD * predicted):  # moving bases only
                     break
                 program = self._anchored(program, step.x, radius)
-            soc = expand(solve_lp(program))
+            soc = expand(self.lp_solver.solve(program))
             step.solution.solve_time += soc.solve_time  # the iteration's LP time covers every solve
             if soc.ok:
                 other = self.trial(traj, soc)
@@ -374,7 +376,7 @@ class Method(ABC):
             program, expand = self.subproblem(traj, lin, bounds, radius)
             t_build = time.perf_counter() - t1
             out.lp_size, out.lp_nnz = program.shape, program.nnz
-            sol = expand(solve_lp(program))
+            sol = expand(self.lp_solver.solve(program))
             if not sol.ok:
                 record(IterationRecord(it, traj.mass, np.abs(bounds.end_error).max(), np.abs(lin[0]).max(),
                                        0.0, 0.0, radius, float("nan"), False, sol.status, sol.solve_time,
@@ -472,7 +474,7 @@ class Method(ABC):
             program, expand = self.subproblem(traj, lin, self.bounds(traj), radius)
             if getattr(program, "defect_rows", None) is None:  # a condensed program: its own repair
                 return None
-            sol = expand(solve_lp(_payload_held(program, self.layout.mass)))
+            sol = expand(self.lp_solver.solve(_payload_held(program, self.layout.mass)))
             if not sol.ok:
                 return None
             step = self.trial(traj, sol)
