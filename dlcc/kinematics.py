@@ -189,6 +189,35 @@ def pose_ik(robot: Robot, q: np.ndarray, target: PoseTarget, iterations: int = 5
     return q, float(np.linalg.norm(r))
 
 
+def slide_on_pose(robot: Robot, q: np.ndarray, target: PoseTarget, reference: np.ndarray, steps: int = 50):
+    """``q``, on the pose, moved along it towards ``reference``: steps in the null space of the pose,
+    each brought back onto the pose, while they shorten the distance and the pose holds (a joint
+    stopped at its limit ends the slide)."""
+    model = robot.model
+    dq = np.zeros(model.nv)
+    limits = np.array([robot.limits.get(n, (-np.inf, np.inf)) for n in robot.planned])
+    distance = np.linalg.norm(pin.difference(model, reference, q)[robot.vp])
+    for _ in range(steps):
+        _, G = target.residual_and_jacobian(robot, q)
+        back = pin.difference(model, q, reference)[robot.vp]
+        # joints at a limit that the pull would push beyond it stay: rows of the projection too
+        x = np.array([float(joint_values(robot, q, n)) for n in robot.planned])
+        stopped = ((x <= limits[:, 0] + 1e-6) & (back < 0)) | ((x >= limits[:, 1] - 1e-6) & (back > 0))
+        J = np.vstack([G[:, robot.vp], np.eye(robot.n)[stopped]])
+        along = back - J.T @ np.linalg.solve(J @ J.T + 1e-10 * np.eye(len(J)), J @ back)
+        if np.abs(along).max() < 1e-9:
+            break
+        room = np.where(along < 0, x - limits[:, 0], limits[:, 1] - x) / np.maximum(np.abs(along), 1e-300)
+        dq[:] = 0.0  # at most 0.3 per joint, and no joint past its limit
+        dq[robot.vp] = along * min(1.0, 0.3 / np.abs(along).max(), max(room.min(), 0.0))
+        trial, miss = pose_ik(robot, pin.integrate(model, q, dq), target, iterations=50)
+        closer = np.linalg.norm(pin.difference(model, reference, trial)[robot.vp])
+        if miss > 1e-10 or closer >= distance - 1e-12:
+            break
+        q, distance = trial, closer
+    return q
+
+
 IK_RESTARTS = 30  # random starts of a free end's IK when the guess does not reach the pose
 
 
@@ -212,6 +241,8 @@ def _solve_free_endpoint(robot: Robot, q: np.ndarray, end: Endpoint, where: str)
             for n, value in zip(moving, rng.uniform(ranges[:, 0], ranges[:, 1])):
                 set_joint(robot, start, n, value)
             other, other_miss = pose_ik(robot, start, target)
+            if other_miss <= 1e-8:  # on the pose: the joints it leaves free slide back towards the guess
+                other = slide_on_pose(robot, other, target, guess)
             if other_miss <= 1e-8 and (miss > 1e-8 or np.linalg.norm(pin.difference(robot.model, guess, other))
                                        < np.linalg.norm(pin.difference(robot.model, guess, q))):
                 q, miss = other, other_miss

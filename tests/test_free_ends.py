@@ -8,7 +8,7 @@ import pinocchio as pin
 import pytest
 
 from conftest import MODELS, write_task
-from dlcc.kinematics import PoseTarget, pose_ik
+from dlcc.kinematics import PoseTarget, joint_values, pose_ik, set_joint, slide_on_pose
 from dlcc.optimize import make_method
 from dlcc.problem import quintic_guess, resolve
 from dlcc.robot import load_robot
@@ -73,6 +73,37 @@ def test_pose_jacobian_matches_finite_differences():
             plus = target.residual_and_jacobian(robot, pin.integrate(robot.model, q, dq))[0]
             minus = target.residual_and_jacobian(robot, pin.integrate(robot.model, q, -dq))[0]
             np.testing.assert_allclose((plus - minus) / (2 * eps), J[:, k], atol=1e-6)
+
+
+def test_a_pose_that_keeps_the_tool_axis_slides_its_free_turn_back_to_the_guess():
+    """The Panda's last joint turns its hand about the tool axis, so a pose that keeps only that
+    axis leaves it free: from the guess with the last joint turned 2.5 rad, sliding along the pose
+    towards the guess brings it back, and forward kinematics (Pinocchio, independent of the
+    residual) still puts the tool at the same point with the same axis."""
+    raw = yaml_of(ROOT / "tasks" / "panda_rail.yaml")
+    robot = load_robot(ROOT / "models" / "panda_rail.urdf", parse_task(raw))
+    guess = pin.neutral(robot.model)
+    for name, value in raw["start"]["guess"].items():
+        set_joint(robot, guess, name, value)
+    turned = guess.copy()
+    set_joint(robot, turned, "panda_joint7", float(joint_values(robot, guess, "panda_joint7")) - 2.5)
+    frame = robot.payload_frame_id
+
+    def tool(q):
+        data = robot.model.createData()
+        pin.framesForwardKinematics(robot.model, data, q)
+        pose = data.oMf[frame]
+        return pose.translation.copy(), pose.rotation[:, 2].copy()
+
+    point, axis = tool(turned)
+    target = PoseTarget(dict(zip("xyz", point)), Orientation(axis="z", along=tuple(axis)))
+    slid = slide_on_pose(robot, turned, target, guess)
+    assert float(joint_values(robot, slid, "panda_joint7")) == pytest.approx(
+        float(joint_values(robot, guess, "panda_joint7")), abs=1e-3)
+    np.testing.assert_allclose(pin.difference(robot.model, guess, slid)[robot.vp], 0.0, atol=1e-3)
+    p, a = tool(slid)
+    np.testing.assert_allclose(p, point, atol=1e-9)
+    np.testing.assert_allclose(a, axis, atol=1e-9)
 
 
 def yaml_of(path):
