@@ -203,3 +203,43 @@ def test_shipped_arms_with_every_joint_planned_verify(tmp_path, model, task):
             np.testing.assert_allclose(pose.rotation, pin.rpy.rpyToMatrix(*orientation.rpy), atol=1e-4)
         elif orientation:
             np.testing.assert_allclose(pose.rotation[:, "xyz".index(orientation.axis)], orientation.along, atol=1e-4)
+
+
+RAIL_CARRIAGE = """
+  <link name="carriage"><inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="30"/>
+    <inertia ixx="0.5" ixy="0" ixz="0" iyy="0.5" iyz="0" izz="0.5"/></inertial></link>
+  <joint name="rail" type="prismatic"><parent link="world"/><child link="carriage"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="1 0 0"/>
+    <limit lower="0" upper="3" effort="600" velocity="1"/></joint>
+</robot>"""
+
+
+def test_a_stock_ur10_on_a_rail_with_tool_down_ends_verifies(tmp_path):
+    """example-robot-data's UR10, its base on a 3 m rail, carries a load with the tool pointing down
+    from (0.6, 0.3, 0.4) to (2.0, -0.3, 0.6) m in 2.1 s. The start is out of reach near its guess,
+    so the IK restarts; the tool's free turn about its axis stays near the guess's instead of the
+    restart's, the motion verifies, and the goal's statics decide the payload."""
+    from dlcc.packages import example_robot_data_share
+
+    share = example_robot_data_share()
+    if share is None:
+        pytest.skip("example-robot-data is not installed")
+    urdf = (share / "example-robot-data/robots/ur_description/urdf/ur10_robot.urdf").read_text()
+    stock = '<joint name="world_joint" type="fixed">\n    <parent link="world"/>'
+    assert stock in urdf  # the stock file welds base_link to world: a carriage on the rail goes between
+    urdf = urdf.replace(stock, '<joint name="world_joint" type="fixed">\n    <parent link="carriage"/>')
+    model = tmp_path / "ur10_rail.urdf"
+    model.write_text(urdf.replace("</robot>", RAIL_CARRIAGE))
+    arm = {"shoulder_pan_joint": 0.3, "shoulder_lift_joint": -1.2, "elbow_joint": 1.6, "wrist_1_joint": -1.9,
+           "wrist_2_joint": -1.57, "wrist_3_joint": 0.0}
+    down = {"axis": "z", "along": [0, 0, -1]}
+    task = parse_task({"payload_frame": "tool0", "time": 2.1, "knots": 30,
+                       "joints": {"planned": ["rail", *arm]},
+                       "start": {"position": [0.6, 0.3, 0.4], "orientation": down, "guess": {"rail": 0.2, **arm}},
+                       "goal": {"position": [2.0, -0.3, 0.6], "orientation": down,
+                                "guess": {"rail": 1.6, **arm, "shoulder_pan_joint": -0.3}}})
+    result = solve(str(model), task, log=None)
+    assert result.converged and result.verified, result.failed_checks
+    assert result.payload_kg == pytest.approx(min(result.static_capacity_kg.values()), rel=1e-6)
+    wrist = np.asarray(result.trajectory["q_wrist_3_joint"])
+    assert abs(wrist[0]) < 1.0 and abs(wrist[-1]) < 1.0  # the guess's turn, not a restart's 4.8 rad
