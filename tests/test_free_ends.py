@@ -222,8 +222,7 @@ def test_a_stock_ur10_on_a_rail_with_tool_down_ends_verifies(tmp_path):
     from dlcc.packages import example_robot_data_share
 
     share = example_robot_data_share()
-    if share is None:
-        pytest.skip("example-robot-data is not installed")
+    assert share is not None, "example-robot-data is a dependency of dlcc; reinstall it (pip install -e .)"
     urdf = (share / "example-robot-data/robots/ur_description/urdf/ur10_robot.urdf").read_text()
     stock = '<joint name="world_joint" type="fixed">\n    <parent link="world"/>'
     assert stock in urdf  # the stock file welds base_link to world: a carriage on the rail goes between

@@ -13,29 +13,27 @@ from dlcc.problem import quintic_guess, resolve
 from dlcc.robot import load_robot
 from dlcc.task import parse_task
 
+def _pitching_link(link, joint, parent, origin, mass, com_x, ixx, iyy, effort) -> str:
+    """A link on a revolute joint about -y (pitching in the x-z plane), its centre of mass on x."""
+    return f"""
+  <link name="{link}">
+    <inertial><origin xyz="{com_x} 0 0"/><mass value="{mass}"/>
+      <inertia ixx="{ixx}" ixy="0" ixz="0" iyy="{iyy}" iyz="0" izz="{iyy}"/></inertial>
+  </link>
+  <joint name="{joint}" type="revolute">
+    <parent link="{parent}"/><child link="{link}"/><origin xyz="{origin}"/><axis xyz="0 -1 0"/>
+    <limit lower="-3.1" upper="3.1" effort="{effort}" velocity="3"/>
+  </joint>"""
+
+
 # A two-link arm pitching in the cart's x-z plane on the deck of diff_cart.urdf.
-ARM = """
-  <link name="upper">
-    <inertial><origin xyz="0.2 0 0"/><mass value="2.0"/>
-      <inertia ixx="0.002" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.03"/></inertial>
-  </link>
-  <joint name="shoulder" type="revolute">
-    <parent link="deck"/><child link="upper"/><origin xyz="0 0 0.05"/><axis xyz="0 -1 0"/>
-    <limit lower="-3.1" upper="3.1" effort="40" velocity="3"/>
-  </joint>
-  <link name="fore">
-    <inertial><origin xyz="0.15 0 0"/><mass value="1.0"/>
-      <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
-  </link>
-  <joint name="elbow" type="revolute">
-    <parent link="upper"/><child link="fore"/><origin xyz="0.4 0 0"/><axis xyz="0 -1 0"/>
-    <limit lower="-3.1" upper="3.1" effort="20" velocity="3"/>
-  </joint>
+ARM = (_pitching_link("upper", "shoulder", "deck", "0 0 0.05", 2.0, 0.2, 0.002, 0.03, 40)
+       + _pitching_link("fore", "elbow", "upper", "0.4 0 0", 1.0, 0.15, 0.001, 0.01, 20) + """
   <link name="tool"/>
   <joint name="tool_fixed" type="fixed">
     <parent link="fore"/><child link="tool"/><origin xyz="0.3 0 0"/>
   </joint>
-</robot>"""
+</robot>""")
 GOAL = [1.2, 0.0, 0.5]
 
 

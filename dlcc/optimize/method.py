@@ -209,7 +209,7 @@ class Method(ABC):
     def price_by_multipliers(self, program, solution: LPSolution, traj: Trajectory, defects) -> bool:
         """Price the defect rows by the subproblem's multipliers, once an iterate nearly meets the
         dynamics (:mod:`.prices`); True if the prices changed."""
-        rows = getattr(program, "defect_rows", None)
+        rows = program.defect_rows
         if rows is None or solution.duals is None or self.relax:
             return False
         near = PRICING_DEFECT * self.task.tolerances.defect
@@ -450,7 +450,7 @@ class Method(ABC):
                 break
         out.last = traj
         if not (out.converged or out.interrupted) and (best is None or traj.mass > best.mass):
-            restored = self.restored(traj, radius)  # the last iterate may carry more once it meets the dynamics
+            restored = self.restored(traj, lin, radius)  # the last iterate may carry more once it meets the dynamics
             if restored is not None and (best is None or restored.mass >= best.mass):
                 best = restored
                 if log:
@@ -462,17 +462,16 @@ class Method(ABC):
             out.trajectory, out.feasible = best, True
         return out
 
-    def restored(self, traj: Trajectory, radius: float) -> Trajectory | None:
-        """``traj`` moved onto the dynamics at no more payload, or None: Newton steps on the defects,
-        each the subproblem with the payload's step held at or below zero (its defect rows at the full
-        price of their virtual controls), while the largest defect falls."""
-        lin = self.transcription.linearize(traj)
+    def restored(self, traj: Trajectory, lin, radius: float) -> Trajectory | None:
+        """``traj`` (linearized as ``lin``) moved onto the dynamics at no more payload, or None: Newton
+        steps on the defects, each the subproblem with the payload's step held at or below zero (its
+        defect rows at the full price of their virtual controls), while the largest defect falls."""
         radius = min(max(radius, RADIUS_MIN), RESTORATION_RADIUS)  # the defects need a small step
         for _ in range(RESTORATION_STEPS):
             if self.feasible(traj, lin[0]):
                 return traj
             program, expand = self.subproblem(traj, lin, self.bounds(traj), radius)
-            if getattr(program, "defect_rows", None) is None:  # a condensed program: its own repair
+            if program.defect_rows is None:  # a condensed program: its own repair
                 return None
             sol = expand(self.lp_solver.solve(_payload_held(program, self.layout.mass)))
             if not sol.ok:
@@ -480,8 +479,10 @@ class Method(ABC):
             step = self.trial(traj, sol)
             if not np.abs(step.defects).max() < np.abs(lin[0]).max():
                 return None
+            if self.feasible(step.candidate, step.defects):
+                return step.candidate
             traj, lin = step.candidate, self.transcription.linearize(step.candidate)
-        return traj if self.feasible(traj, lin[0]) else None
+        return None
 
     def converged(self, traj: Trajectory, feasible: bool, change: float, dm: float, at_boundary: bool) -> str:
         """Why an accepted iterate ends the iteration, or '' to go on."""

@@ -36,15 +36,13 @@ class DefectPrices:
     """
 
     def __init__(self, full, m: int):
-        self.full = np.broadcast_to(np.asarray(full, dtype=float), (m, np.size(full) if np.ndim(full) else 1))
         self.m = m
-        self.by_multiplier = None  # (m, 2n) once the multipliers price the rows
+        self.reset(full)
 
     def reset(self, full) -> None:
         """Full prices everywhere (a raised defect weight, or a new run)."""
-        nx = np.size(full) if np.ndim(full) else 1
-        self.full = np.broadcast_to(np.asarray(full, dtype=float), (self.m, nx))
-        self.by_multiplier = None
+        self.full = np.broadcast_to(np.asarray(full, dtype=float), (self.m, np.size(full)))
+        self.by_multiplier = None  # (m, 2n) once the multipliers price the rows
 
     def cost(self, defects: np.ndarray) -> float:
         """``sum_i w_i |d_i|`` over the defects (m, 2n)."""
