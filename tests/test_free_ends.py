@@ -59,10 +59,14 @@ def test_pose_jacobian_matches_finite_differences():
     task = parse_task(yaml_of(ROOT / "tasks" / "panda_rail.yaml"))
     robot = load_robot(ROOT / "models" / "panda_rail.urdf", task)
     rng = np.random.default_rng(3)
-    q = pin.randomConfiguration(robot.model)
     targets = [PoseTarget({"x": 1.0, "y": 0.1, "z": 0.5}, Orientation(rpy=(2.9, 0.2, -0.4))),
                PoseTarget({"x": 1.0, "z": 0.5}, Orientation(axis="z", along=(0.0, 0.0, -1.0))),
                PoseTarget({"y": 0.3}, None)]
+    pin.seed(3)
+    q = pin.randomConfiguration(robot.model)
+    # log3 is singular at a half turn, where differences and Jlog3 both lose their digits
+    while np.linalg.norm(targets[0].residual_and_jacobian(robot, q)[0][3:]) > 3.0:
+        q = pin.randomConfiguration(robot.model)
     for target in targets:
         r, J = target.residual_and_jacobian(robot, q)
         assert J.shape == (target.rows, robot.model.nv)
