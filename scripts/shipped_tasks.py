@@ -1,5 +1,6 @@
 """Solve every shipped task with its model, as `dlcc solve` would, and print one JSON line per task:
-payload, status, verification, iterations (over every refinement), final knots and wall time.
+payload, status, verification, iterations (over every refinement), final knots, wall time and each
+planned joint's torque changes summed over the knots (in K1).
 
 Usage: python scripts/shipped_tasks.py [task-name ...]   (default: all of SHIPPED)
 """
@@ -41,7 +42,8 @@ def main(argv):
             "knots": r.problem.get("knots"), "refinements": max(len(r.refinement) - 1, 0),
             "wall_time_s": round(time.perf_counter() - start, 2),
             "largest_torque_excess_percent_of_K1": None if not r.verification else
-            round(r.verification["torque_violation"]["percent_of_K1"], 3)}), flush=True)
+            round(r.verification["torque_violation"]["percent_of_K1"], 3),
+            "torque_changes_K1": {j: round(v, 2) for j, v in r.torque_changes().items()}}), flush=True)
 
 
 if __name__ == "__main__":

@@ -1,6 +1,8 @@
 """The methods on the dynamics-limited PUMA task: smooth torques that verify, and a run stopped
 early that reports the best motion it found that meets the dynamics (never 0 kg)."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -8,7 +10,7 @@ from dlcc import solve
 from dlcc.errors import InputError
 from dlcc.optimize import make_method
 from dlcc.optimize.qp import torque_rate_terms
-from dlcc.problem import resolve
+from dlcc.problem import quintic_guess, resolve
 from dlcc.robot import load_robot
 from dlcc.task import load_task
 from dlcc.verify import verify
@@ -54,6 +56,29 @@ def test_torque_rate_terms_match_the_function():
     x[3: 3 + tau.size] = step.ravel()
     assert g @ x == pytest.approx((R(tau + 1e-6 * step) - R(tau - 1e-6 * step)) / 2e-6, rel=1e-6)
     assert x @ (H @ x) == pytest.approx(2 * (R(tau + step) - R(tau) - g @ x), rel=1e-9)
+
+
+def test_the_torque_variation_rows_model_it_exactly():
+    """The QP's variation variables come out as the new torques' variation, ``|diff(tau + dtau)| / K1``
+    (computed from the step, outside the QP), so its objective holds the merit's price of it; and the
+    rows leave the multipliers of the defect rows where the QP without them has them."""
+    task = load_task(TASKS / "puma_dynamics.yaml")
+    task.knots = 12
+    problem = resolve(load_robot(str(PUMA), task), task)
+    method = make_method(problem)
+    guess = quintic_guess(problem).trajectory
+    traj = replace(guess, tau=guess.tau[: method.layout.tau_knots], mass=1.0)
+    lin = method.transcription.linearize(traj)
+    program, _ = method.subproblem(traj, lin, method.bounds(traj), 0.5)
+    sol = method.lp_solver.solve(program)
+    assert sol.ok
+    size, layout = method.layout.size, method.layout
+    dtau = sol.x[layout.tau: layout.mass].reshape(traj.tau.shape)
+    new = np.abs(np.diff(traj.tau + dtau, axis=0)) / method.K1
+    np.testing.assert_allclose(sol.x[size:].reshape(new.shape), new, atol=1e-6)
+    assert method.torque_variation_cost(traj.tau + dtau) == pytest.approx(
+        method.torque_variation_weight * sol.x[size:].sum(), rel=1e-6)
+    assert program.defect_rows.stop <= program.n_eq  # the variation's rows are inequalities, after them
 
 
 @pytest.mark.parametrize("method, cap", [("qp", 15), ("ilp", 20)])

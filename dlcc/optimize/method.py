@@ -115,8 +115,9 @@ class Step:
 class Method(ABC):
     """The trust-region iteration on one :class:`Problem`; :meth:`run` from an initial trajectory.
 
-    A method provides :meth:`subproblem`, the convex program of one step. ``torque_rate_weight`` prices ``sum ((tau_{j+1} - tau_j)/K1)^2``
-    in the merit: zero for the paper's ILP.
+    A method provides :meth:`subproblem`, the convex program of one step. ``torque_rate_weight`` prices
+    ``sum ((tau_{j+1} - tau_j)/K1)^2`` in the merit and ``torque_variation_weight`` prices
+    ``sum |tau_{j+1} - tau_j| / K1``: both zero for the paper's ILP.
 
     Args:
         relax: Diagnose instead of maximize: no payload, and each planned joint's torque bound
@@ -126,6 +127,7 @@ class Method(ABC):
 
     name = "method"
     torque_rate_weight = 0.0
+    torque_variation_weight = 0.0
 
     def __init__(self, problem: Problem, relax: bool = False, lp_solver: str = "clarabel"):
         self.problem = problem
@@ -234,8 +236,14 @@ class Method(ABC):
             return 0.0
         return 0.5 * self.torque_rate_weight * float(np.sum((np.diff(tau, axis=0) / self.K1) ** 2))
 
+    def torque_variation_cost(self, tau: np.ndarray) -> float:
+        """``V(tau) = w_v * sum |tau_{j+1} - tau_j| / K1``, the price of a torque's total variation."""
+        if not self.torque_variation_weight:
+            return 0.0
+        return self.torque_variation_weight * float(np.sum(np.abs(np.diff(tau, axis=0)) / self.K1))
+
     def merit(self, traj: Trajectory, defects: np.ndarray) -> float:
-        phi = (-traj.mass + self.torque_rate_cost(traj.tau)
+        phi = (-traj.mass + self.torque_rate_cost(traj.tau) + self.torque_variation_cost(traj.tau)
                + np.sum(self.end_weight * np.abs(self.end_error(traj)))
                + self.defect_cost(defects))
         if self.prescribed:
@@ -297,7 +305,8 @@ class Method(ABC):
         return Step(solution, candidate, defects, self.merit(candidate, defects))
 
     def predicted(self, phi: float, traj: Trajectory, solution: LPSolution) -> float:
-        """Decrease of the merit the subproblem promises (its objective is the step's model of it)."""
+        """Decrease of the merit the subproblem promises (its objective is the step's model of it; the
+        total variation's rows price the new torques' variation itself, not its change)."""
         return phi - (solution.objective - traj.mass + self.torque_rate_cost(traj.tau))
 
     def corrected(self, traj, lin, bounds, radius, step: Step, phi: float, predicted: float) -> Step:
@@ -423,7 +432,7 @@ class Method(ABC):
                               f"than {1e-3 * tol.eps3:g} kg, and the dynamics are met")
                 break
             history.append(phi)
-            penalty = phi + traj.mass - self.torque_rate_cost(traj.tau)  # what the end error and defects cost
+            penalty = phi + traj.mass - self.torque_rate_cost(traj.tau) - self.torque_variation_cost(traj.tau)  # what the end error and defects cost
             stalled = len(history) > STALL_WINDOW and history[-STALL_WINDOW - 1] - phi < tol.eps3 + 1e-3 * penalty
             if stalled and not self.feasible(traj, lin[0]) and self.defect_weight < DEFECT_WEIGHT_MAX:
                 # An exact penalty needs a weight above the defects' multipliers: raise it and go on.

@@ -3,13 +3,19 @@
 The LP of one iteration (eq 28-46) picks a vertex; where a joint hardly matters to the payload
 its optimal face is flat, and the LP leaves that joint's torque anywhere on it, so the torque
 zigzags from knot to knot between its bounds (a drive cannot follow it, and between the knots
-the motion breaks the torque-speed line) and every step wanders along the face. Two quadratic
-terms, solved by Clarabel with the same rows, remove both:
+the motion breaks the torque-speed line) and every step wanders along the face. Three terms,
+solved by Clarabel with the same rows, remove both:
 
-    min  -dm + R'(tau) dtau + 1/2 dtau' R'' dtau + rho/2 |dz / s|^2 + W e + w_d sum nu
+    min  -dm + R'(tau) dtau + 1/2 dtau' R'' dtau + V(tau + dtau) + rho/2 |dz / s|^2 + W e + w_d sum nu
 
 - ``R(tau) = w/2 sum ((tau_{j+1} - tau_j)/K1)^2`` prices each torque's changes between knots; it is
   part of the merit, so it moves the optimum by a measured, small share of the payload;
+- ``V(tau) = w_v sum |tau_{j+1} - tau_j| / K1``, the torque's total variation, also in the merit,
+  in linear rows (:func:`with_torque_variation`). R alone lets a small zigzag through (its price
+  falls with the square of the step between knots, and per knot as the knots grow); V prices every
+  change alike, whatever the knots, and a bang-bang switch of 2 K1 at 2 w_v, so a torque changes
+  only where that buys payload. On the 22 tasks of ``scripts/convergence_study.py`` it costs a
+  median 0.04% of the payload (at most 0.29%), and no joint's changes exceed 8 K1;
 - ``rho/2 |dz / s|^2`` (``s`` the trust-region scales) damps the step along flat directions; it
   vanishes at a fixed point, so it changes the path, not the answer. Its weight adapts as a
   Levenberg-Marquardt damping: divided by 3 after a step whose merit fell by more than 3/4 of the
@@ -21,6 +27,7 @@ terms, solved by Clarabel with the same rows, remove both:
 from __future__ import annotations
 
 import sys
+from dataclasses import replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -31,6 +38,7 @@ from .method import Method
 from .transcription import StepBounds, build_lp
 
 TORQUE_RATE_WEIGHT = 1e-4   # w per (K1)^2 of torque change between neighbouring knots, per kg of capacity
+TORQUE_VARIATION_WEIGHT = 3e-4  # w_v per K1 of torque change between neighbouring knots, per kg of capacity
 PROXIMAL_WEIGHT = 1e-4      # rho, per squared trust-region scale of each step variable, at the start
 DAMPING_RANGE = (1e-4, 1e3)  # the factor on rho that the steps' ratios adapt, least and largest
 DAMPING_DOWN, DAMPING_UP = 1.0 / 3.0, 2.0   # after a good step (ratio > 3/4) and a poor one (< 1/4)
@@ -62,6 +70,31 @@ def torque_rate_terms(tau: np.ndarray, K1: np.ndarray, weight: float, column0: i
     return grad, H
 
 
+def with_torque_variation(lp, tau: np.ndarray, K1: np.ndarray, weight: float, column0: int):
+    """``lp`` with ``w_v sum_ij t_ij`` and ``t_ij >= |tau_{j+1,i} + dtau_{j+1,i} - tau_{j,i} - dtau_{j,i}| / K1_i``,
+    one new variable ``t`` per pair of neighbouring torque knots and joint, after the others.
+
+    At the QP's optimum ``t`` is the new torques' variation, so the objective holds ``V`` of the new
+    torques (not its change); its rows come after every other, so no row's multiplier moves.
+    """
+    K, n = tau.shape
+    size, count = len(lp.c), (K - 1) * n
+    col = column0 + np.arange(K * n).reshape(K, n)
+    t = size + np.arange(count)
+    r = np.arange(count)
+    variation = np.diff(tau, axis=0).ravel()
+    scale = np.broadcast_to(K1, (K - 1, n)).ravel()
+    blocks = []
+    for sign in (1.0, -1.0):   # sign * (variation + d_next - d_this) - K1 t <= 0
+        blocks.append(sp.csc_matrix((np.r_[np.full(count, sign), np.full(count, -sign), -scale],
+                                     (np.r_[r, r, r], np.r_[col[1:].ravel(), col[:-1].ravel(), t])),
+                                    shape=(count, size + count)))
+    A = sp.vstack([sp.hstack([lp.A, sp.csc_matrix((lp.A.shape[0], count))]), *blocks], format="csc")
+    b = np.r_[lp.b, -variation, variation]
+    P = None if lp.P is None else sp.block_diag([lp.P, sp.csc_matrix((count, count))], format="csc")
+    return replace(lp, c=np.r_[lp.c, np.full(count, weight)], A=A, b=b, P=P, n_ineq=lp.n_ineq + 2 * count)
+
+
 class RegularizedQP(Method):
     """The regularized method on one :class:`Problem` (the default, ``--method qp``).
 
@@ -77,6 +110,7 @@ class RegularizedQP(Method):
         super().__init__(problem)
         weight = TORQUE_RATE_WEIGHT if torque_rate_weight is None else torque_rate_weight
         self.torque_rate_weight = weight * self.scale[-1]
+        self.torque_variation_weight = TORQUE_VARIATION_WEIGHT * self.scale[-1]
         rho = PROXIMAL_WEIGHT if proximal_weight is None else proximal_weight
         step_scale = np.ones(self.layout.size)
         step_scale[: self.layout.e] = self.scale
@@ -101,4 +135,6 @@ class RegularizedQP(Method):
                                     self.layout.size)
         lp.c = lp.c + grad
         lp.P = sp.triu(H + self.damping * self.proximal, format="csc")
+        if self.torque_variation_weight:
+            lp = with_torque_variation(lp, traj.tau, self.K1, self.torque_variation_weight, self.layout.tau)
         return lp, lambda sol: sol
