@@ -91,10 +91,12 @@ class Result:
         texts = {name: table_csv(table) for name, table in files.items() if table}
         texts[RESULT_FILE] = json.dumps(_plain(self.summary()), indent=2) + "\n"
         temps = {}
-        try:
-            for name, text in texts.items():
-                temps[name] = _write_temporary(out / name, text)
-            with interrupt.held():  # a second Ctrl-C waits until every file is in place
+        # A second Ctrl-C waits until every file is in place: raised between a temporary file's
+        # creation and its name's record, it would leave that file behind.
+        with interrupt.held():
+            try:
+                for name, text in texts.items():
+                    temps[name] = _write_temporary(out / name, text)
                 (out / RESULT_FILE).unlink(missing_ok=True)
                 for name in files:
                     if name in temps:
@@ -102,20 +104,22 @@ class Result:
                     else:
                         (out / name).unlink(missing_ok=True)
                 os.replace(temps.pop(RESULT_FILE), out / RESULT_FILE)
-        finally:
-            for tmp in temps.values():
-                Path(tmp).unlink(missing_ok=True)
+            finally:
+                for tmp in temps.values():
+                    Path(tmp).unlink(missing_ok=True)
         return out
 
 
 def write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file and ``os.replace``."""
-    tmp = _write_temporary(path, text)
-    try:
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    """Write ``text`` to ``path`` through a temporary file and ``os.replace`` (a second Ctrl-C
+    waits until it is done)."""
+    with interrupt.held():
+        tmp = _write_temporary(path, text)
+        try:
+            os.replace(tmp, path)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
 
 
 def _write_temporary(path: Path, text: str) -> str:
