@@ -47,6 +47,8 @@ PRICING_DEFECT = 100.0  # the largest defect, in tolerances, from which the mult
 RESTORATION_STEPS = 5      # Newton steps onto the dynamics for a last iterate that misses them
 RESTORATION_RADIUS = 1e-2  # the largest trust radius of a restoration step
 RELAX_WEIGHT = 1.0  # merit per K1 of torque-bound widening when diagnosing: cheap beside defects
+KEPT_DEFECT = 0.5    # steering: a step keeps the defects when its virtual controls hold this share of them
+REACHABLE = 0.1      # ... while a step that minds only the dynamics would leave at most this share of that
 
 
 @dataclass
@@ -220,6 +222,30 @@ class Method(ABC):
         self.prices.update(solution.duals[rows].reshape(self.m, self.layout.nx))
         return True
 
+    def steered(self, program, solution: LPSolution, traj: Trajectory, defects: np.ndarray) -> bool:
+        """Raise the defect weight when the step buys payload by keeping the defects that a step
+        within the same trust region could remove (the steering rule of Byrd, Nocedal and Waltz,
+        "Steering exact penalty methods", 2008): the weight is then below the multipliers and the
+        penalty is not exact. True if it was raised; the step must then be solved again."""
+        tol = self.task.tolerances
+        if (self.relax or program.defect_rows is None or self.prices.by_multiplier is not None
+                or self.defect_weight >= DEFECT_WEIGHT_MAX or np.abs(defects).max() <= tol.defect):
+            return False
+        L = self.layout
+        virtual = slice(L.nu_pos, L.sigma)
+        kept = float(solution.x[virtual].sum())
+        if kept <= KEPT_DEFECT * float(np.abs(defects).sum()):
+            return False
+        c = np.zeros(len(program.c))  # the same rows, minding only the virtual controls
+        c[virtual] = 1.0
+        least = self.lp_solver.solve(replace(program, c=c, P=None))
+        solution.solve_time += least.solve_time
+        if not least.ok or float(least.x[virtual].sum()) > REACHABLE * kept:
+            return False
+        self.defect_weight *= 10.0
+        self.prices.reset(self._full_prices())
+        return True
+
     def end_error(self, traj: Trajectory) -> np.ndarray:
         """Residual of the end conditions: ``X(m) - X_f`` of the planned joints at a fixed goal
         (positions in the tangent space, then velocities), the pose and rest errors at free ends."""
@@ -386,6 +412,17 @@ class Method(ABC):
             t_build = time.perf_counter() - t1
             out.lp_size, out.lp_nnz = program.shape, program.nnz
             sol = expand(self.lp_solver.solve(program))
+            raised = False
+            while sol.ok and self.steered(program, sol, traj, lin[0]):
+                raised, spent, bounds = True, sol.solve_time, self.bounds(traj)
+                program, expand = self.subproblem(traj, lin, bounds, radius)
+                sol = expand(self.lp_solver.solve(program))
+                sol.solve_time += spent
+            if raised:
+                phi, history = self.merit(traj, lin[0]), []
+                if log:
+                    print(f"      defect weight raised to {self.defect_weight:g}: the step kept defects that a "
+                          "step minding only the dynamics removes", file=log, flush=True)
             if not sol.ok:
                 record(IterationRecord(it, traj.mass, np.abs(bounds.end_error).max(), np.abs(lin[0]).max(),
                                        0.0, 0.0, radius, float("nan"), False, sol.status, sol.solve_time,
