@@ -146,3 +146,22 @@ def test_highs_solves_the_ilp_to_the_same_payload():
     assert paper.payload_kg == pytest.approx(2.8635, abs=1e-4)
     with pytest.raises(InputError, match="--method ilp"):
         solve(str(PUMA), TASKS / "puma_dynamics.yaml", log=None, lp_solver="highs")
+
+
+def test_a_defect_weight_below_the_multipliers_is_steered_up():
+    """With the defect weight at 1, far below the track's multiplier (about the robot's mass per m/s),
+    the step buys payload by keeping defects that a step minding only the dynamics removes: the
+    steering rule raises the weight at once, and the run ends at the default weight's answer, in
+    about as many iterations (without the rule: 145 iterations, to a payload 0.4% off)."""
+    import io
+
+    task = load_task(TASKS / "puma_dynamics.yaml")
+    task.knots = 20
+    default = solve(str(PUMA), task, log=None)
+    task.defect_weight = 1.0
+    log = io.StringIO()
+    low = solve(str(PUMA), task, log=log)
+    assert "defect weight raised to 10: the step kept defects" in log.getvalue()
+    assert low.converged and low.verified
+    assert low.payload_kg == pytest.approx(default.payload_kg, rel=1e-4)
+    assert len(low.iterations) <= 1.5 * len(default.iterations)
