@@ -60,9 +60,9 @@ class Dynamics:
     def accelerations(self, Q, V, tau_p, A_r, m) -> np.ndarray:
         """Planned accelerations ``f(X, tau, m_L)`` of eq 11 at each knot, shape (N, n)."""
         self.set_payload(m)
-        model, data, ix = self.model, self.data, np.ix_(self.vp, self.vp)
+        model, data, (rows, cols) = self.model, self.data, np.ix_(self.vp, self.vp)
         A0 = self._full_accelerations(np.zeros((len(Q), len(self.vp))), A_r)
-        M = np.array([pin.crba(model, data, q)[ix] for q in Q])
+        M = np.array([pin.crba(model, data, q) for q in Q]).reshape(len(Q), model.nv, model.nv)[:, rows, cols]
         bias = np.array([pin.rnea(model, data, q, v, a) for q, v, a in zip(Q, V, A0)])[:, self.vp]
         return np.linalg.solve(M, (tau_p - bias)[..., None])[..., 0]
 

@@ -327,7 +327,8 @@ def held_note(end: Endpoint) -> str:
 def rest_to_rest(tau: np.ndarray, profile: str = "quintic"):
     """Normalized rest-to-rest timing ``s(tau)`` and its derivatives for ``tau`` in [0, 1]."""
     tau = np.clip(tau, 0.0, 1.0)
+    tau2, tau3 = tau**2, tau**3  # each power once: the re-simulation evaluates this at every stage
     if profile == "cubic":
-        return 3 * tau**2 - 2 * tau**3, 6 * tau - 6 * tau**2, 6 - 12 * tau
-    return (10 * tau**3 - 15 * tau**4 + 6 * tau**5, 30 * tau**2 - 60 * tau**3 + 30 * tau**4,
-            60 * tau - 180 * tau**2 + 120 * tau**3)
+        return 3 * tau2 - 2 * tau3, 6 * tau - 6 * tau2, 6 - 12 * tau
+    tau4, tau5 = tau**4, tau**5
+    return 10 * tau3 - 15 * tau4 + 6 * tau5, 30 * tau2 - 60 * tau3 + 30 * tau4, 60 * tau - 180 * tau2 + 120 * tau3
