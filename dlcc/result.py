@@ -65,12 +65,16 @@ class Result:
         return 0 if self.converged and self.verified is not False else 1
 
     def torque_changes(self) -> dict:
-        """Per planned joint, its torque's changes summed over the knots, in units of its K1 (a
-        bang-bang switch costs about 2; a torque that chatters from knot to knot, many)."""
+        """Per planned joint (a differential drive's wheels in place of its base slots), its torque's
+        changes summed over the knots, in units of its K1 (a bang-bang switch costs about 2; a torque
+        that chatters from knot to knot, many)."""
         if not self.trajectory:
             return {}
-        return {joint: float(np.abs(np.diff(self.trajectory[f"tau_{joint}"])).sum()
-                             / self.problem["actuators"][joint]["K1"]) for joint in self.problem["planned"]}
+        actuators = self.problem["actuators"]
+        wheels = [str(w) for w in self.problem.get("base", {}).get("wheels") or ()]
+        joints = [n for n in self.problem["planned"] if n in actuators] + wheels
+        return {joint: float(np.abs(np.diff(self.trajectory[f"tau_{joint}"])).sum() / actuators[joint]["K1"])
+                for joint in joints}
 
     def summary(self) -> dict:
         """Everything but the trajectory tables (the content of result.json)."""

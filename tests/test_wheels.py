@@ -98,6 +98,10 @@ def test_straight_run_closed_form(tmp_path):
     tau = np.abs(result.trajectory["tau_wheel_right_joint"])
     assert tau.max() == pytest.approx(K1, rel=1e-6)  # the wheels' torque decides
     assert result.verification["slip_velocity"]["max_m_s"] < 1e-9
+    # one switch from +K1 to -K1 on each wheel, counted on the wheels (not the base's slots)
+    changes = result.torque_changes()
+    assert sorted(changes) == ["wheel_left_joint", "wheel_right_joint"]
+    assert all(v == pytest.approx(2.0, rel=1e-3) for v in changes.values())
 
 
 def test_sideways_goal_is_reached_by_turning(tmp_path):
