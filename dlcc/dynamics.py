@@ -62,7 +62,7 @@ class Dynamics:
         self.set_payload(m)
         model, data, (rows, cols) = self.model, self.data, np.ix_(self.vp, self.vp)
         A0 = self._full_accelerations(np.zeros((len(Q), len(self.vp))), A_r)
-        M = np.array([pin.crba(model, data, q) for q in Q]).reshape(len(Q), model.nv, model.nv)[:, rows, cols]
+        M = np.array([pin.crba(model, data, q) for q in Q])[:, rows, cols]
         bias = np.array([pin.rnea(model, data, q, v, a) for q, v, a in zip(Q, V, A0)])[:, self.vp]
         return np.linalg.solve(M, (tau_p - bias)[..., None])[..., 0]
 

@@ -11,7 +11,6 @@ import json
 import time
 from pathlib import Path
 
-
 import dlcc
 
 ROOT = Path(__file__).resolve().parent.parent

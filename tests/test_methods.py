@@ -60,8 +60,9 @@ def test_torque_rate_terms_match_the_function():
 
 def test_the_torque_variation_rows_model_it_exactly():
     """The QP's variation variables come out as the new torques' variation, ``|diff(tau + dtau)| / K1``
-    (computed from the step, outside the QP), so its objective holds the merit's price of it; and the
-    rows leave the multipliers of the defect rows where the QP without them has them."""
+    (computed from the step, outside the QP), so its objective holds the merit's price of it; and its
+    rows are inequalities after the defect rows, which keep their indices (their multipliers price the
+    merit)."""
     task = load_task(TASKS / "puma_dynamics.yaml")
     task.knots = 12
     problem = resolve(load_robot(str(PUMA), task), task)
@@ -152,7 +153,7 @@ def test_a_defect_weight_below_the_multipliers_is_steered_up():
     """With the defect weight at 1, far below the track's multiplier (about the robot's mass per m/s),
     the step buys payload by keeping defects that a step minding only the dynamics removes: the
     steering rule raises the weight at once, and the run ends at the default weight's answer, in
-    about as many iterations (without the rule: 145 iterations, to a payload 0.4% off)."""
+    about as many iterations (before the rule, and the torque-variation price: 145 iterations)."""
     import io
 
     task = load_task(TASKS / "puma_dynamics.yaml")

@@ -141,7 +141,6 @@ def solve_lp(lp: LP, tol: float = 1e-9) -> LPSolution:
                       np.asarray(sol.z))
 
 
-
 class Clarabel:
     """Clarabel's interior-point method, each LP or QP solved afresh (the default)."""
 

@@ -222,7 +222,7 @@ class Method(ABC):
         self.prices.update(solution.duals[rows].reshape(self.m, self.layout.nx))
         return True
 
-    def steered(self, program, solution: LPSolution, traj: Trajectory, defects: np.ndarray) -> bool:
+    def steered(self, program, solution: LPSolution, defects: np.ndarray) -> bool:
         """Raise the defect weight when the step buys payload by keeping the defects that a step
         within the same trust region could remove (the steering rule of Byrd, Nocedal and Waltz,
         "Steering exact penalty methods", 2008): the weight is then below the multipliers and the
@@ -268,8 +268,12 @@ class Method(ABC):
             return 0.0
         return self.torque_variation_weight * float(np.sum(np.abs(np.diff(tau, axis=0)) / self.K1))
 
+    def regularization(self, tau: np.ndarray) -> float:
+        """``R(tau) + V(tau)``, what the merit charges the torques' changes."""
+        return self.torque_rate_cost(tau) + self.torque_variation_cost(tau)
+
     def merit(self, traj: Trajectory, defects: np.ndarray) -> float:
-        phi = (-traj.mass + self.torque_rate_cost(traj.tau) + self.torque_variation_cost(traj.tau)
+        phi = (-traj.mass + self.regularization(traj.tau)
                + np.sum(self.end_weight * np.abs(self.end_error(traj)))
                + self.defect_cost(defects))
         if self.prescribed:
@@ -413,7 +417,7 @@ class Method(ABC):
             out.lp_size, out.lp_nnz = program.shape, program.nnz
             sol = expand(self.lp_solver.solve(program))
             raised = False
-            while sol.ok and self.steered(program, sol, traj, lin[0]):
+            while sol.ok and self.steered(program, sol, lin[0]):
                 raised, spent, bounds = True, sol.solve_time, self.bounds(traj)
                 program, expand = self.subproblem(traj, lin, bounds, radius)
                 sol = expand(self.lp_solver.solve(program))
@@ -469,7 +473,7 @@ class Method(ABC):
                               f"than {1e-3 * tol.eps3:g} kg, and the dynamics are met")
                 break
             history.append(phi)
-            penalty = phi + traj.mass - self.torque_rate_cost(traj.tau) - self.torque_variation_cost(traj.tau)  # what the end error and defects cost
+            penalty = phi + traj.mass - self.regularization(traj.tau)  # what the end error and defects cost
             stalled = len(history) > STALL_WINDOW and history[-STALL_WINDOW - 1] - phi < tol.eps3 + 1e-3 * penalty
             if stalled and not self.feasible(traj, lin[0]) and self.defect_weight < DEFECT_WEIGHT_MAX:
                 # An exact penalty needs a weight above the defects' multipliers: raise it and go on.

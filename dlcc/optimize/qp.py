@@ -71,7 +71,7 @@ def torque_rate_terms(tau: np.ndarray, K1: np.ndarray, weight: float, column0: i
 
 
 def with_torque_variation(lp, tau: np.ndarray, K1: np.ndarray, weight: float, column0: int):
-    """``lp`` with ``w_v sum_ij t_ij`` and ``t_ij >= |tau_{j+1,i} + dtau_{j+1,i} - tau_{j,i} - dtau_{j,i}| / K1_i``,
+    """``lp`` with ``w_v sum_ij t_ij`` and ``K1_i t_ij >= |(tau + dtau)_{j+1,i} - (tau + dtau)_{j,i}|``,
     one new variable ``t`` per pair of neighbouring torque knots and joint, after the others.
 
     At the QP's optimum ``t`` is the new torques' variation, so the objective holds ``V`` of the new
