@@ -166,3 +166,26 @@ def test_a_defect_weight_below_the_multipliers_is_steered_up():
     assert low.converged and low.verified
     assert low.payload_kg == pytest.approx(default.payload_kg, rel=1e-4)
     assert len(low.iterations) <= 1.5 * len(default.iterations)
+
+
+def test_an_infeasible_subproblem_grows_the_trust_region():
+    """Interpolated onto twice the knots, the 20-knot answer breaks the torque-speed lines at the new
+    knots by more than a trust region of 1e-4 lets it move, so the first subproblem is infeasible.
+    A smaller region only shrinks the feasible set: the run grows it and ends at the answer from the
+    default region (it used to halve the region down to 1e-6 and give up)."""
+    from dlcc.refine import at_knots, interpolate
+
+    task = load_task(TASKS / "puma_dynamics.yaml")
+    task.knots = 20
+    problem = resolve(load_robot(str(PUMA), task), task)
+    coarse = make_method(problem, "qp").run(quintic_guess(problem).trajectory, log=None)
+    assert coarse.converged
+    finer = at_knots(problem, 40)
+    seed = interpolate(coarse.trajectory, problem, finer)
+    default = make_method(finer, "qp").run(seed, log=None)
+    finer.task.initial_radius = 1e-4
+    small = make_method(finer, "qp").run(seed, log=None)
+    assert small.iterations[0].lp_status == "PrimalInfeasible"
+    assert small.iterations[1].radius == pytest.approx(4e-4)
+    assert default.converged and small.converged
+    assert small.trajectory.mass == pytest.approx(default.trajectory.mass, rel=1e-4)

@@ -41,6 +41,7 @@ from .transcription import Layout, StepBounds, linear_defects, make_transcriptio
 RADIUS_MAX, RADIUS_MIN = 10.0, 1e-6
 ACCEPT, POOR, GOOD = 1e-4, 0.1, 0.5      # ratio thresholds: accept a step, shrink, grow
 REJECT_FACTOR, POOR_FACTOR, GROW_FACTOR = 0.5, 0.7, 1.5
+INFEASIBLE_GROWTH = 4.0   # the trust region's growth after an infeasible subproblem
 STALL_WINDOW = 10  # iterations over which the merit must improve by eps3 (eq 49)
 DEFECT_WEIGHT_MAX = 1e5
 PRICING_DEFECT = 100.0  # the largest defect, in tolerances, from which the multipliers price the rows
@@ -431,8 +432,17 @@ class Method(ABC):
                 record(IterationRecord(it, traj.mass, np.abs(bounds.end_error).max(), np.abs(lin[0]).max(),
                                        0.0, 0.0, radius, float("nan"), False, sol.status, sol.solve_time,
                                        t_lin, t_build))
-                radius *= REJECT_FACTOR
                 t_lin = 0.0
+                if sol.status == "PrimalInfeasible":
+                    # A smaller trust region only shrinks the feasible set: the linear rows (a torque-speed
+                    # line the iterate breaks by more than the region lets it move) need a larger one.
+                    if radius >= RADIUS_MAX:
+                        out.reason = ("the subproblem is infeasible even in the largest trust region: the "
+                                      "linearized rows cannot be met from this iterate")
+                        break
+                    radius = min(INFEASIBLE_GROWTH * radius, RADIUS_MAX)
+                    continue
+                radius *= REJECT_FACTOR
                 if radius < RADIUS_MIN:
                     out.reason = f"the LP solver reported {sol.status} even for tiny steps"
                     break

@@ -40,7 +40,7 @@ from .transcription import StepBounds, build_lp
 TORQUE_RATE_WEIGHT = 1e-4   # w per (K1)^2 of torque change between neighbouring knots, per kg of capacity
 TORQUE_VARIATION_WEIGHT = 3e-4  # w_v per K1 of torque change between neighbouring knots, per kg of capacity
 PROXIMAL_WEIGHT = 1e-4      # rho, per squared trust-region scale of each step variable, at the start
-DAMPING_RANGE = (1e-4, 1e3)  # the factor on rho that the steps' ratios adapt, least and largest
+DAMPING_RANGE = (1e-4, 1e6)  # the factor on rho that the steps' ratios adapt, least and largest
 DAMPING_DOWN, DAMPING_UP = 1.0 / 3.0, 2.0   # after a good step (ratio > 3/4) and a poor one (< 1/4)
 
 
