@@ -97,14 +97,22 @@ def interpolate(traj: Trajectory, problem: Problem, finer: Problem) -> Trajector
 PROGRESS = 0.8  # a refinement must take the failed checks' excess below this share of the last one
 
 
-def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambda *a: None):
+def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambda *a: None,
+           between: bool = False):
     """Solve ``problem`` from ``initial``; while the result converges but does not verify, double
     the knots (at most ``max_knots``) and solve again from the result interpolated onto them. A stop
     request (:mod:`dlcc.interrupt`) starts no further solve: the result's status becomes "interrupted".
 
+    A result that breaks a planned joint's torque-speed line between the knots is first solved
+    again on the same knots from itself, with the lines also at the substeps inside the intervals
+    (:mod:`dlcc.optimize.between`); the grid is refined only if that does not verify, and then with
+    those rows too.
+
     Args:
-        run: ``run(problem, seed) -> (Result, Trajectory)``: one solve and its verification.
+        run: ``run(problem, seed, between) -> (Result, Trajectory)``: one solve and its verification,
+            ``between`` whether the lines between the knots are rows.
         say: Progress lines (one per refinement).
+        between: Whether the solves can bound the lines between the knots (rk4, the sparse LP).
 
     Returns:
         The last result, with ``refinement`` (one entry per solve: knots, verified, failed checks,
@@ -113,31 +121,43 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
     history, iterations, seed = [], [], initial
     coarser = None  # the last result that converged without verifying, and its problem
     failed = ""     # why a refinement that carried less than it was given up
+    rows = False    # the lines between the knots are rows
     while True:
         t0 = time.perf_counter()
-        result, traj = run(problem, seed)
+        result, traj = run(problem, seed, rows)
         m = problem.m
-        history.append({"knots": m, "status": result.status, "verified": result.verified,
-                        "failed_checks": list(result.failed_checks), "iterations": len(result.iterations),
-                        "payload_kg": result.payload_kg, "wall_time_s": time.perf_counter() - t0,
+        history.append({"knots": m, "lines_between_knots": rows, "status": result.status,
+                        "verified": result.verified, "failed_checks": list(result.failed_checks),
+                        "iterations": len(result.iterations), "payload_kg": result.payload_kg,
+                        "wall_time_s": time.perf_counter() - t0,
                         "excess": excess(result.verification) if result.verification else 0.0})
         first = len(iterations)
         iterations += [{**r, "iteration": first + k + 1, "knots": m} for k, r in enumerate(result.iterations)]
         if coarser is not None and not result.converged and result.payload_kg < coarser[0].payload_kg:
             # never less than found: a refinement that fails keeps the coarser result it started from
-            failed = f"refining to m = {m} did not converge ({result.status}: {result.message})"
+            how = f"solving again at m = {m} with the lines between the knots" if m == coarser[1].m else \
+                f"refining to m = {m}"
+            failed = f"{how} did not converge ({result.status}: {result.message})"
             say(f"{failed}; the result at m = {coarser[1].m} is kept")
             result, problem = coarser
             break
-        if not (result.converged and result.verified is False) or m >= max_knots:
+        if not (result.converged and result.verified is False):
             break
         if interrupt.requested():  # a stop request: no further solve
             result.status = "interrupted"
             result.message += f". Interrupted before refining beyond m = {m}"
             say(f"interrupted: not refining beyond m = {m}")
             break
-        if len(history) > 1 and history[-1]["excess"] > PROGRESS * history[-2]["excess"]:
-            say(f"refining from m = {history[-2]['knots']} to m = {m} did not bring the failed checks closer to "
+        if between and not rows and _between_the_knots(result, problem):
+            say(f"verification failed at m = {m} ({'; '.join(result.failed_checks)}); solving again at m = {m} "
+                "from the current solution with the torque-speed lines also between the knots")
+            coarser, rows, seed = (result, problem), True, traj
+            continue
+        if m >= max_knots:
+            break
+        grids = [h for h in history if h["lines_between_knots"] == rows]
+        if len(grids) > 1 and grids[-1]["excess"] > PROGRESS * grids[-2]["excess"]:
+            say(f"refining from m = {grids[-2]['knots']} to m = {m} did not bring the failed checks closer to "
                 f"passing ({'; '.join(result.failed_checks)}); more knots will not verify it")
             break
         finer_m = min(2 * m, max_knots)
@@ -148,9 +168,9 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
         seed, problem = interpolate(traj, problem, finer), finer
     result.iterations, result.refinement = iterations, history
     if len(history) > 1 and not failed:
-        result.message += (f" (solved at m = {problem.m} after refining from m = {history[0]['knots']}: "
-                           + ", ".join(f"m = {h['knots']} {'verified' if h['verified'] else 'not verified'}"
-                                       for h in history) + ")")
+        runs = [f"m = {h['knots']}{' with the lines between the knots' if h['lines_between_knots'] else ''} "
+                + ("verified" if h["verified"] else "not verified") for h in history]
+        result.message += f" (solved at m = {problem.m} after refining from m = {history[0]['knots']}: {', '.join(runs)})"
     if result.status == "not_verified" and problem.m >= max_knots:
         result.message += (f". The knots reached the cap max_knots = {max_knots}; a larger max_knots "
                            "(task key or --max-knots) may verify")
@@ -162,3 +182,12 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
                            "refinement stopped there")
         say(f"not verified at m = {problem.m}: {'; '.join(result.failed_checks)}")
     return result
+
+
+def _between_the_knots(result, problem: Problem) -> bool:
+    """Whether ``result`` fails the torque check between the knots on a joint whose line the LP
+    bounds (a planned joint's own, not a wheel's or a prescribed joint's)."""
+    v = result.verification
+    lined = set(problem.robot.planned) if problem.robot.drive is None else set(problem.robot.planned[3:])
+    return bool(v) and any(c.startswith("torque:") for c in result.failed_checks) \
+        and v["torque_violation"]["joint"] in lined

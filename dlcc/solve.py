@@ -100,13 +100,14 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
     cap = max_knots_for(task, formulation, max_knots) if check else task.knots  # refined only if verified
     described["max_knots"] = cap
 
-    def run(problem: Problem, seed: Trajectory):
+    def run(problem: Problem, seed: Trajectory, between: bool = False):
         optimizer = make_method(problem, method, formulation, lp_solver)
+        optimizer.lines_between_knots = between
         outcome = optimizer.run(seed, log=log)
         return _result(problem, optimizer, outcome, guess, capacity, {**described, "knots": problem.m},
                        initial, start, check, say), outcome.trajectory
 
-    return refine(problem, guess.trajectory, run, cap, say)
+    return refine(problem, guess.trajectory, run, cap, say, between=task.transcription == "rk4" and formulation == "sparse")
 
 
 MODE_INTERVAL = 2.5  # largest knot interval times the fastest mode's rate that a moving base's iteration follows

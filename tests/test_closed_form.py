@@ -57,3 +57,38 @@ def test_cart_too_slow_is_diagnosed(tmp_path):
     assert result["status"] == "infeasible"
     assert result["diagnosis"]["torque_needed"]["rail"] == pytest.approx(20.0, rel=0.01)
     assert "rail joint gets 20 N more" in result["message"]
+
+
+def _cart_with_back_emf(K1, K2, d, T):
+    """The largest total mass a drive with the line |F + K2 v| <= K1 moves d in T, rest to rest:
+    bang-bang in ``u = F + K2 v`` (M v' = u - K2 v), full ahead then full astern, in closed form
+    per arc; returns (mass, switch time)."""
+    from scipy.optimize import fsolve
+
+    def ends(z):
+        M, ts = z
+        a, c = K2 / M, K1 / K2
+        vs, xs = c * (1 - np.exp(-a * ts)), c * (ts - (1 - np.exp(-a * ts)) / a)
+        r = T - ts
+        v = -c + (vs + c) * np.exp(-a * r)
+        return [v, xs - c * r + (vs + c) * (1 - np.exp(-a * r)) / a - d]
+
+    return fsolve(ends, [K1 * T**2 / (4 * d), T / 2])
+
+
+def test_a_drive_on_its_line_meets_it_between_the_knots(tmp_path):
+    """A cart whose drive rides |F + K2 v| <= K1 while it speeds up: the velocity bends away from its
+    chord, so at 10 knots the torque between them breaks the line by about (K2/M h)^2/8 of K1 though
+    every knot meets it. The solve then bounds the line at the RK4 substeps too, on the same knots:
+    the re-simulation (DOP853) finds the motion within 0.1% of K1, and its payload lies below the
+    continuous optimum (within the 10 knots' discretization, 6%)."""
+    M_cart, K1, K2, d, T = 10.0, 30.0, 30.0, 0.8, 1.5
+    total, _ = _cart_with_back_emf(K1, K2, d, T)
+    task = cart_task(K1, d, T, 10)
+    task["actuators"]["rail"]["K2"] = K2
+    result = solve(MODELS / "cart.urdf", write_task(tmp_path, task), log=None)
+    knots_only, between = result.refinement
+    assert (knots_only["knots"], knots_only["verified"], between["knots"], between["verified"]) == (10, False, 10, True)
+    assert knots_only["excess"] > 2.0                        # over 1% of K1 between the knots
+    assert result.verified and result.verification["torque_violation"]["percent_of_K1"] < 0.1
+    assert 0.94 * (total - M_cart) < result.payload_kg <= knots_only["payload_kg"] <= total - M_cart

@@ -162,7 +162,7 @@ def test_no_refinement_after_a_stop_request(monkeypatch):
     """A converged result that does not verify is not solved again once a stop is requested."""
     calls = []
 
-    def run(problem, seed):
+    def run(problem, seed, between=False):
         calls.append(problem.m)
         return Result(5.0, 0.0, None, {}, True, "not_verified", "converged", [], 0.0, {}, verified=False,
                       failed_checks=["torque"], verification={}), seed

@@ -152,7 +152,7 @@ def test_refinement_stops_when_it_does_not_help():
     problem = pendulum(10)
     seen, lines = [], []
 
-    def run(p, seed):
+    def run(p, seed, between=False):
         seen.append(p.m)
         r = Result(1.0, 0.0, None, {}, True, "converged", "done", [], 0.0, {})
         record_verification(r, {"torque_violation": {"percent_of_K1": 0.0, "joint": "pivot", "time_s": 0.0},
@@ -177,7 +177,7 @@ def test_a_refinement_that_fails_keeps_the_coarser_result():
     problem = pendulum(10)
     seen, lines = [], []
 
-    def run(p, seed):
+    def run(p, seed, between=False):
         seen.append(p.m)
         if p.m > 10:
             return Result(0.0, 0.0, None, {}, False, "not_converged", "the LP was infeasible", [], 0.0, {}), seed

@@ -30,6 +30,7 @@ import scipy.sparse as sp
 
 from ..dynamics import Dynamics
 from ..kinematics import set_joint
+from .between import MARGIN, InsideVelocities, between_knot_rows
 from .lp import LP, RowBlocks
 from .prescribed import PrescribedLinearization, prescribed_rows
 from .tipover import TipOverLinearization, tipover_rows
@@ -252,6 +253,7 @@ class Shooting:
         qr, vr, ar = problem.prescribed_motion(times.ravel())
         shape = times.shape + (len(self.robot.prescribed),)
         self.stage_qr, self.stage_vr, self.stage_ar = (a.reshape(shape) for a in (qr, vr, ar))
+        self.inside = {True: (None, None), False: (None, None)}  # the last trajectory linearized, and flown
 
     def _configurations(self, Q0, delta, qr):
         """Configurations at planned displacements ``delta`` (m, n) from ``Q0``, prescribed at ``qr``."""
@@ -275,6 +277,7 @@ class Shooting:
         P = 4 * n + 1
         S = np.zeros((m, 2 * n, P))
         S[:, :, : 2 * n] = np.eye(2 * n)
+        inside = []  # the velocities and their sensitivities at the substep ends inside the interval
         for k in range(self.s):
             xk, Sk = x.copy(), S.copy()
             K = np.zeros_like(x)
@@ -302,6 +305,11 @@ class Shooting:
                     f = self.dyn.accelerations(Q, V, us, ar, traj.mass)
                 K = np.hstack([xs[:, n:], f])
                 x = x + dt * RK4_WEIGHTS[i] * K
+            if k < self.s - 1:
+                inside.append((x[:, n:], S[:, n:]))
+        self.inside[sensitivities] = (traj, InsideVelocities(
+            np.arange(1, self.s) / self.s, np.stack([v for v, _ in inside], 1) if inside else np.zeros((m, 0, n)),
+            (np.stack([d for _, d in inside], 1) if inside else np.zeros((m, 0, n, P))) if sensitivities else None))
         if self.robot.drive is not None:  # back onto the rolling constraint (optimize.wheels)
             from .wheels import velocity_projection
 
@@ -311,6 +319,15 @@ class Shooting:
                 S = np.concatenate([S[:, :n], np.einsum("kab,kbp->kap", Pv, S[:, n:])
                                     + Py[:, :, None] * S[:, 2:3, :]], axis=1)
         return x, (S if sensitivities else None)
+
+    def inside_velocities(self, traj: Trajectory, sensitivities: bool = True) -> InsideVelocities:
+        """The planned velocities at the substep ends inside every interval of ``traj`` and, if
+        asked, their sensitivities (:mod:`.between`), kept from its last flow."""
+        for kept, inside in (self.inside[True], self.inside[False])[: 1 if sensitivities else 2]:
+            if kept is traj:
+                return inside
+        self._flow(traj, sensitivities)
+        return self.inside[sensitivities][1]
 
     def _defects(self, traj: Trajectory, end) -> np.ndarray:
         if self.model.nq == self.model.nv:
@@ -400,6 +417,7 @@ class StepBounds:
     lined: np.ndarray | None = None  # planned slots bounded by their own joint's line; None: all
     rows: tuple = ((), ())    # further (eq, ineq) row blocks (rows, cols, vals, rhs), e.g. optimize.wheels
     tipover: TipOverLinearization | None = None  # the ZMP's rows in the support polygon
+    inside: InsideVelocities | None = None  # the velocities inside the intervals: their lines as rows too
 
 
 def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: float) -> LP:
@@ -469,6 +487,11 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
     else:
         ineq.add(np.r_[rr, rr], np.r_[tcol, vcol], np.r_[np.ones(K * nl), K2], K1 - current)
         ineq.add(np.r_[rr, rr], np.r_[tcol, vcol], np.r_[-np.ones(K * nl), -K2], K1 + current)
+    if bounds.inside is not None:  # the same lines between the knots, where a step may reach them
+        sv = bounds.scale[n: nx]
+        reach = MARGIN + radius * (1.0 + bounds.K2 * sv / bounds.K1)
+        for block in between_knot_rows(layout, traj.tau, bounds.inside, bounds.K1, bounds.K2, lined, reach):
+            ineq.add(*block)
     extra_eq, extra_ineq = bounds.rows
     for block in extra_eq:
         eq.add(*block)

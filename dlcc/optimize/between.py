@@ -1,0 +1,100 @@
+"""The torque-speed lines between the knots, as LP rows at the RK4 substeps inside each interval.
+
+Eq 36-37 bound ``tau + K2 qd`` at the knots. Between two knots the torque is linear and the
+velocity is not: on a joint that rides its line (a drive at full force while its back-EMF grows)
+the velocity bends away from its chord, so the torque the motion gets between the knots breaks
+the line by about ``K1 (a h)^2 / 8`` (``a`` the rate at which the velocity bends, ``h`` the
+interval) although every knot meets it, and the verification fails.
+
+The multiple-shooting flow (:class:`~dlcc.optimize.transcription.Shooting`) integrates every
+interval in ``s`` substeps. At the ``s - 1`` substep ends inside it, at fraction ``theta``, the
+same line is a row, on the velocity the flow reaches there and its sensitivities::
+
+    -K1 <= (1 - theta) tau_j + theta tau_{j+1} + K2 (qd(theta) + S(theta) [dX_j, dtau_j, dtau_{j+1}, dm]) <= K1
+
+The rows cut the gap between the knots by about ``s^2`` (16 at four substeps). A row couples the
+interval's whole state and torques, like a defect row, and a QP with them takes about twice as long,
+so a solve adds them only when its result fails the check between the knots (:mod:`dlcc.refine`),
+before it refines the grid. (Rows that keep only the knots' chord and hold the bend at its current
+value have four nonzeros, but their feasible set is wrong to first order, and on a UR10 whose rail
+rides its speed limit the iteration stalled short of the goal.) A side gets a row only within
+``MARGIN`` of K1 of its bound, or as near as a step within the trust region can bring it, so a step
+cannot cross a point that has no row. The merit prices how far the points leave their lines
+(:func:`between_excess`, at ten times the payload's scale per K1), so a step that pulls an iterate back within
+them is judged by what it repairs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+MARGIN = 0.1  # a side of a line gets rows within this share of K1 of its bound (and a step's reach)
+
+
+@dataclass
+class InsideVelocities:
+    """The planned velocities at the substep ends inside every interval and their sensitivities.
+
+    Attributes:
+        theta: (p,) the points' fractions of the interval.
+        velocity: (m, p, n) the velocities there.
+        sensitivity: (m, p, n, 4n+1) their Jacobians on (X_j, tau_j, tau_{j+1}, m_L), or None.
+    """
+
+    theta: np.ndarray
+    velocity: np.ndarray
+    sensitivity: np.ndarray | None = None
+
+
+def _lines(tau: np.ndarray, inside: InsideVelocities, K2: np.ndarray, lined: np.ndarray) -> np.ndarray:
+    """``tau + K2 qd`` at the points inside the intervals, (m, p, len(lined)), torques linear."""
+    theta = inside.theta[None, :, None]
+    torque = (1 - theta) * tau[:-1, None, lined] + theta * tau[1:, None, lined]
+    return torque + K2[lined] * inside.velocity[:, :, lined]
+
+
+def between_excess(tau: np.ndarray, inside: InsideVelocities, K1: np.ndarray, K2: np.ndarray,
+                   lined: np.ndarray) -> float:
+    """How far the points inside the intervals leave the lines of the joints ``lined``, summed in K1."""
+    lined = np.asarray(lined, dtype=int)
+    if not inside.theta.size or not lined.size:
+        return 0.0
+    return float(np.sum(np.maximum(np.abs(_lines(tau, inside, K2, lined)) - K1[lined], 0.0) / K1[lined]))
+
+
+def between_knot_rows(layout, tau: np.ndarray, inside: InsideVelocities, K1: np.ndarray, K2: np.ndarray,
+                      lined: np.ndarray, margin):
+    """Rows of the lines of the joints ``lined`` (indices into the planned joints) at the points
+    inside the intervals, where a side is within ``margin * K1`` of its bound.
+
+    Args:
+        layout: The LP's :class:`~dlcc.optimize.transcription.Layout`.
+        tau: (m+1, n) the current torques at the knots.
+        margin: (n,) or a number: per joint, how near its bound (in K1) a side gets a row; the LP
+            passes ``MARGIN`` plus as far as a step within its trust region can move the line.
+
+    Returns:
+        A list of at most one ``(rows, cols, vals, rhs)`` block of inequality rows (local indices).
+    """
+    theta, lined = inside.theta, np.asarray(lined, dtype=int)
+    if not len(theta) or not len(lined):
+        return []
+    n, nx = layout.n, layout.nx
+    current = _lines(tau, inside, K2, lined)                                        # (m, p, nl)
+    bound, near = K1[lined], np.broadcast_to(margin, K1.shape)[lined] * K1[lined]
+    side, j, k, slot = np.nonzero(np.stack([bound - current < near, bound + current < near]))
+    if not len(j):
+        return []
+    i = lined[slot]
+    R = len(j)
+    sign = np.where(side == 0, 1.0, -1.0)
+    coef = K2[i, None] * inside.sensitivity[j, k, i]                               # (R, 4n+1)
+    coef[np.arange(R), 2 * n + i] += 1 - theta[k]
+    coef[np.arange(R), 3 * n + i] += theta[k]
+    offsets = np.r_[layout.X + np.arange(nx), layout.tau + np.arange(2 * n), layout.mass]
+    shift = np.r_[np.full(nx, nx), np.full(2 * n, n), 0]     # per interval: X_j by 2n, tau_j by n
+    cols = offsets + j[:, None] * shift
+    return [(np.repeat(np.arange(R), coef.shape[1]), cols.ravel(), (sign[:, None] * coef).ravel(),
+             K1[i] - sign * current[j, k, slot])]
