@@ -89,13 +89,16 @@ def solve_cli(tmp_path, *extra):
 
 
 def test_a_result_that_fails_verification_verifies_after_refinement(tmp_path, capsys):
-    """ur5_07 at 20 knots converges but its shoulder pan needs 2.3% of K1 more than its line between the
-    knots; refined to 40 (0.95%) and 80 knots it verifies: exit 0, solved at 80 knots, the history kept."""
+    """ur5_07 at 20 knots converges but its prescribed wrist 1 needs 2.4% of K1 more than its line between
+    the knots; refined to 40, the planned shoulder pan breaks its own (1.3%), so the lines between the
+    knots become rows there too; the wrist still needs 0.65%, and at 80 knots it verifies: exit 0,
+    solved at 80 knots, the history kept."""
     code, r = solve_cli(tmp_path)
     assert code == 0 and r["status"] == "converged" and r["verified"] is True
     assert r["problem"]["knots"] == 80 > 20
-    assert [h["knots"] for h in r["refinement"]] == [20, 40, 80]
-    assert [h["verified"] for h in r["refinement"]] == [False, False, True]
+    assert [(h["knots"], h["lines_between_knots"]) for h in r["refinement"]] == [(20, False), (40, False),
+                                                                               (40, True), (80, True)]
+    assert [h["verified"] for h in r["refinement"]] == [False, False, False, True]
     assert r["refinement"][0]["failed_checks"][0].startswith("torque: the ")
     assert sum(h["iterations"] for h in r["refinement"]) == len(r["iterations"])
     assert {i["knots"] for i in r["iterations"]} == {20, 40, 80}
