@@ -18,6 +18,7 @@ import numpy as np
 import pinocchio as pin
 
 from . import interrupt
+from .optimize.transcription import rk4_substeps
 from .problem import Problem
 from .trajectory import Trajectory
 from .verify import excess
@@ -95,13 +96,33 @@ def interpolate(traj: Trajectory, problem: Problem, finer: Problem) -> Trajector
 
 
 PROGRESS = 0.8  # a refinement must take the failed checks' excess below this share of the last one
+SEQUENCE_KNOTS = 50  # a task on at least twice this many knots is solved first on about this many
+
+
+def start_knots(m: int) -> int | None:
+    """The knots of a grid-sequenced solve's first run for a task on ``m`` knots: ``m`` halved while
+    it stays at least SEQUENCE_KNOTS; None when ``m`` is below twice that.
+
+    Most of an iteration's steps find which torque-speed bounds end up active (on
+    ``tasks/puma_dynamics.yaml``, about 14 of the 19 it takes to come within 1e-4 of its answer),
+    at about any knot count, while each step costs about in proportion to the knots. Solved first on 50 knots, the
+    task on 200 knots takes 7 steps there instead of 29.
+    """
+    c = m
+    while c // 2 >= SEQUENCE_KNOTS:
+        c //= 2
+    return c if c < m else None
 
 
 def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambda *a: None,
-           between: bool = False):
+           between: bool = False, start: int | None = None):
     """Solve ``problem`` from ``initial``; while the result converges but does not verify, double
     the knots (at most ``max_knots``) and solve again from the result interpolated onto them. A stop
     request (:mod:`dlcc.interrupt`) starts no further solve: the result's status becomes "interrupted".
+
+    With ``start`` (grid sequencing, :func:`start_knots`) the task is first solved on ``start``
+    knots from ``initial`` sampled there, and then on its own knots from that answer (from
+    ``initial`` if the first run did not converge).
 
     A result that breaks a planned joint's torque-speed line between the knots is first solved
     again on the same knots from itself, with the lines also at the substeps inside the intervals
@@ -122,17 +143,38 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
     coarser = None  # the last result that converged without verifying, and its problem
     failed = ""     # why a refinement that carried less than it was given up
     rows = False    # the lines between the knots are rows
+    target = None   # grid sequencing: the task's own problem and initial trajectory, solved second
+    if start is not None:
+        target, problem = (problem, initial), at_knots(problem, start)
+        seed = interpolate(initial, target[0], problem)
+        if problem.task.transcription == "rk4":  # longer intervals: as many RK4 steps per second of motion
+            problem.substeps = max(problem.substeps, rk4_substeps(problem, seed)[0])
+        say(f"grid sequencing: solving first on m = {start} knots, then on m = {target[0].m} from that answer")
     while True:
         t0 = time.perf_counter()
         result, traj = run(problem, seed, rows)
         m = problem.m
-        history.append({"knots": m, "lines_between_knots": rows, "status": result.status,
-                        "verified": result.verified, "failed_checks": list(result.failed_checks),
+        history.append({"knots": m, "lines_between_knots": rows, "sequencing": target is not None,
+                        "status": result.status, "verified": result.verified, "failed_checks": list(result.failed_checks),
                         "iterations": len(result.iterations), "payload_kg": result.payload_kg,
                         "wall_time_s": time.perf_counter() - t0,
                         "excess": excess(result.verification) if result.verification else 0.0})
         first = len(iterations)
         iterations += [{**r, "iteration": first + k + 1, "knots": m} for k, r in enumerate(result.iterations)]
+        if target is not None:  # the first run of a grid-sequenced solve: on to the task's own knots
+            finer, guess = target
+            target = None
+            if interrupt.requested():
+                result.status = "interrupted"
+                result.message += f". Interrupted before solving on the task's m = {finer.m} knots"
+                break
+            seed = interpolate(traj, problem, finer) if result.converged else guess
+            if result.verified:  # a motion the robot can do: kept if the run on the task's knots carries less
+                coarser = (result, problem)
+            say(f"solving on m = {finer.m} knots from the answer on m = {m}" if result.converged else
+                f"the run on m = {m} did not converge; solving on m = {finer.m} from the initial guess")
+            problem = finer
+            continue
         if coarser is not None and not result.converged and result.payload_kg < coarser[0].payload_kg:
             # never less than found: a refinement that fails keeps the coarser result it started from
             how = f"solving again at m = {m} with the lines between the knots" if m == coarser[1].m else \
@@ -155,7 +197,7 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
             continue
         if m >= max_knots:
             break
-        grids = [h for h in history if h["lines_between_knots"] == rows]
+        grids = [h for h in history if h["lines_between_knots"] == rows and not h["sequencing"]]
         if len(grids) > 1 and grids[-1]["excess"] > PROGRESS * grids[-2]["excess"]:
             say(f"refining from m = {grids[-2]['knots']} to m = {m} did not bring the failed checks closer to "
                 f"passing ({'; '.join(result.failed_checks)}); more knots will not verify it")
@@ -167,15 +209,19 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
         coarser = (result, problem)
         seed, problem = interpolate(traj, problem, finer), finer
     result.iterations, result.refinement = iterations, history
-    if len(history) > 1 and not failed:
-        runs = [f"m = {h['knots']}{' with the lines between the knots' if h['lines_between_knots'] else ''} "
-                + ("verified" if h["verified"] else "not verified") for h in history]
-        result.message += f" (solved at m = {problem.m} after refining from m = {history[0]['knots']}: {', '.join(runs)})"
+    runs = [h for h in history if not h["sequencing"]]
+    if history[0]["sequencing"] and runs:
+        result.message += (f" (grid sequencing: solved first on m = {history[0]['knots']} in "
+                           f"{history[0]['iterations']} iterations)")
+    if len(runs) > 1 and not failed:
+        done = [f"m = {h['knots']}{' with the lines between the knots' if h['lines_between_knots'] else ''} "
+                + ("verified" if h["verified"] else "not verified") for h in runs]
+        result.message += f" (solved at m = {problem.m} after refining from m = {runs[0]['knots']}: {', '.join(done)})"
     if result.status == "not_verified" and problem.m >= max_knots:
         result.message += (f". The knots reached the cap max_knots = {max_knots}; a larger max_knots "
                            "(task key or --max-knots) may verify")
         say(f"not verified at m = {problem.m} (max_knots {max_knots}): {'; '.join(result.failed_checks)}")
-    elif result.status == "not_verified" and failed:
+    elif failed:
         result.message += f". The result at m = {problem.m} is kept: {failed}"
     elif result.status == "not_verified":
         result.message += (f". Refining to m = {problem.m} did not bring it closer to verifying, so the "

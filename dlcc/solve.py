@@ -13,7 +13,7 @@ from .optimize.diagnosis import describe_shortfall, shortfall, static_infeasibil
 from .optimize.method import record_dict
 from .optimize.transcription import RK4_SUBSTEPS, rk4_substeps
 from .problem import Problem, choose_ends, initial_guess, resolve
-from .refine import max_knots_for, refine
+from .refine import max_knots_for, refine, start_knots
 from .result import Result
 from .robot import load_robot
 from .task import Task, load_task
@@ -107,7 +107,10 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
         return _result(problem, optimizer, outcome, guess, capacity, {**described, "knots": problem.m},
                        initial, start, check, say), outcome.trajectory
 
-    return refine(problem, guess.trajectory, run, cap, say, between=task.transcription == "rk4" and formulation == "sparse")
+    sequenced = seed is None and method == "qp" and formulation == "sparse" and robot.base_kind == "fixed"
+    return refine(problem, guess.trajectory, run, cap, say,
+                  between=task.transcription == "rk4" and formulation == "sparse",
+                  start=start_knots(task.knots) if sequenced else None)
 
 
 MODE_INTERVAL = 2.5  # largest knot interval times the fastest mode's rate that a moving base's iteration follows

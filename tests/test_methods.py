@@ -189,3 +189,19 @@ def test_an_infeasible_subproblem_grows_the_trust_region():
     assert small.iterations[1].radius == pytest.approx(4e-4)
     assert default.converged and small.converged
     assert small.trajectory.mass == pytest.approx(default.trajectory.mass, rel=1e-4)
+
+
+def test_grid_sequencing_reaches_the_direct_answer_in_fewer_fine_steps():
+    """tasks/puma_dynamics.yaml on 100 knots: solved first on 50, the run on 100 knots ends at the
+    payload the iteration reaches from the quintic guess on 100 knots directly, in at most half its
+    steps on 100 knots."""
+    task = load_task(TASKS / "puma_dynamics.yaml")
+    task.knots = 100
+    problem = resolve(load_robot(str(PUMA), task), task)
+    direct = make_method(problem, "qp").run(quintic_guess(problem).trajectory, log=None)
+    sequenced = solve(str(PUMA), TASKS / "puma_dynamics.yaml", knots=100, log=None, check=False)
+    assert direct.converged and sequenced.converged
+    assert [h["knots"] for h in sequenced.refinement] == [50, 100]
+    fine = [i for i in sequenced.iterations if i["knots"] == 100]
+    assert len(fine) <= 0.5 * len(direct.iterations)
+    assert sequenced.payload_kg == pytest.approx(direct.trajectory.mass, rel=1e-4)

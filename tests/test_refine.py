@@ -196,3 +196,48 @@ def test_a_refinement_that_fails_keeps_the_coarser_result():
     assert result.payload_kg == 2.5 and result.status == "not_verified" and result.exit_code == 1
     assert "The result at m = 10 is kept: refining to m = 20 did not converge" in result.message
     assert [h["knots"] for h in result.refinement] == [10, 20]
+
+
+def test_start_knots_halve_down_to_about_fifty():
+    from dlcc.refine import start_knots
+
+    assert [start_knots(m) for m in (50, 99, 100, 150, 200, 400, 401)] == [None, None, 50, 75, 50, 50, 50]
+
+
+def test_grid_sequencing_solves_on_fewer_knots_first(monkeypatch):
+    """A task on 40 knots started on 10: the first run gets the guess sampled on 10 knots, the second
+    the first one's answer on 40 (the pendulum's quintic swing, so its knots match the swing), and
+    a second run that fails keeps the first one's verified motion (never less than found)."""
+    from dlcc.refine import refine
+    from dlcc.result import Result
+    from dlcc.verify import record_verification
+
+    problem = pendulum(40)
+    seen, lines = [], []
+
+    def verified(payload):
+        r = Result(payload, 0.0, None, {}, True, "converged", "done", [], 0.0, {})
+        record_verification(r, {"torque_violation": {"percent_of_K1": 0.0, "joint": "pivot", "time_s": 0.0},
+                                "joint_limit_violation": {"max": 0.0, "joint": "pivot", "time_s": 0.0},
+                                "interval_position_drift": 0.0, "interval_velocity_drift": 0.0})
+        return r
+
+    def run(p, seed, between=False):
+        seen.append((p.m, len(seed.Q)))
+        q, _, _ = quintic(p.t)
+        assert np.abs(seed.Q[:, 0] - q).max() < 2e-3  # the quintic, sampled or interpolated
+        return verified(2.0 if p.m == 10 else 2.1), swing_on(p)
+
+    result = refine(problem, swing_on(problem), run, 400, lines.append, start=10)
+    assert seen == [(10, 11), (40, 41)] and result.payload_kg == 2.1 and result.verified
+    assert [(h["knots"], h["sequencing"]) for h in result.refinement] == [(10, True), (40, False)]
+    assert "grid sequencing: solved first on m = 10" in result.message
+    assert lines[0].startswith("grid sequencing: solving first on m = 10 knots")
+
+    def failing(p, seed, between=False):
+        if p.m == 40:
+            return Result(0.0, 0.0, None, {}, False, "not_converged", "the LP was infeasible", [], 0.0, {}), seed
+        return run(p, seed, between)
+
+    kept = refine(problem, swing_on(problem), failing, 400, start=10)
+    assert kept.payload_kg == 2.0 and kept.verified and "did not converge" in kept.message
