@@ -241,3 +241,23 @@ def test_grid_sequencing_solves_on_fewer_knots_first(monkeypatch):
 
     kept = refine(problem, swing_on(problem), failing, 400, start=10)
     assert kept.payload_kg == 2.0 and kept.verified and "did not converge" in kept.message
+
+
+def test_a_stop_request_during_the_first_run_of_a_sequence_ends_there(monkeypatch):
+    """A stop requested while the grid-sequenced solve runs on its first, coarser knots: no run on
+    the task's own knots follows, and the result says it was interrupted before them."""
+    from dlcc import interrupt
+    from dlcc.refine import refine
+    from dlcc.result import Result
+
+    seen = []
+
+    def run(p, seed, between=False):
+        seen.append(p.m)
+        return Result(1.5, 0.0, None, {}, False, "interrupted", "interrupted", [], 0.0, {}), swing_on(p)
+
+    monkeypatch.setattr(interrupt, "requested", lambda: True)
+    problem = pendulum(40)
+    result = refine(problem, swing_on(problem), run, 400, start=10)
+    assert seen == [10] and result.status == "interrupted" and result.payload_kg == 1.5
+    assert "Interrupted before solving on the task's m = 40 knots" in result.message
