@@ -105,7 +105,8 @@ def start_knots(m: int) -> int | None:
 
     Most of an iteration's steps find which torque-speed bounds end up active (on
     ``tasks/puma_dynamics.yaml``, about 14 of the 19 it takes to come within 1e-4 of its answer),
-    at about any knot count, while each step costs about in proportion to the knots. Solved first on 50 knots, the
+    at about any knot count, while each step costs about in proportion to the knots. Solved first on
+    50 knots, the
     task on 200 knots takes 7 steps there instead of 29.
     """
     c = m
@@ -149,13 +150,15 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
         seed = interpolate(initial, target[0], problem)
         if problem.task.transcription == "rk4":  # longer intervals: as many RK4 steps per second of motion
             problem.substeps = max(problem.substeps, rk4_substeps(problem, seed)[0])
-        say(f"grid sequencing: solving first on m = {start} knots, then on m = {target[0].m} from that answer")
+        say(f"grid sequencing: solving first on m = {start} knots, then on m = {target[0].m} "
+            "from that answer")
     while True:
         t0 = time.perf_counter()
         result, traj = run(problem, seed, rows)
         m = problem.m
         history.append({"knots": m, "lines_between_knots": rows, "sequencing": target is not None,
-                        "status": result.status, "verified": result.verified, "failed_checks": list(result.failed_checks),
+                        "status": result.status, "verified": result.verified,
+                        "failed_checks": list(result.failed_checks),
                         "iterations": len(result.iterations), "payload_kg": result.payload_kg,
                         "wall_time_s": time.perf_counter() - t0,
                         "excess": excess(result.verification) if result.verification else 0.0})
@@ -191,7 +194,8 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
             say(f"interrupted: not refining beyond m = {m}")
             break
         if between and not rows and _between_the_knots(result, problem):
-            say(f"verification failed at m = {m} ({'; '.join(result.failed_checks)}); solving again at m = {m} "
+            say(f"verification failed at m = {m} ({'; '.join(result.failed_checks)}); solving again at "
+                f"m = {m} "
                 "from the current solution with the torque-speed lines also between the knots")
             coarser, rows, seed = (result, problem), True, traj
             continue
@@ -199,7 +203,8 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
             break
         grids = [h for h in history if h["lines_between_knots"] == rows and not h["sequencing"]]
         if len(grids) > 1 and grids[-1]["excess"] > PROGRESS * grids[-2]["excess"]:
-            say(f"refining from m = {grids[-2]['knots']} to m = {m} did not bring the failed checks closer to "
+            say(f"refining from m = {grids[-2]['knots']} to m = {m} did not bring the failed checks closer "
+                "to "
                 f"passing ({'; '.join(result.failed_checks)}); more knots will not verify it")
             break
         finer_m = min(2 * m, max_knots)
@@ -216,7 +221,8 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
     if len(runs) > 1 and not failed:
         done = [f"m = {h['knots']}{' with the lines between the knots' if h['lines_between_knots'] else ''} "
                 + ("verified" if h["verified"] else "not verified") for h in runs]
-        result.message += f" (solved at m = {problem.m} after refining from m = {runs[0]['knots']}: {', '.join(done)})"
+        result.message += (f" (solved at m = {problem.m} after refining from m = {runs[0]['knots']}: "
+                           f"{', '.join(done)})")
     if result.status == "not_verified" and problem.m >= max_knots:
         result.message += (f". The knots reached the cap max_knots = {max_knots}; a larger max_knots "
                            "(task key or --max-knots) may verify")

@@ -5,10 +5,10 @@ then a summary).
 Each task of ``tasks/study/`` (``index.yaml`` maps it to its model) is solved once by
 ``dlcc.solve`` with the default refinement (the knots doubled from the converged result while it
 does not verify, up to ``--max-knots``, after a solve again on the same knots with the lines
-between the knots as rows where a planned joint's line fails there). The first entry of the refinement history is the solve at
-the task's own knots, so a task reports: its verdict there and its wall time, the verdict after
-refinement, the knots it ended at, the payloads, each refinement's knots, iterations and wall time,
-and the total wall time.
+between the knots as rows where a planned joint's line fails there). The first entry of the
+refinement history is the solve at the task's own knots, so a task reports: its verdict there and
+its wall time, the verdict after refinement, the knots it ended at, the payloads, each
+refinement's knots, iterations and wall time, and the total wall time.
 
 Usage: python scripts/refine_study.py [--robot puma|ur5|all] [--max-knots 400] [--method qp|ilp]
        [--only ur5_05,ur5_07]
@@ -62,7 +62,8 @@ def main() -> None:
                "payload_kg": round(r.payload_kg, 4), "failed_checks": r.failed_checks,
                "torque_violation_percent_of_K1": round(r.verification["torque_violation"]["percent_of_K1"], 3)
                if r.verification else None,
-               "refinement": [{"knots": h["knots"], "lines_between_knots": h.get("lines_between_knots", False),
+               "refinement": [{"knots": h["knots"],
+                               "lines_between_knots": h.get("lines_between_knots", False),
                                "verified": h["verified"], "iterations": h["iterations"],
                                "wall_s": round(h["wall_time_s"], 2)} for h in r.refinement],
                "wall_s": round(wall, 2), "exit_code": r.exit_code}

@@ -88,7 +88,8 @@ def test_a_drive_on_its_line_meets_it_between_the_knots(tmp_path):
     task["actuators"]["rail"]["K2"] = K2
     result = solve(MODELS / "cart.urdf", write_task(tmp_path, task), log=None)
     knots_only, between = result.refinement
-    assert (knots_only["knots"], knots_only["verified"], between["knots"], between["verified"]) == (10, False, 10, True)
+    assert (knots_only["knots"], knots_only["verified"]) == (10, False)
+    assert (between["knots"], between["verified"]) == (10, True)
     assert knots_only["excess"] > 2.0                        # over 1% of K1 between the knots
     assert result.verified and result.verification["torque_violation"]["percent_of_K1"] < 0.1
     assert 0.94 * (total - M_cart) < result.payload_kg <= knots_only["payload_kg"] <= total - M_cart

@@ -183,7 +183,8 @@ def test_a_refinement_that_fails_keeps_the_coarser_result():
     def run(p, seed, between=False):
         seen.append(p.m)
         if p.m > 10:
-            return Result(0.0, 0.0, None, {}, False, "not_converged", "the LP was infeasible", [], 0.0, {}), seed
+            return Result(0.0, 0.0, None, {}, False, "not_converged", "the LP was infeasible", [], 0.0,
+                          {}), seed
         r = Result(2.5, 0.0, None, {}, True, "converged", "done", [], 0.0, {})
         record_verification(r, {"torque_violation": {"percent_of_K1": 3.0, "joint": "pivot", "time_s": 0.1},
                                 "joint_limit_violation": {"max": 0.0, "joint": "pivot", "time_s": 0.0},
@@ -236,7 +237,8 @@ def test_grid_sequencing_solves_on_fewer_knots_first(monkeypatch):
 
     def failing(p, seed, between=False):
         if p.m == 40:
-            return Result(0.0, 0.0, None, {}, False, "not_converged", "the LP was infeasible", [], 0.0, {}), seed
+            return Result(0.0, 0.0, None, {}, False, "not_converged", "the LP was infeasible", [], 0.0,
+                          {}), seed
         return run(p, seed, between)
 
     kept = refine(problem, swing_on(problem), failing, 400, start=10)

@@ -3,8 +3,6 @@ minimum time against it, a Dask cluster against local processes, and a sweep kil
 
 import csv
 import json
-import math
-import os
 import signal
 import subprocess
 import sys

@@ -10,7 +10,8 @@ The multiple-shooting flow (:class:`~dlcc.optimize.transcription.Shooting`) inte
 interval in ``s`` substeps. At the ``s - 1`` substep ends inside it, at fraction ``theta``, the
 same line is a row, on the velocity the flow reaches there and its sensitivities::
 
-    -K1 <= (1 - theta) tau_j + theta tau_{j+1} + K2 (qd(theta) + S(theta) [dX_j, dtau_j, dtau_{j+1}, dm]) <= K1
+    -K1 <= (1 - theta) tau_j + theta tau_{j+1} + K2 (qd(theta) + S(theta) [dX_j, dtau_j, dtau_{j+1}, dm])
+        <= K1
 
 The rows cut the gap between the knots by about ``s^2`` (16 at four substeps). A row couples the
 interval's whole state and torques, like a defect row, and a QP with them takes about twice as long,

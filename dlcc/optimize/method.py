@@ -49,7 +49,7 @@ PRICING_DEFECT = 100.0  # the largest defect, in tolerances, from which the mult
 RESTORATION_STEPS = 5      # Newton steps onto the dynamics for a last iterate that misses them
 RESTORATION_RADIUS = 1e-2  # the largest trust radius of a restoration step
 RELAX_WEIGHT = 1.0  # merit per K1 of torque-bound widening when diagnosing: cheap beside defects
-BETWEEN_PRICE = 10.0  # the merit's price of a K1 of torque-speed excess inside an interval, per kg of capacity
+BETWEEN_PRICE = 10.0  # merit per K1 of torque-speed excess inside an interval, per kg of capacity
 KEPT_DEFECT = 0.5    # steering: a step keeps the defects when its virtual controls hold this share of them
 REACHABLE = 0.1      # ... while a step that minds only the dynamics would leave at most this share of that
 
@@ -133,7 +133,7 @@ class Method(ABC):
     name = "method"
     torque_rate_weight = 0.0
     torque_variation_weight = 0.0
-    lines_between_knots = False  # the torque-speed lines also at the RK4 substeps inside the intervals (.between)
+    lines_between_knots = False  # the lines also at the RK4 substeps inside the intervals (.between)
 
     def __init__(self, problem: Problem, relax: bool = False, lp_solver: str = "clarabel"):
         self.problem = problem
@@ -291,7 +291,8 @@ class Method(ABC):
         return phi
 
     def between_excess(self, traj: Trajectory) -> float:
-        """How far ``traj`` leaves the planned joints' lines inside the intervals, summed in K1 (:mod:`.between`)."""
+        """How far ``traj`` leaves the planned joints' lines inside the intervals, summed in K1
+        (:mod:`.between`)."""
         lined = np.arange(3, self.n) if self.robot.drive is not None else np.arange(self.n)
         return between_excess(traj.tau, self.transcription.inside_velocities(traj, sensitivities=False),
                               self.K1, self.K2, lined)
@@ -316,7 +317,8 @@ class Method(ABC):
         inside = None
         if self.lines_between_knots and not self.relax:
             inside = self.transcription.inside_velocities(traj)
-        return StepBounds(lined=lined, rows=rows, inside=inside, K1=self.K1, K2=self.K2, limited=self.limited, lower=self.lower,
+        return StepBounds(lined=lined, rows=rows, inside=inside, K1=self.K1, K2=self.K2, limited=self.limited,
+                          lower=self.lower,
                           upper=self.upper, position=q, velocity=traj.V[:, self.robot.vp],
                           end_error=end_error, end_jacobian=(G0, Gm) if free else None,
                           start_fixed=self.ends.fixed_start() if free else None,

@@ -307,9 +307,11 @@ class Shooting:
                 x = x + dt * RK4_WEIGHTS[i] * K
             if k < self.s - 1:
                 inside.append((x[:, n:], S[:, n:]))
-        self.inside[sensitivities] = (traj, InsideVelocities(
-            np.arange(1, self.s) / self.s, np.stack([v for v, _ in inside], 1) if inside else np.zeros((m, 0, n)),
-            (np.stack([d for _, d in inside], 1) if inside else np.zeros((m, 0, n, P))) if sensitivities else None))
+        velocity = np.stack([v for v, _ in inside], 1) if inside else np.zeros((m, 0, n))
+        sensitivity = (np.stack([d for _, d in inside], 1) if inside else np.zeros((m, 0, n, P))) \
+            if sensitivities else None
+        theta = np.arange(1, self.s) / self.s
+        self.inside[sensitivities] = (traj, InsideVelocities(theta, velocity, sensitivity))
         if self.robot.drive is not None:  # back onto the rolling constraint (optimize.wheels)
             from .wheels import velocity_projection
 
