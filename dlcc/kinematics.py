@@ -331,4 +331,5 @@ def rest_to_rest(tau: np.ndarray, profile: str = "quintic"):
     if profile == "cubic":
         return 3 * tau2 - 2 * tau3, 6 * tau - 6 * tau2, 6 - 12 * tau
     tau4, tau5 = tau**4, tau**5
-    return 10 * tau3 - 15 * tau4 + 6 * tau5, 30 * tau2 - 60 * tau3 + 30 * tau4, 60 * tau - 180 * tau2 + 120 * tau3
+    return (10 * tau3 - 15 * tau4 + 6 * tau5, 30 * tau2 - 60 * tau3 + 30 * tau4,
+            60 * tau - 180 * tau2 + 120 * tau3)

@@ -144,6 +144,12 @@ class Robot:
         """Number of planned joints."""
         return len(self.planned)
 
+    @property
+    def lined(self) -> np.ndarray:
+        """Indices into ``planned`` of the slots bounded by their own joint's torque-speed line (all
+        but a differential drive's base slots, whose wheels' lines take their place)."""
+        return np.arange(3 if self.drive is not None else 0, self.n)
+
     def held(self) -> str:
         """One line naming the locked joints and the values they are held at."""
         if not self.locked:

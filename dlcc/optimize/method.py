@@ -293,9 +293,8 @@ class Method(ABC):
     def between_excess(self, traj: Trajectory) -> float:
         """How far ``traj`` leaves the planned joints' lines inside the intervals, summed in K1
         (:mod:`.between`)."""
-        lined = np.arange(3, self.n) if self.robot.drive is not None else np.arange(self.n)
         return between_excess(traj.tau, self.transcription.inside_velocities(traj, sensitivities=False),
-                              self.K1, self.K2, lined)
+                              self.K1, self.K2, self.robot.lined)
 
     def feasible(self, traj: Trajectory, defects: np.ndarray) -> bool:
         """The trajectory meets the dynamics, the goal, the prescribed joints' lines and the ZMP's
@@ -310,16 +309,13 @@ class Method(ABC):
             if len(self.limited) else np.zeros((self.m + 1, 0))
         end_error, G0, Gm = self.ends.linearize(traj)
         free = self.ends.free
-        lined, rows = None, ((), ())
-        if self.robot.drive is not None:  # the wheels' lines replace the base slots' own
-            lined = np.arange(3, self.n)
-            rows = wheel_rows(self.layout, traj, self.robot)
-        inside = None
-        if self.lines_between_knots and not self.relax:
-            inside = self.transcription.inside_velocities(traj)
-        return StepBounds(lined=lined, rows=rows, inside=inside, K1=self.K1, K2=self.K2, limited=self.limited,
-                          lower=self.lower,
-                          upper=self.upper, position=q, velocity=traj.V[:, self.robot.vp],
+        # the wheels' lines replace the base slots' own
+        rows = wheel_rows(self.layout, traj, self.robot) if self.robot.drive is not None else ((), ())
+        inside = self.transcription.inside_velocities(traj) if self.lines_between_knots and not self.relax \
+            else None
+        return StepBounds(lined=self.robot.lined, rows=rows, inside=inside, K1=self.K1, K2=self.K2,
+                          limited=self.limited, lower=self.lower, upper=self.upper, position=q,
+                          velocity=traj.V[:, self.robot.vp],
                           end_error=end_error, end_jacobian=(G0, Gm) if free else None,
                           start_fixed=self.ends.fixed_start() if free else None,
                           holding=self.ends.holding_rows(traj) if free and not self.relax else (),
@@ -442,8 +438,8 @@ class Method(ABC):
             if raised:
                 phi, history = self.merit(traj, lin[0]), []
                 if log:
-                    print(f"      defect weight raised to {self.defect_weight:g}: the step kept defects that a "
-                          "step minding only the dynamics removes", file=log, flush=True)
+                    print(f"      defect weight raised to {self.defect_weight:g}: the step kept defects "
+                          "that a step minding only the dynamics removes", file=log, flush=True)
             if not sol.ok:
                 record(IterationRecord(it, traj.mass, np.abs(bounds.end_error).max(), np.abs(lin[0]).max(),
                                        0.0, 0.0, radius, float("nan"), False, sol.status, sol.solve_time,
@@ -526,7 +522,8 @@ class Method(ABC):
                 break
         out.last = traj
         if not (out.converged or out.interrupted) and (best is None or traj.mass > best.mass):
-            restored = self.restored(traj, lin, radius)  # the last iterate may carry more once it meets the dynamics
+            # the last iterate may carry more once it meets the dynamics
+            restored = self.restored(traj, lin, radius)
             if restored is not None and (best is None or restored.mass >= best.mass):
                 best = restored
                 if log:

@@ -325,7 +325,8 @@ class Shooting:
     def inside_velocities(self, traj: Trajectory, sensitivities: bool = True) -> InsideVelocities:
         """The planned velocities at the substep ends inside every interval of ``traj`` and, if
         asked, their sensitivities (:mod:`.between`), kept from its last flow."""
-        for kept, inside in (self.inside[True], self.inside[False])[: 1 if sensitivities else 2]:
+        for linearized in (True,) if sensitivities else (True, False):
+            kept, inside = self.inside[linearized]
             if kept is traj:
                 return inside
         self._flow(traj, sensitivities)
