@@ -106,8 +106,7 @@ def start_knots(m: int) -> int | None:
     Most of an iteration's steps find which torque-speed bounds end up active (on
     ``tasks/puma_dynamics.yaml``, about 14 of the 19 it takes to come within 1e-4 of its answer),
     at about any knot count, while each step costs about in proportion to the knots. Solved first on
-    50 knots, the
-    task on 200 knots takes 7 steps there instead of 29.
+    50 knots, the task on 200 knots takes 7 steps there instead of 29.
     """
     c = m
     while c // 2 >= SEQUENCE_KNOTS:
@@ -171,6 +170,11 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
                 result.status = "interrupted"
                 result.message += f". Interrupted before solving on the task's m = {finer.m} knots"
                 break
+            if result.status == "infeasible":  # no motion even without payload: more knots will not find one
+                result.message += (f" (found on m = {m} knots, the first run of grid sequencing; the task's "
+                                   f"m = {finer.m} was not run)")
+                say(f"infeasible on m = {m} knots: not solving on m = {finer.m}")
+                break
             seed = interpolate(traj, problem, finer) if result.converged else guess
             if result.verified:  # a motion the robot can do: kept if the run on the task's knots carries less
                 coarser = (result, problem)
@@ -195,8 +199,7 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
             break
         if between and not rows and _between_the_knots(result, problem):
             say(f"verification failed at m = {m} ({'; '.join(result.failed_checks)}); solving again at "
-                f"m = {m} "
-                "from the current solution with the torque-speed lines also between the knots")
+                f"m = {m} from the current solution with the torque-speed lines also between the knots")
             coarser, rows, seed = (result, problem), True, traj
             continue
         if m >= max_knots:
@@ -204,8 +207,7 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
         grids = [h for h in history if h["lines_between_knots"] == rows and not h["sequencing"]]
         if len(grids) > 1 and grids[-1]["excess"] > PROGRESS * grids[-2]["excess"]:
             say(f"refining from m = {grids[-2]['knots']} to m = {m} did not bring the failed checks closer "
-                "to "
-                f"passing ({'; '.join(result.failed_checks)}); more knots will not verify it")
+                f"to passing ({'; '.join(result.failed_checks)}); more knots will not verify it")
             break
         finer_m = min(2 * m, max_knots)
         say(f"verification failed at m = {m} ({'; '.join(result.failed_checks)}); refining to m = {finer_m} "
@@ -216,8 +218,11 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
     result.iterations, result.refinement = iterations, history
     runs = [h for h in history if not h["sequencing"]]
     if history[0]["sequencing"] and runs:
-        result.message += (f" (grid sequencing: solved first on m = {history[0]['knots']} in "
-                           f"{history[0]['iterations']} iterations)")
+        first = history[0]
+        done = "solved first" if first["status"] in ("converged", "not_verified") else \
+            "a first run that did not converge"
+        result.message += f" (grid sequencing: {done} on m = {first['knots']} in {first['iterations']} " \
+            "iterations)"
     if len(runs) > 1 and not failed:
         done = [f"m = {h['knots']}{' with the lines between the knots' if h['lines_between_knots'] else ''} "
                 + ("verified" if h["verified"] else "not verified") for h in runs]
@@ -239,7 +244,6 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
 def _between_the_knots(result, problem: Problem) -> bool:
     """Whether ``result`` fails the torque check between the knots on a joint whose line the LP
     bounds (a planned joint's own, not a wheel's or a prescribed joint's)."""
-    v = result.verification
-    lined = set(problem.robot.planned) if problem.robot.drive is None else set(problem.robot.planned[3:])
+    v, robot = result.verification, problem.robot
     return bool(v) and any(c.startswith("torque:") for c in result.failed_checks) \
-        and v["torque_violation"]["joint"] in lined
+        and v["torque_violation"]["joint"] in {robot.planned[i] for i in robot.lined}

@@ -263,3 +263,22 @@ def test_a_stop_request_during_the_first_run_of_a_sequence_ends_there(monkeypatc
     result = refine(problem, swing_on(problem), run, 400, start=10)
     assert seen == [10] and result.status == "interrupted" and result.payload_kg == 1.5
     assert "Interrupted before solving on the task's m = 40 knots" in result.message
+
+
+def test_an_infeasible_first_run_of_a_sequence_is_the_answer():
+    """A task that no motion meets even without payload on the first, coarser knots is not solved
+    again on its own: the diagnosis stands, and the message says on which knots it was found."""
+    from dlcc.refine import refine
+    from dlcc.result import Result
+
+    seen = []
+
+    def run(p, seed, between=False):
+        seen.append(p.m)
+        return Result(0.0, 0.0, None, {}, False, "infeasible", "the rail needs 5 N more", [], 0.0, {}), seed
+
+    problem = pendulum(40)
+    result = refine(problem, swing_on(problem), run, 400, start=10)
+    assert seen == [10] and result.status == "infeasible" and result.exit_code == 1
+    assert "found on m = 10 knots, the first run of grid sequencing; the task's m = 40 was not run" \
+        in result.message
