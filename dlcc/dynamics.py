@@ -34,6 +34,13 @@ class Dynamics:
         self.gravity = self.model.gravity.linear.copy()
         self.vp, self.vr = robot.vp, robot.vr
         self.mass = 0.0
+        # The robot massless but for a 1 kg point at the payload frame: its RNEA is the payload's
+        # generalized force per kg (the point's contribution to any model's RNEA is linear in its mass).
+        self.unit_model = self.model.copy()
+        for k in range(len(self.unit_model.inertias)):
+            self.unit_model.inertias[k] = pin.Inertia.Zero()
+        self.unit_model.inertias[self.payload_joint] = pin.Inertia(1.0, self.payload_lever, np.zeros((3, 3)))
+        self.unit_data = self.unit_model.createData()
 
     def set_payload(self, m: float) -> None:
         """Carry a payload of ``m`` kg (m may be 0 or, for finite differences, slightly negative)."""
@@ -43,13 +50,9 @@ class Dynamics:
             self.mass = float(m)
 
     def payload_torque(self, q, v, a) -> np.ndarray:
-        """Generalized force of a unit payload, ``J_L^T (a_L - g)`` with a_L its classical acceleration."""
-        model, data = self.model, self.data
-        pin.forwardKinematics(model, data, q, v, a)
-        pin.updateFramePlacements(model, data)
-        J = pin.computeFrameJacobian(model, data, q, self.robot.payload_frame_id, LWA).reshape(6, -1)[:3]
-        acc = pin.getFrameClassicalAcceleration(model, data, self.robot.payload_frame_id, LWA).linear
-        return J.T @ (acc - self.gravity)
+        """Generalized force of a unit payload, ``J_L^T (a_L - g)`` with a_L its classical acceleration:
+        the RNEA of the robot massless but for the unit payload."""
+        return pin.rnea(self.unit_model, self.unit_data, q, v, a).copy()
 
     def _full_accelerations(self, a_p, A_r):
         """Accelerations of all moving joints, planned ones ``a_p`` (N, n), prescribed ``A_r``."""

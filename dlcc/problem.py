@@ -64,15 +64,17 @@ class Problem:
         return self.task.time / self.m
 
     def prescribed_motion(self, t):
-        """Prescribed joints' values, rates and accelerations at times ``t``, each (len(t), n_r)."""
-        t = np.atleast_1d(np.asarray(t, float))
+        """Prescribed joints' values, rates and accelerations at times ``t``, each of shape
+        ``t.shape + (n_r,)``: (len(t), n_r) for an array of times, (n_r,) at one time."""
+        t = np.asarray(t, float)
         T = self.task.time
-        out = [np.zeros((len(t), len(self.robot.prescribed))) for _ in range(3)]
+        out = [np.zeros(t.shape + (len(self.robot.prescribed),)) for _ in range(3)]
         for k, name in enumerate(self.robot.prescribed):
             spec = self.task.prescribed[name]
             s, sd, sdd = rest_to_rest(t / T, spec.profile)
             delta = spec.goal - spec.start
-            out[0][:, k], out[1][:, k], out[2][:, k] = spec.start + delta * s, delta * sd / T, delta * sdd / T**2
+            out[0][..., k], out[1][..., k] = spec.start + delta * s, delta * sd / T
+            out[2][..., k] = delta * sdd / T**2
         return out
 
     @property

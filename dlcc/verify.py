@@ -121,7 +121,7 @@ class _Rates:
 
     def __call__(self, s, y):
         n, dyn = self.n, self.dyn
-        qr, vr, ar = (a[0] for a in self.motion.prescribed(np.array([s])))
+        qr, vr, ar = self.motion.prescribed(s)
         q = self.motion.configuration(y[:n], qr)
         v, a0 = np.zeros(self.nv), np.zeros(self.nv)
         v[self.vp], v[self.vr], a0[self.vr] = y[n:], vr, ar
@@ -193,7 +193,7 @@ def resimulate(result: Result, problem: Problem) -> dict:
     q_p = states[:, :n] + _start(result, problem)
     sampled = motion.sampled(times, q_p, states[:, n:], rates[:, n:])
     flown = _bounds_check(problem, mass, times, q_p, *sampled)
-    qr, _, _ = (a[0] for a in motion.prescribed(np.array([t[-1]])))
+    qr = motion.prescribed(t[-1])[0]
     q_end = motion.configuration(y[:n], qr)
     dq = pin.difference(robot.model, problem.q_goal, q_end)[robot.vp]
     ee = payload_position(robot, q_end) - payload_position(robot, problem.q_goal)

@@ -9,6 +9,7 @@ import pytest
 from dlcc import solve
 from dlcc.errors import InputError
 from dlcc.optimize import make_method
+from dlcc.optimize.lp import solve_lp
 from dlcc.optimize.qp import torque_rate_terms
 from dlcc.problem import quintic_guess, resolve
 from dlcc.robot import load_robot
@@ -205,3 +206,36 @@ def test_grid_sequencing_reaches_the_direct_answer_in_fewer_fine_steps():
     fine = [i for i in sequenced.iterations if i["knots"] == 100]
     assert len(fine) <= 0.5 * len(direct.iterations)
     assert sequenced.payload_kg == pytest.approx(direct.trajectory.mass, rel=1e-4)
+
+
+def test_near_the_dynamics_the_step_is_solved_without_its_virtual_controls():
+    """Once an iterate meets the dynamics, the subproblem drops its virtual controls and the bounds
+    they leave empty (2 m * 2n columns and rows fewer). Where the elastic program's penalty is exact
+    (its virtual controls vanish) that is the same step, with the same multipliers on the dynamics'
+    rows, which price the merit. Clarabel without iterative refinement reaches the objective it
+    reaches with it."""
+    task = load_task(TASKS / "puma_dynamics.yaml")
+    task.knots, task.max_iterations = 12, 8
+    problem = resolve(load_robot(str(PUMA), task), task)
+    method = make_method(problem)
+    guess = quintic_guess(problem).trajectory
+    traj = method.run(replace(guess, tau=guess.tau[: method.layout.tau_knots]), log=None).trajectory
+    lin = method.transcription.linearize(traj)
+    assert np.abs(lin[0]).max() <= task.tolerances.defect
+    program, _ = method.subproblem(traj, lin, method.bounds(traj), 0.5)
+    layout, virtual = method.layout, slice(method.layout.nu_pos, method.layout.sigma)
+    elastic = method.lp_solver.solve(program)  # Clarabel without iterative refinement, as by default
+    assert elastic.ok and np.abs(elastic.x[virtual]).max() < 1e-8
+    assert solve_lp(program, refine=True).objective == pytest.approx(elastic.objective, abs=1e-8)
+    reduced, _ = program.without(virtual)
+    count = 2 * layout.m * layout.nx
+    assert reduced.shape == (program.shape[0] - count, program.shape[1] - count)
+    method.strict = True
+    strict = method.solve(program)
+    assert strict.ok and len(strict.x) == len(elastic.x) and not strict.x[virtual].any()
+    assert strict.objective == pytest.approx(elastic.objective, abs=1e-8)
+    assert strict.x[layout.mass] == pytest.approx(elastic.x[layout.mass], abs=1e-6)
+    np.testing.assert_allclose(strict.x, elastic.x, atol=1e-4)  # flat directions: to the solvers' tolerance
+    rows = program.defect_rows
+    np.testing.assert_allclose(strict.duals[rows], elastic.duals[rows],
+                               atol=1e-6 * np.abs(elastic.duals[rows]).max())

@@ -89,6 +89,36 @@ class LP:
                           shape=(eq.count + ineq.count, len(c)))
         return cls(np.asarray(c, float), A, np.concatenate([b1, b2]), eq.count, ineq.count)
 
+    def without(self, columns: slice):
+        """This program with the variables ``columns`` held at zero, and the map of its solution back.
+
+        The columns are removed, and so are the inequality rows they leave empty (their bounds):
+        a smaller KKT system. The map puts zeros back at the removed columns and rows, so the
+        solution indexes like one of this program.
+        """
+        keep = np.r_[np.arange(columns.start), np.arange(columns.stop, self.A.shape[1])]
+        A = self.A[:, keep]
+        used = np.zeros(A.shape[0], bool)
+        used[A.indices] = True
+        used[: self.n_eq] = True   # an equality row is never dropped, so the multipliers' rows stay put
+        rows = np.flatnonzero(used)
+        if not np.all(self.b[~used] >= 0.0):
+            raise ValueError("a row left empty by the removed columns cannot be met")
+        reduced = LP(self.c[keep], A[rows], self.b[rows], self.n_eq, len(rows) - self.n_eq,
+                     None if self.P is None else sp.triu(self.P[keep][:, keep], format="csc"),
+                     self.defect_rows)
+
+        def expand(sol: "LPSolution") -> "LPSolution":
+            x = np.zeros(self.A.shape[1])
+            x[keep] = sol.x
+            duals = None
+            if sol.duals is not None:
+                duals = np.zeros(self.A.shape[0])
+                duals[rows] = sol.duals
+            return LPSolution(x, sol.objective, sol.status, sol.solve_time, duals)
+
+        return reduced, expand
+
     @property
     def shape(self):
         return self.A.shape
@@ -114,12 +144,18 @@ class LPSolution:
         return self.status in ("Solved", "AlmostSolved")
 
 
-def solve_lp(lp: LP, tol: float = 1e-9) -> LPSolution:
-    """Solve ``lp`` (an LP or a QP) with Clarabel; solver failures are raised as :class:`SolverError`."""
+def solve_lp(lp: LP, tol: float = 1e-9, refine: bool = True) -> LPSolution:
+    """Solve ``lp`` (an LP or a QP) with Clarabel; solver failures are raised as :class:`SolverError`.
+
+    ``refine``: Clarabel's iterative refinement of each KKT solve (its default). Off, the
+    interior-point iteration corrects the regularized solves' error itself; on the subproblems of
+    ``tasks/puma_dynamics.yaml`` it takes as many iterations, to objectives within 1e-9, in half the time.
+    """
     settings = clarabel.DefaultSettings()
     settings.verbose = False
     settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = tol
     settings.max_iter = 400
+    settings.iterative_refinement_enable = refine
     if lp.P is not None:
         # Ruiz equilibration of the KKT matrix mixes the tiny quadratic terms with the rows of
         # weight 1e4 and stalls the QP (270 iterations, AlmostSolved, on the UR5 task); the rows
@@ -141,13 +177,24 @@ def solve_lp(lp: LP, tol: float = 1e-9) -> LPSolution:
                       np.asarray(sol.z))
 
 
+INFEASIBLE = ("PrimalInfeasible", "DualInfeasible")
+
+
 class Clarabel:
     """Clarabel's interior-point method, each LP or QP solved afresh (the default)."""
 
     name = "clarabel"
 
     def solve(self, lp: LP) -> LPSolution:
-        return solve_lp(lp)
+        """Without iterative refinement first (:func:`solve_lp`), with it where that neither solves to
+        the full tolerance nor proves the program infeasible (a certificate is checked to the same
+        tolerance either way)."""
+        sol = solve_lp(lp, refine=False)
+        if sol.status == "Solved" or sol.status in INFEASIBLE:
+            return sol
+        refined = solve_lp(lp)
+        refined.solve_time += sol.solve_time
+        return refined
 
 
 def make_lp_solver(name: str = "clarabel"):

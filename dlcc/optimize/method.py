@@ -134,11 +134,13 @@ class Method(ABC):
     torque_rate_weight = 0.0
     torque_variation_weight = 0.0
     lines_between_knots = False  # the lines also at the RK4 substeps inside the intervals (.between)
+    strict_near_dynamics = False  # near the dynamics, a subproblem without its virtual controls first
 
     def __init__(self, problem: Problem, relax: bool = False, lp_solver: str = "clarabel"):
         self.problem = problem
         self.relax = relax
         self.lp_solver = make_lp_solver(lp_solver)
+        self.strict = False  # this iteration's subproblems first without virtual controls (:meth:`solve`)
         robot, task = problem.robot, problem.task
         self.robot, self.task = robot, task
         self.model = robot.model
@@ -249,6 +251,21 @@ class Method(ABC):
         self.defect_weight *= 10.0
         self.prices.reset(self._full_prices())
         return True
+
+    def solve(self, program) -> LPSolution:
+        """The subproblem's solution. Once an iterate nearly meets the dynamics (``self.strict``, set
+        each iteration) and the method asks for it, first without the virtual controls: the
+        linearized dynamics met exactly, as the elastic program meets them wherever its penalty is
+        exact, in a KKT system about a third smaller. Elastic again only if that one is infeasible."""
+        if not (self.strict and program.defect_rows is not None):
+            return self.lp_solver.solve(program)
+        reduced, expand = program.without(slice(self.layout.nu_pos, self.layout.sigma))
+        sol = self.lp_solver.solve(reduced)
+        if sol.ok:
+            return expand(sol)
+        elastic = self.lp_solver.solve(program)
+        elastic.solve_time += sol.solve_time
+        return elastic
 
     def end_error(self, traj: Trajectory) -> np.ndarray:
         """Residual of the end conditions: ``X(m) - X_f`` of the planned joints at a fixed goal
@@ -378,7 +395,7 @@ class Method(ABC):
                         or phi - best.merit >= GOOD * predicted):  # moving bases only
                     break
                 program = self._anchored(program, step.x, radius)
-            soc = expand(self.lp_solver.solve(program))
+            soc = expand(self.solve(program))
             step.solution.solve_time += soc.solve_time  # the iteration's LP time covers every solve
             if soc.ok:
                 other = self.trial(traj, soc)
@@ -428,12 +445,14 @@ class Method(ABC):
             program, expand = self.subproblem(traj, lin, bounds, radius)
             t_build = time.perf_counter() - t1
             out.lp_size, out.lp_nnz = program.shape, program.nnz
-            sol = expand(self.lp_solver.solve(program))
+            self.strict = (self.strict_near_dynamics and not self.relax
+                           and np.abs(lin[0]).max() <= PRICING_DEFECT * tol.defect)
+            sol = expand(self.solve(program))
             raised = False
             while sol.ok and self.steered(program, sol, lin[0]):
                 raised, spent, bounds = True, sol.solve_time, self.bounds(traj)
                 program, expand = self.subproblem(traj, lin, bounds, radius)
-                sol = expand(self.lp_solver.solve(program))
+                sol = expand(self.solve(program))
                 sol.solve_time += spent
             if raised:
                 phi, history = self.merit(traj, lin[0]), []
@@ -549,6 +568,8 @@ class Method(ABC):
             sol = expand(self.lp_solver.solve(_payload_held(program, self.layout.mass)))
             if not sol.ok:
                 return None
+            # held to the bit, not to the solver's tolerance
+            sol.x[self.layout.mass] = min(sol.x[self.layout.mass], 0.0)
             step = self.trial(traj, sol)
             if not np.abs(step.defects).max() < np.abs(lin[0]).max():
                 return None

@@ -104,6 +104,7 @@ class RegularizedQP(Method):
     """
 
     name = "qp"
+    strict_near_dynamics = True
 
     def __init__(self, problem: Problem, torque_rate_weight: float | None = None,
                  proximal_weight: float | None = None):
