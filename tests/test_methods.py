@@ -153,8 +153,9 @@ def test_highs_solves_the_ilp_to_the_same_payload():
 def test_a_defect_weight_below_the_multipliers_is_steered_up():
     """With the defect weight at 1, far below the track's multiplier (about the robot's mass per m/s),
     the step buys payload by keeping defects that a step minding only the dynamics removes: the
-    steering rule raises the weight at once, and the run ends at the default weight's answer, in
-    about as many iterations (before the rule, and the torque-variation price: 145 iterations)."""
+    steering rule raises the weight at once, and the run ends at the default weight's answer or a
+    better local optimum, in about as many iterations (before the rule, and the torque-variation
+    price: 145 iterations)."""
     import io
 
     task = load_task(TASKS / "puma_dynamics.yaml")
@@ -165,7 +166,7 @@ def test_a_defect_weight_below_the_multipliers_is_steered_up():
     low = solve(str(PUMA), task, log=log, check=False)
     assert "defect weight raised to 10: the step kept defects" in log.getvalue()
     assert low.converged and low.status == "converged"
-    assert low.payload_kg == pytest.approx(default.payload_kg, rel=1e-4)
+    assert low.payload_kg >= default.payload_kg * (1 - 1e-4)
     assert len(low.iterations) <= 1.5 * len(default.iterations)
 
 

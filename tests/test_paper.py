@@ -33,6 +33,23 @@ def test_feasible_reading_converges_to_the_goal_statics(feasible):
     assert result["initial_violation"]["excess"] == pytest.approx(7.2, abs=0.1)
 
 
+def test_at_the_static_capacity_a_newton_step_meets_the_dynamics(feasible):
+    """Once the payload reaches the goal's static capacity, the run ends with Newton steps onto the
+    dynamics at that payload (the least steps that meet the linearized defects) instead of full
+    steps: the paper's task in at most 5 iterations, the last one such a step (no ratio is judged),
+    at the same payload, its defects within tolerance, and the result verifies."""
+    code, out = feasible
+    result = json.loads((out / "result.json").read_text())
+    its = result["iterations"]
+    assert len(its) <= 5 and result["verified"]
+    last, before = its[-1], its[-2]
+    assert last["accepted"] and last["ratio"] is None  # NaN, written as null
+    assert last["payload_kg"] == pytest.approx(result["static_capacity_kg"]["goal"], rel=1e-9)
+    assert before["payload_kg"] == pytest.approx(last["payload_kg"], rel=1e-12)
+    assert before["max_defect"] > 1e-6 >= last["max_defect"]
+    assert "static capacity" in result["message"]
+
+
 def test_result_holds_the_resolved_problem(feasible):
     """result.json's problem is enough to re-solve: endpoints by joint, T, knots, K1/K2, limits."""
     _, out = feasible

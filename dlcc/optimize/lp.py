@@ -151,22 +151,33 @@ def solve_lp(lp: LP, tol: float = 1e-9, refine: bool = True) -> LPSolution:
     interior-point iteration corrects the regularized solves' error itself; on the subproblems of
     ``tasks/puma_dynamics.yaml`` it takes as many iterations, to objectives within 1e-9, in half the time.
     """
-    settings = clarabel.DefaultSettings()
-    settings.verbose = False
-    settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = tol
-    settings.max_iter = 400
-    settings.iterative_refinement_enable = refine
-    if lp.P is not None:
-        # Ruiz equilibration of the KKT matrix mixes the tiny quadratic terms with the rows of
-        # weight 1e4 and stalls the QP (270 iterations, AlmostSolved, on the UR5 task); the rows
-        # are already scaled as rates, and without it the QP takes about 22.
-        settings.equilibrate_enable = False
-    n = lp.A.shape[1]
-    cones = [clarabel.ZeroConeT(lp.n_eq), clarabel.NonnegativeConeT(lp.n_ineq)]
-    P = lp.P if lp.P is not None else sp.csc_matrix((n, n))
+    return _clarabel(lp, tol, refine)[0]
+
+
+def _clarabel(lp: LP, tol: float, refine: bool, solver=None):
+    """:func:`solve_lp`, and the Clarabel solver it used. With ``solver``, one set up for a program
+    with the same ``P``, ``A`` and cones, only ``c`` and ``b`` are updated: no new symbolic analysis
+    of the KKT system."""
     start = time.perf_counter()
     try:
-        solver = clarabel.DefaultSolver(P, lp.c, lp.A, lp.b, cones, settings)
+        if solver is None:
+            settings = clarabel.DefaultSettings()
+            settings.verbose = False
+            settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = tol
+            settings.max_iter = 400
+            settings.iterative_refinement_enable = refine
+            settings.presolve_enable = False  # no row has an infinite bound; data updates need it off
+            if lp.P is not None:
+                # Ruiz equilibration of the KKT matrix mixes the tiny quadratic terms with the rows of
+                # weight 1e4 and stalls the QP (270 iterations, AlmostSolved, on the UR5 task); the rows
+                # are already scaled as rates, and without it the QP takes about 22.
+                settings.equilibrate_enable = False
+            n = lp.A.shape[1]
+            cones = [clarabel.ZeroConeT(lp.n_eq), clarabel.NonnegativeConeT(lp.n_ineq)]
+            P = lp.P if lp.P is not None else sp.csc_matrix((n, n))
+            solver = clarabel.DefaultSolver(P, lp.c, lp.A, lp.b, cones, settings)
+        else:
+            solver.update(q=lp.c, b=lp.b)
         sol = solver.solve()
     except BaseException as exc:  # a Rust panic surfaces as PanicException (BaseException)
         if isinstance(exc, KeyboardInterrupt):
@@ -174,22 +185,38 @@ def solve_lp(lp: LP, tol: float = 1e-9, refine: bool = True) -> LPSolution:
         raise SolverError(f"Clarabel failed while setting up or solving the LP: {exc}") from None
     elapsed = time.perf_counter() - start
     return LPSolution(np.asarray(sol.x), float(sol.obj_val), str(sol.status).split(".")[-1], elapsed,
-                      np.asarray(sol.z))
+                      np.asarray(sol.z)), solver
+
+
+def _same_matrices(a: LP, b: LP) -> bool:
+    """Whether two programs share ``P``, ``A`` and their cones (so one's solver solves the other)."""
+    if (a.n_eq, a.n_ineq) != (b.n_eq, b.n_ineq) or (a.P is None) != (b.P is None):
+        return False
+    pairs = [(a.A, b.A)] + ([] if a.P is None else [(a.P, b.P)])
+    return all(x.shape == y.shape and x.nnz == y.nnz and np.array_equal(x.indptr, y.indptr)
+               and np.array_equal(x.indices, y.indices) and np.array_equal(x.data, y.data) for x, y in pairs)
 
 
 INFEASIBLE = ("PrimalInfeasible", "DualInfeasible")
 
 
 class Clarabel:
-    """Clarabel's interior-point method, each LP or QP solved afresh (the default)."""
+    """Clarabel's interior-point method, each LP or QP solved afresh (the default); a program that
+    differs from the last one only in ``c`` and ``b`` (the second-order correction's) reuses its
+    solver's set-up."""
 
     name = "clarabel"
+
+    def __init__(self):
+        self.last = None  # the last program solved without refinement, and its solver
 
     def solve(self, lp: LP) -> LPSolution:
         """Without iterative refinement first (:func:`solve_lp`), with it where that neither solves to
         the full tolerance nor proves the program infeasible (a certificate is checked to the same
         tolerance either way)."""
-        sol = solve_lp(lp, refine=False)
+        reuse = self.last[1] if self.last is not None and _same_matrices(self.last[0], lp) else None
+        sol, solver = _clarabel(lp, 1e-9, False, reuse)
+        self.last = (lp, solver)
         if sol.status == "Solved" or sol.status in INFEASIBLE:
             return sol
         refined = solve_lp(lp)

@@ -40,6 +40,11 @@ from .wheels import wheel_rows
 from .transcription import Layout, StepBounds, linear_defects, make_transcription
 
 RADIUS_MAX, RADIUS_MIN = 10.0, 1e-6
+# The least trust-region scale of a joint's position [rad or m], its travel's where that is more. A
+# joint whose ends (nearly) coincide still moves, and its dynamics bend over about a radian: at 0.1,
+# on the study's 22 tasks, its rates' scale held the steps of a swing out and back to a few hundredths
+# of a radian per second until the region had grown 4 times (808 iterations in all, against 642).
+LEAST_TRAVEL_SCALE = 1.0
 ACCEPT, POOR, GOOD = 1e-4, 0.1, 0.5      # ratio thresholds: accept a step, shrink, grow
 REJECT_FACTOR, POOR_FACTOR, GROW_FACTOR = 0.5, 0.7, 1.5
 INFEASIBLE_GROWTH = 4.0   # the trust region's growth after an infeasible subproblem
@@ -52,6 +57,10 @@ RELAX_WEIGHT = 1.0  # merit per K1 of torque-bound widening when diagnosing: che
 BETWEEN_PRICE = 10.0  # merit per K1 of torque-speed excess inside an interval, per kg of capacity
 KEPT_DEFECT = 0.5    # steering: a step keeps the defects when its virtual controls hold this share of them
 REACHABLE = 0.1      # ... while a step that minds only the dynamics would leave at most this share of that
+
+
+AT_CAPACITY = ("the payload reached the static capacity of the end points (the final constraint of section 4) "
+               "and the dynamics are met")
 
 
 @dataclass
@@ -100,7 +109,12 @@ HEADER = (" iter  payload[kg]   end err    defect     change   radius    ratio  
 def _line(r: IterationRecord) -> str:
     return (f"{r.iteration:5d}  {r.payload_kg:11.5f}  {r.end_error:8.2e}  {r.max_defect:8.2e}  "
             f"{r.trajectory_change:8.2e}  {r.radius:7.1e}  {r.ratio:7.3f}  "
-            f"{'accept' if r.accepted else 'reject'}  {r.lp_status:>12s}  {r.lp_time_s:6.3f}")
+            f"{_verdict(r)}  {r.lp_status:>12s}  {r.lp_time_s:6.3f}")
+
+
+def _verdict(r: IterationRecord) -> str:
+    """The step column: a judged step accepted or rejected, or a Newton step onto the dynamics."""
+    return "newton" if r.accepted and np.isnan(r.ratio) else "accept" if r.accepted else "reject"
 
 
 @dataclass
@@ -140,6 +154,8 @@ class Method(ABC):
         self.problem = problem
         self.relax = relax
         self.lp_solver = make_lp_solver(lp_solver)
+        # the restoration's anchored steps are QPs: Clarabel solves them whatever the subproblems' solver
+        self.qp_solver = self.lp_solver if self.lp_solver.name == "clarabel" else make_lp_solver("clarabel")
         self.strict = False  # this iteration's subproblems first without virtual controls (:meth:`solve`)
         robot, task = problem.robot, problem.task
         self.robot, self.task = robot, task
@@ -177,7 +193,7 @@ class Method(ABC):
         """Trust-region scale of every step variable: joint travel, its rate, K1, the capacity."""
         p = self.problem
         travel = np.abs(pin.difference(self.model, p.q_start, p.q_goal)[self.robot.vp])
-        sq = np.maximum(travel, 0.1)
+        sq = np.maximum(travel, LEAST_TRAVEL_SCALE)
         sv = 2.0 * sq / self.task.time
         sX = np.tile(np.r_[sq, sv], self.m + 1)
         stau = np.tile(self.K1, self.layout.tau_knots)
@@ -252,18 +268,20 @@ class Method(ABC):
         self.prices.reset(self._full_prices())
         return True
 
-    def solve(self, program) -> LPSolution:
+    def solve(self, program, solver=None) -> LPSolution:
         """The subproblem's solution. Once an iterate nearly meets the dynamics (``self.strict``, set
         each iteration) and the method asks for it, first without the virtual controls: the
         linearized dynamics met exactly, as the elastic program meets them wherever its penalty is
-        exact, in a KKT system about a third smaller. Elastic again only if that one is infeasible."""
+        exact, in a KKT system about a third smaller. Elastic again only if that one is infeasible.
+        ``solver``: in place of the method's own (:attr:`lp_solver`)."""
+        solver = solver or self.lp_solver
         if not (self.strict and program.defect_rows is not None):
-            return self.lp_solver.solve(program)
+            return solver.solve(program)
         reduced, expand = program.without(slice(self.layout.nu_pos, self.layout.sigma))
-        sol = self.lp_solver.solve(reduced)
+        sol = solver.solve(reduced)
         if sol.ok:
             return expand(sol)
-        elastic = self.lp_solver.solve(program)
+        elastic = solver.solve(program)
         elastic.solve_time += sol.solve_time
         return elastic
 
@@ -508,6 +526,23 @@ class Method(ABC):
                 t2 = time.perf_counter()
                 lin = self.transcription.linearize(traj)
                 t_lin = time.perf_counter() - t2
+                if not feasible and not self.relax and traj.mass >= self.capacity - 1e-9:
+                    # At the static capacity the payload is settled and only the dynamics are left to
+                    # meet: Newton steps on the defects at that payload meet them in a step or two,
+                    # where full steps would go on trading the torques' smoothness for new defects.
+                    def restoring(step, r):
+                        dq, dv, _, _, _, _ = self.layout.unpack(step.x)
+                        record(IterationRecord(len(out.iterations) + 1, step.candidate.mass,
+                                               float(np.abs(self.end_error(step.candidate)).max()),
+                                               float(np.abs(step.defects).max()),
+                                               float(max(np.abs(dq).max(initial=0), np.abs(dv).max(initial=0))),
+                                               0.0, r, float("nan"), True, step.solution.status,
+                                               step.solution.solve_time, 0.0, 0.0))
+                    restored = self.restored(traj, lin, radius, restoring)
+                    if restored is not None and restored.mass >= self.capacity - 1e-9:
+                        traj = best = restored
+                        out.converged, out.reason = True, AT_CAPACITY
+                        break
             elif predicted <= 1e-3 * tol.eps3 and self.feasible(traj, lin[0]):
                 out.converged = True
                 out.reason = (f"stationary: no step within the trust region improves the payload by more "
@@ -554,18 +589,24 @@ class Method(ABC):
             out.trajectory, out.feasible = best, True
         return out
 
-    def restored(self, traj: Trajectory, lin, radius: float) -> Trajectory | None:
+    def restored(self, traj: Trajectory, lin, radius: float, on_step=None) -> Trajectory | None:
         """``traj`` (linearized as ``lin``) moved onto the dynamics at no more payload, or None: Newton
-        steps on the defects, each the subproblem with the payload's step held at or below zero (its
-        defect rows at the full price of their virtual controls), while the largest defect falls."""
-        radius = min(max(radius, RADIUS_MIN), RESTORATION_RADIUS)  # the defects need a small step
+        steps while the largest defect falls, each the least step (in the trust-region scales) that
+        meets the linearized dynamics with the payload's step at or below zero: the subproblem
+        anchored at the iterate (:meth:`_anchored`), solved without its virtual controls first.
+        ``on_step(step, radius)`` is called with each step taken."""
+        radius = max(radius, RADIUS_MIN)
         for _ in range(RESTORATION_STEPS):
             if self.feasible(traj, lin[0]):
                 return traj
             program, expand = self.subproblem(traj, lin, self.bounds(traj), radius)
             if program.defect_rows is None:  # a condensed program: its own repair
                 return None
-            sol = expand(self.lp_solver.solve(_payload_held(program, self.layout.mass)))
+            program = self._anchored(_payload_held(program, self.layout.mass), np.zeros(len(program.c)),
+                                     RESTORATION_RADIUS)
+            strict, self.strict = self.strict, True  # the linearized dynamics met exactly where they can be
+            sol = expand(self.solve(program, self.qp_solver))
+            self.strict = strict
             if not sol.ok:
                 return None
             # held to the bit, not to the solver's tolerance
@@ -573,6 +614,8 @@ class Method(ABC):
             step = self.trial(traj, sol)
             if not np.abs(step.defects).max() < np.abs(lin[0]).max():
                 return None
+            if on_step is not None:
+                on_step(step, radius)
             if self.feasible(step.candidate, step.defects):
                 return step.candidate
             traj, lin = step.candidate, self.transcription.linearize(step.candidate)
@@ -584,8 +627,7 @@ class Method(ABC):
         if feasible and change <= tol.eps2 and abs(dm) <= tol.eps3 and not at_boundary:   # eq 47-49
             return "eq 47-49 hold and the dynamics are met"
         if feasible and not self.relax and traj.mass >= self.capacity - 1e-9:
-            return ("the payload reached the static capacity of the end points (the final constraint of "
-                    "section 4) and the dynamics are met")
+            return AT_CAPACITY
         return ""
 
 

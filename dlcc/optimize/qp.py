@@ -84,14 +84,17 @@ def with_torque_variation(lp, tau: np.ndarray, K1: np.ndarray, weight: float, co
     r = np.arange(count)
     variation = np.diff(tau, axis=0).ravel()
     scale = np.broadcast_to(K1, (K - 1, n)).ravel()
-    blocks = []
-    for sign in (1.0, -1.0):   # sign * (variation + d_next - d_this) - K1 t <= 0
-        blocks.append(sp.csc_matrix((np.r_[np.full(count, sign), np.full(count, -sign), -scale],
-                                     (np.r_[r, r, r], np.r_[col[1:].ravel(), col[:-1].ravel(), t])),
-                                    shape=(count, size + count)))
-    A = sp.vstack([sp.hstack([lp.A, sp.csc_matrix((lp.A.shape[0], count))]), *blocks], format="csc")
+    A, m0 = lp.A.tocoo(), lp.A.shape[0]
+    rows, cols, vals = [A.row], [A.col], [A.data]
+    for k, sign in enumerate((1.0, -1.0)):   # sign * (variation + d_next - d_this) - K1 t <= 0
+        rows.append(m0 + k * count + np.r_[r, r, r])
+        cols.append(np.r_[col[1:].ravel(), col[:-1].ravel(), t])
+        vals.append(np.r_[np.full(count, sign), np.full(count, -sign), -scale])
+    A = sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                      shape=(m0 + 2 * count, size + count))
     b = np.r_[lp.b, -variation, variation]
-    P = None if lp.P is None else sp.block_diag([lp.P, sp.csc_matrix((count, count))], format="csc")
+    P = None if lp.P is None else sp.csc_matrix(  # the new columns empty
+        (lp.P.data, lp.P.indices, np.r_[lp.P.indptr, np.full(count, lp.P.indptr[-1])]), shape=(size + count,) * 2)
     return replace(lp, c=np.r_[lp.c, np.full(count, weight)], A=A, b=b, P=P, n_ineq=lp.n_ineq + 2 * count)
 
 
