@@ -40,11 +40,6 @@ from .wheels import wheel_rows
 from .transcription import Layout, StepBounds, linear_defects, make_transcription
 
 RADIUS_MAX, RADIUS_MIN = 10.0, 1e-6
-# The least trust-region scale of a joint's position [rad or m], its travel's where that is more. A
-# joint whose ends (nearly) coincide still moves, and its dynamics bend over about a radian: at 0.1,
-# on the study's 22 tasks, its rates' scale held the steps of a swing out and back to a few hundredths
-# of a radian per second until the region had grown 4 times (808 iterations in all, against 642).
-LEAST_TRAVEL_SCALE = 1.0
 ACCEPT, POOR, GOOD = 1e-4, 0.1, 0.5      # ratio thresholds: accept a step, shrink, grow
 REJECT_FACTOR, POOR_FACTOR, GROW_FACTOR = 0.5, 0.7, 1.5
 INFEASIBLE_GROWTH = 4.0   # the trust region's growth after an infeasible subproblem
@@ -149,6 +144,10 @@ class Method(ABC):
     torque_variation_weight = 0.0
     lines_between_knots = False  # the lines also at the RK4 substeps inside the intervals (.between)
     strict_near_dynamics = False  # near the dynamics, a subproblem without its virtual controls first
+    # The least trust-region scale of a joint's position [rad or m], its travel's where that is more.
+    # An LP's step goes to the region's edge along every direction that hardly matters to it, so a small
+    # one (the regularized method, whose proximal term damps those directions, takes a larger one).
+    least_travel_scale = 0.1
 
     def __init__(self, problem: Problem, relax: bool = False, lp_solver: str = "clarabel"):
         self.problem = problem
@@ -193,7 +192,7 @@ class Method(ABC):
         """Trust-region scale of every step variable: joint travel, its rate, K1, the capacity."""
         p = self.problem
         travel = np.abs(pin.difference(self.model, p.q_start, p.q_goal)[self.robot.vp])
-        sq = np.maximum(travel, LEAST_TRAVEL_SCALE)
+        sq = np.maximum(travel, self.least_travel_scale)
         sv = 2.0 * sq / self.task.time
         sX = np.tile(np.r_[sq, sv], self.m + 1)
         stau = np.tile(self.K1, self.layout.tau_knots)
@@ -450,6 +449,7 @@ class Method(ABC):
             print(HEADER, file=log, flush=True)
 
         def record(rec):
+            rec.iteration = len(out.iterations) + 1  # in order, the Newton steps at the capacity included
             out.iterations.append(rec)
             if log:
                 print(_line(rec), file=log, flush=True)
@@ -530,16 +530,17 @@ class Method(ABC):
                     # At the static capacity the payload is settled and only the dynamics are left to
                     # meet: Newton steps on the defects at that payload meet them in a step or two,
                     # where full steps would go on trading the torques' smoothness for new defects.
-                    def restoring(step, r):
+                    steps = []
+                    restored = self.restored(traj, lin, radius, lambda step, r: steps.append((step, r)))
+                    settled = restored is not None and restored.mass >= self.capacity - 1e-9
+                    for step, r in steps:  # taken if they meet the dynamics, else shown as rejected
                         dq, dv, _, _, _, _ = self.layout.unpack(step.x)
-                        record(IterationRecord(len(out.iterations) + 1, step.candidate.mass,
-                                               float(np.abs(self.end_error(step.candidate)).max()),
-                                               float(np.abs(step.defects).max()),
+                        end = float(np.abs(self.end_error(step.candidate)).max())
+                        record(IterationRecord(0, step.candidate.mass, end, float(np.abs(step.defects).max()),
                                                float(max(np.abs(dq).max(initial=0), np.abs(dv).max(initial=0))),
-                                               0.0, r, float("nan"), True, step.solution.status,
+                                               0.0, r, float("nan"), settled, step.solution.status,
                                                step.solution.solve_time, 0.0, 0.0))
-                    restored = self.restored(traj, lin, radius, restoring)
-                    if restored is not None and restored.mass >= self.capacity - 1e-9:
+                    if settled:
                         traj = best = restored
                         out.converged, out.reason = True, AT_CAPACITY
                         break

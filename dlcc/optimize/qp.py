@@ -108,6 +108,11 @@ class RegularizedQP(Method):
 
     name = "qp"
     strict_near_dynamics = True
+    # A joint whose ends (nearly) coincide still swings out and back, and its dynamics bend over about
+    # a radian. At 0.1 rad its rates' scale, 2 * 0.1 / T, held such a swing to a few hundredths of a
+    # rad/s per step until the trust region had grown fourfold: 808 iterations on the study's 22 tasks
+    # at m = 50, against 644 at 1.
+    least_travel_scale = 1.0
 
     def __init__(self, problem: Problem, torque_rate_weight: float | None = None,
                  proximal_weight: float | None = None):
