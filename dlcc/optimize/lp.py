@@ -8,7 +8,7 @@ collected in blocks, then assembled once as CSC.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import clarabel
 import numpy as np
@@ -79,6 +79,7 @@ class LP:
     n_ineq: int
     P: sp.csc_matrix | None = None
     defect_rows: slice | None = None  # the dynamics' rows among the equalities (their multipliers price them)
+    equilibrate: bool = False  # Ruiz equilibration of a QP's KKT matrix too (an LP's always)
 
     @classmethod
     def assemble(cls, c, eq: RowBlocks, ineq: RowBlocks) -> "LP":
@@ -106,7 +107,7 @@ class LP:
             raise ValueError("a row left empty by the removed columns cannot be met")
         reduced = LP(self.c[keep], A[rows], self.b[rows], self.n_eq, len(rows) - self.n_eq,
                      None if self.P is None else sp.triu(self.P[keep][:, keep], format="csc"),
-                     self.defect_rows)
+                     self.defect_rows, self.equilibrate)
 
         def expand(sol: "LPSolution") -> "LPSolution":
             x = np.zeros(self.A.shape[1])
@@ -170,8 +171,9 @@ def _clarabel(lp: LP, tol: float, refine: bool, solver=None):
             if lp.P is not None:
                 # Ruiz equilibration of the KKT matrix mixes the tiny quadratic terms with the rows of
                 # weight 1e4 and stalls the QP (270 iterations, AlmostSolved, on the UR5 task); the rows
-                # are already scaled as rates, and without it the QP takes about 22.
-                settings.equilibrate_enable = False
+                # are already scaled as rates, and without it the QP takes about 22. A program asks
+                # for it where its rows are not (LP.equilibrate).
+                settings.equilibrate_enable = lp.equilibrate
             n = lp.A.shape[1]
             cones = [clarabel.ZeroConeT(lp.n_eq), clarabel.NonnegativeConeT(lp.n_ineq)]
             P = lp.P if lp.P is not None else sp.csc_matrix((n, n))
@@ -190,7 +192,8 @@ def _clarabel(lp: LP, tol: float, refine: bool, solver=None):
 
 def _same_matrices(a: LP, b: LP) -> bool:
     """Whether two programs share ``P``, ``A`` and their cones (so one's solver solves the other)."""
-    if (a.n_eq, a.n_ineq) != (b.n_eq, b.n_ineq) or (a.P is None) != (b.P is None):
+    if ((a.n_eq, a.n_ineq, a.equilibrate) != (b.n_eq, b.n_ineq, b.equilibrate)
+            or (a.P is None) != (b.P is None)):
         return False
     pairs = [(a.A, b.A)] + ([] if a.P is None else [(a.P, b.P)])
     return all(x.shape == y.shape and x.nnz == y.nnz and np.array_equal(x.indptr, y.indptr)
@@ -211,16 +214,25 @@ class Clarabel:
         self.last = None  # the last program solved without refinement, and its solver
 
     def solve(self, lp: LP) -> LPSolution:
-        """Without iterative refinement first (:func:`solve_lp`), with it where that neither solves to
-        the full tolerance nor proves the program infeasible (a certificate is checked to the same
-        tolerance either way)."""
+        """Without iterative refinement first (:func:`solve_lp`). Where that neither solves to the full
+        tolerance nor proves the program infeasible (a certificate is checked to the same tolerance
+        either way), a QP is solved again equilibrated (a moving base's rows, priced by impulse, span
+        the whole robot's mass down to a wrist's inertia: TIAGo's QPs that end AlmostSolved after
+        124-144 interior-point iterations are solved so in 23-24), and then with the refinement."""
         reuse = self.last[1] if self.last is not None and _same_matrices(self.last[0], lp) else None
         sol, solver = _clarabel(lp, 1e-9, False, reuse)
         self.last = (lp, solver)
+        spent = sol.solve_time
         if sol.status == "Solved" or sol.status in INFEASIBLE:
             return sol
+        if lp.P is not None and not lp.equilibrate:
+            sol = solve_lp(replace(lp, equilibrate=True), refine=False)
+            spent += sol.solve_time
+            if sol.status == "Solved":
+                sol.solve_time = spent
+                return sol
         refined = solve_lp(lp)
-        refined.solve_time += sol.solve_time
+        refined.solve_time += spent
         return refined
 
 
