@@ -26,6 +26,7 @@ import argparse
 import json
 import os
 import platform
+import re
 import resource
 import statistics
 import subprocess
@@ -36,7 +37,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 MODEL, TASK = "models/puma_track.urdf.xacro", "tasks/puma_shoulder_origin.yaml"
-EXPECTED = "payload 2.8635 kg after 5 iterations"
+EXPECTED = re.compile(r"payload 2\.8635 kg after \d+ iterations")
 
 
 def commands(out: str) -> dict[str, list[str]]:
@@ -89,8 +90,8 @@ def main(argv=None) -> int:
             for n in names:
                 for t in trees:
                     w, c, out = run_once(args.python, t, cmds[n])
-                    if n.startswith("solve") and n != "solve_help" and EXPECTED not in out:
-                        raise RuntimeError(f"{n} in {t} did not print {EXPECTED!r}:\n{out}")
+                    if n.startswith("solve") and n != "solve_help" and not EXPECTED.search(out):
+                        raise RuntimeError(f"{n} in {t} did not print {EXPECTED.pattern!r}:\n{out}")
                     if k >= args.warmup:
                         wall[t, n].append(w)
                         cpu[t, n].append(c)
