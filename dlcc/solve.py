@@ -105,7 +105,7 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
         optimizer.lines_between_knots = between
         outcome = optimizer.run(seed, log=log)
         return _result(problem, optimizer, outcome, guess, capacity, {**described, "knots": problem.m},
-                       initial, start, check, say), outcome.trajectory
+                       initial, start, check, say, seed), outcome.trajectory
 
     sequenced = seed is None and method == "qp" and formulation == "sparse" and robot.base_kind == "fixed"
     return refine(problem, guess.trajectory, run, cap, say,
@@ -134,8 +134,9 @@ def check_interval(problem: Problem, rate: float) -> None:
             f"linearized steps cannot follow it, and the iteration diverges. Use knots: {need} or more.")
 
 
-def _result(problem, optimizer, outcome, guess, capacity, described, initial, start, check, say) -> Result:
-    """The result of one run of the iteration, verified if ``check`` and its motion is real."""
+def _result(problem, optimizer, outcome, guess, capacity, described, initial, start, check, say,
+            seed) -> Result:
+    """The result of one run of the iteration from ``seed``, verified if ``check`` and its motion is real."""
     robot, formulation = problem.robot, described["formulation"]
     traj = outcome.trajectory
     if optimizer.ends.free:  # the configurations chosen at the free ends become the endpoints
@@ -169,7 +170,9 @@ def _result(problem, optimizer, outcome, guess, capacity, described, initial, st
     else:
         diagnosis = shortfall(problem, optimizer, traj)
         status = "not_converged"
-        needed = torque_needed(problem, formulation, traj)
+        # from the failed iterate, else from the run's start (an iterate stuck far from the goal may
+        # leave the repair stuck too)
+        needed = torque_needed(problem, formulation, traj) or torque_needed(problem, formulation, seed)
         if needed:
             diagnosis["torque_needed"] = needed
             status = "infeasible"

@@ -59,6 +59,27 @@ def test_cart_too_slow_is_diagnosed(tmp_path):
     assert "rail joint gets 20 N more" in result["message"]
 
 
+def test_a_repair_that_fails_from_the_last_iterate_is_tried_from_the_start(tmp_path, monkeypatch):
+    """Where the least widening of the lines cannot be found from the failed run's last iterate (one
+    stuck far from the goal), it is sought from the run's start: still exit 1, the rail 20 N short."""
+    import importlib
+
+    pipeline = importlib.import_module("dlcc.solve")  # the module (dlcc.solve is the function)
+    calls = []
+
+    def first_fails(problem, formulation, traj):
+        calls.append(traj)
+        return {} if len(calls) == 1 else torque_needed(problem, formulation, traj)
+
+    torque_needed = pipeline.torque_needed
+    monkeypatch.setattr(pipeline, "torque_needed", first_fails)
+    task = write_task(tmp_path, cart_task(20.0, 1.0, 1.0, 40))
+    result = pipeline.solve(str(MODELS / "cart.urdf"), task, log=None)
+    assert len(calls) == 2 and calls[0] is not calls[1]
+    assert result.status == "infeasible" and result.exit_code == 1
+    assert result.diagnosis["torque_needed"]["rail"] == pytest.approx(20.0, rel=0.01)
+
+
 def _cart_with_back_emf(K1, K2, d, T):
     """The largest total mass a drive with the line |F + K2 v| <= K1 moves d in T, rest to rest:
     bang-bang in ``u = F + K2 v`` (M v' = u - K2 v), full ahead then full astern, in closed form
