@@ -171,8 +171,8 @@ def _clarabel(lp: LP, tol: float, refine: bool, solver=None):
             if lp.P is not None:
                 # Ruiz equilibration of the KKT matrix mixes the tiny quadratic terms with the rows of
                 # weight 1e4 and stalls the QP (270 iterations, AlmostSolved, on the UR5 task); the rows
-                # are already scaled as rates, and without it the QP takes about 22. A program asks
-                # for it where its rows are not (LP.equilibrate).
+                # are already scaled as rates, and without it the QP takes about 22. Clarabel.solve
+                # asks for it (LP.equilibrate) for a QP that does not solve without.
                 settings.equilibrate_enable = lp.equilibrate
             n = lp.A.shape[1]
             cones = [clarabel.ZeroConeT(lp.n_eq), clarabel.NonnegativeConeT(lp.n_ineq)]
