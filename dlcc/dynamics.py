@@ -17,8 +17,6 @@ import pinocchio as pin
 
 from .robot import Robot
 
-LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-
 
 class Dynamics:
     """Dynamics of a :class:`Robot` carrying a payload; loops over knots call Pinocchio only."""

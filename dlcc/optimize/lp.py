@@ -109,7 +109,7 @@ class LP:
                      None if self.P is None else sp.triu(self.P[keep][:, keep], format="csc"),
                      self.defect_rows, self.equilibrate)
 
-        def expand(sol: "LPSolution") -> "LPSolution":
+        def expand(sol: LPSolution) -> LPSolution:
             x = np.zeros(self.A.shape[1])
             x[keep] = sol.x
             duals = None

@@ -54,8 +54,8 @@ KEPT_DEFECT = 0.5    # steering: a step keeps the defects when its virtual contr
 REACHABLE = 0.1      # ... while a step that minds only the dynamics would leave at most this share of that
 
 
-AT_CAPACITY = ("the payload reached the static capacity of the end points (the final constraint of section 4) "
-               "and the dynamics are met")
+AT_CAPACITY = ("the payload reached the static capacity of the end points (the final constraint of "
+               "section 4) and the dynamics are met")
 
 
 @dataclass
@@ -267,14 +267,16 @@ class Method(ABC):
         self.prices.reset(self._full_prices())
         return True
 
-    def solve(self, program, solver=None) -> LPSolution:
+    def solve(self, program, solver=None, strict: bool | None = None) -> LPSolution:
         """The subproblem's solution. Once an iterate nearly meets the dynamics (``self.strict``, set
         each iteration) and the method asks for it, first without the virtual controls: the
         linearized dynamics met exactly, as the elastic program meets them wherever its penalty is
         exact, in a KKT system about a third smaller. Elastic again only if that one is infeasible.
-        ``solver``: in place of the method's own (:attr:`lp_solver`)."""
+        ``solver``: in place of the method's own (:attr:`lp_solver`); ``strict``: in place of
+        ``self.strict``."""
         solver = solver or self.lp_solver
-        if not (self.strict and program.defect_rows is not None):
+        strict = self.strict if strict is None else strict
+        if not (strict and program.defect_rows is not None):
             return solver.solve(program)
         reduced, expand = program.without(slice(self.layout.nu_pos, self.layout.sigma))
         sol = solver.solve(reduced)
@@ -500,10 +502,10 @@ class Method(ABC):
                 phi = self.merit(traj, lin[0])
             predicted = self.predicted(phi, traj, sol)
             step = self.corrected(traj, lin, bounds, radius, self.trial(traj, sol), phi, predicted)
-            dq, dv, dtau, dm, e, nu = self.layout.unpack(step.x)
+            dm = float(step.x[self.layout.mass])
             ratio = _ratio(phi - step.merit, predicted, phi)
             accepted = ratio > ACCEPT
-            change = float(max(np.abs(dq).max(initial=0), np.abs(dv).max(initial=0)))
+            change = self.change(step.x)
             step_ratio = np.abs(step.x[: self.layout.e]) / (self.scale * radius)
             at_boundary = step_ratio.max(initial=0) > 0.99
             now = step.candidate if accepted else traj
@@ -527,21 +529,9 @@ class Method(ABC):
                 lin = self.transcription.linearize(traj)
                 t_lin = time.perf_counter() - t2
                 if not feasible and not self.relax and traj.mass >= self.capacity - 1e-9:
-                    # At the static capacity the payload is settled and only the dynamics are left to
-                    # meet: Newton steps on the defects at that payload meet them in a step or two,
-                    # where full steps would go on trading the torques' smoothness for new defects.
-                    steps = []
-                    restored = self.restored(traj, lin, radius, lambda step, r: steps.append((step, r)))
-                    settled = restored is not None and restored.mass >= self.capacity - 1e-9
-                    for step, r in steps:  # taken if they meet the dynamics, else shown as rejected
-                        dq, dv, _, _, _, _ = self.layout.unpack(step.x)
-                        end = float(np.abs(self.end_error(step.candidate)).max())
-                        record(IterationRecord(0, step.candidate.mass, end, float(np.abs(step.defects).max()),
-                                               float(max(np.abs(dq).max(initial=0), np.abs(dv).max(initial=0))),
-                                               0.0, r, float("nan"), settled, step.solution.status,
-                                               step.solution.solve_time, 0.0, 0.0))
-                    if settled:
-                        traj = best = restored
+                    settled = self.settled(traj, lin, radius, record)
+                    if settled is not None:
+                        traj = best = settled
                         out.converged, out.reason = True, AT_CAPACITY
                         break
             elif predicted <= 1e-3 * tol.eps3 and self.feasible(traj, lin[0]):
@@ -590,6 +580,26 @@ class Method(ABC):
             out.trajectory, out.feasible = best, True
         return out
 
+    def change(self, x: np.ndarray) -> float:
+        """The largest change of a position or velocity in the step ``x`` (eq 47's)."""
+        dq, dv, *_ = self.layout.unpack(x)
+        return float(max(np.abs(dq).max(initial=0), np.abs(dv).max(initial=0)))
+
+    def settled(self, traj: Trajectory, lin, radius: float, record) -> Trajectory | None:
+        """``traj`` at the static capacity moved onto the dynamics, or None. There the payload is
+        settled and only the dynamics are left to meet: Newton steps on the defects at that payload
+        (:meth:`restored`) meet them in a step or two, where full steps would go on trading the
+        torques' smoothness for new defects. Each step is recorded, as rejected if they do not."""
+        steps = []
+        restored = self.restored(traj, lin, radius, lambda step, r: steps.append((step, r)))
+        settled = restored is not None and restored.mass >= self.capacity - 1e-9
+        for step, r in steps:
+            end = float(np.abs(self.end_error(step.candidate)).max())
+            record(IterationRecord(0, step.candidate.mass, end, float(np.abs(step.defects).max()),
+                                   self.change(step.x), 0.0, r, float("nan"), settled, step.solution.status,
+                                   step.solution.solve_time, 0.0, 0.0))
+        return restored if settled else None
+
     def restored(self, traj: Trajectory, lin, radius: float, on_step=None) -> Trajectory | None:
         """``traj`` (linearized as ``lin``) moved onto the dynamics at no more payload, or None: Newton
         steps while the largest defect falls, each the least step (in the trust-region scales) that
@@ -605,9 +615,8 @@ class Method(ABC):
                 return None
             program = self._anchored(_payload_held(program, self.layout.mass), np.zeros(len(program.c)),
                                      RESTORATION_RADIUS)
-            strict, self.strict = self.strict, True  # the linearized dynamics met exactly where they can be
-            sol = expand(self.solve(program, self.qp_solver))
-            self.strict = strict
+            # the linearized dynamics met exactly where they can be
+            sol = expand(self.solve(program, self.qp_solver, strict=True))
             if not sol.ok:
                 return None
             # held to the bit, not to the solver's tolerance

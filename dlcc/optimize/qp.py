@@ -94,7 +94,8 @@ def with_torque_variation(lp, tau: np.ndarray, K1: np.ndarray, weight: float, co
                       shape=(m0 + 2 * count, size + count))
     b = np.r_[lp.b, -variation, variation]
     P = None if lp.P is None else sp.csc_matrix(  # the new columns empty
-        (lp.P.data, lp.P.indices, np.r_[lp.P.indptr, np.full(count, lp.P.indptr[-1])]), shape=(size + count,) * 2)
+        (lp.P.data, lp.P.indices, np.r_[lp.P.indptr, np.full(count, lp.P.indptr[-1])]),
+        shape=(size + count, size + count))
     return replace(lp, c=np.r_[lp.c, np.full(count, weight)], A=A, b=b, P=P, n_ineq=lp.n_ineq + 2 * count)
 
 
