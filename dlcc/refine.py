@@ -243,7 +243,10 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
 
 def _between_the_knots(result, problem: Problem) -> bool:
     """Whether ``result`` fails the torque check between the knots on a joint whose line the LP
-    bounds (a planned joint's own, not a wheel's or a prescribed joint's)."""
+    bounds (a planned joint's own, not a wheel's or a prescribed joint's), and only that: where the
+    flow also misses the knots, the transcription is too coarse, and rows do not make it finer."""
     v, robot = result.verification, problem.robot
-    return bool(v) and any(c.startswith("torque:") for c in result.failed_checks) \
+    checks = result.failed_checks
+    return bool(v) and any(c.startswith("torque:") for c in checks) \
+        and not any(c.startswith("dynamics:") for c in checks) \
         and v["torque_violation"]["joint"] in {robot.planned[i] for i in robot.lined}

@@ -282,3 +282,33 @@ def test_an_infeasible_first_run_of_a_sequence_is_the_answer():
     assert seen == [10] and result.status == "infeasible" and result.exit_code == 1
     assert "found on m = 10 knots, the first run of grid sequencing; the task's m = 40 was not run" \
         in result.message
+
+
+@pytest.mark.parametrize("drift, expected", [(0.0, [(10, False), (10, True)]),
+                                             (0.15, [(10, False), (20, False)])])
+def test_a_flow_that_misses_its_knots_is_refined_not_given_rows(drift, expected):
+    """A result that breaks a planned joint's line between the knots is solved again on its knots
+    with the lines as rows; if its flow also misses the knots (the transcription is too coarse),
+    rows would not make it finer, so the grid is refined instead."""
+    from dlcc.refine import refine
+    from dlcc.result import Result
+    from dlcc.verify import record_verification
+
+    problem = pendulum(10)
+    seen = []
+
+    def run(p, seed, between=False):
+        seen.append((p.m, between))
+        r = Result(1.0, 0.0, None, {}, True, "converged", "done", [], 0.0, {})
+        failing = len(seen) == 1
+        line = {"percent_of_K1": 3.0 if failing else 0.0, "joint": "pivot", "time_s": 0.1}
+        record_verification(r, {"torque_violation": line,
+                                "joint_limit_violation": {"max": 0.0, "joint": "pivot", "time_s": 0.0},
+                                "interval_position_drift": drift if failing else 0.0,
+                                "interval_velocity_drift": 0.0})
+        if failing:
+            r.status = "not_verified"
+        return r, swing_on(p)
+
+    refine(problem, swing_on(problem), run, 400, between=True)
+    assert seen == expected
