@@ -18,7 +18,7 @@ import numpy as np
 import pinocchio as pin
 
 from . import interrupt
-from .optimize.transcription import rk4_substeps
+from .optimize.transcription import RK4_SUBSTEPS, rk4_substeps
 from .problem import Problem
 from .trajectory import Trajectory
 from .verify import excess
@@ -156,6 +156,7 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
         result, traj = run(problem, seed, rows)
         m = problem.m
         history.append({"knots": m, "lines_between_knots": rows, "sequencing": target is not None,
+                        **({"substeps": problem.substeps} if problem.task.transcription == "rk4" else {}),
                         "status": result.status, "verified": result.verified,
                         "failed_checks": list(result.failed_checks),
                         "iterations": len(result.iterations), "payload_kg": result.payload_kg,
@@ -184,8 +185,12 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
             continue
         if coarser is not None and not result.converged and result.payload_kg < coarser[0].payload_kg:
             # never less than found: a refinement that fails keeps the coarser result it started from
-            how = f"solving again at m = {m} with the lines between the knots" if m == coarser[1].m else \
-                f"refining to m = {m}"
+            if m != coarser[1].m:
+                how = f"refining to m = {m}"
+            elif rows != history[-2]["lines_between_knots"]:
+                how = f"solving again at m = {m} with the lines between the knots"
+            else:
+                how = f"solving again at m = {m} with {problem.substeps} RK4 steps per interval"
             failed = f"{how} did not converge ({result.status}: {result.message})"
             say(f"{failed}; the result at m = {coarser[1].m} is kept")
             result, problem = coarser
@@ -201,6 +206,14 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
             say(f"verification failed at m = {m} ({'; '.join(result.failed_checks)}); solving again at "
                 f"m = {m} from the current solution with the torque-speed lines also between the knots")
             coarser, rows, seed = (result, problem), True, traj
+            problem = replace(problem, substeps=max(problem.substeps, RK4_SUBSTEPS))  # points inside to bound
+            continue
+        steps = _finer_flow(result, problem, traj)
+        if steps:
+            say(f"verification failed at m = {m} ({'; '.join(result.failed_checks)}); the flow of "
+                f"{problem.substeps} RK4 steps per interval is too coarse along this motion: solving again at "
+                f"m = {m} with {steps} from the current solution")
+            coarser, seed, problem = (result, problem), traj, replace(problem, substeps=steps)
             continue
         if m >= max_knots:
             break
@@ -239,6 +252,23 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
                            "refinement stopped there")
         say(f"not verified at m = {problem.m}: {'; '.join(result.failed_checks)}")
     return result
+
+
+ANSWER_MARGIN = 10.0  # a re-solve's flow error held this far below the verification's drift tolerances
+
+
+def _finer_flow(result, problem: Problem, traj: Trajectory) -> int | None:
+    """RK4 steps per interval that would resolve the flow along ``traj``, a result that misses its
+    knots (the dynamics check) on the rk4 transcription, where they are more than it had; else None.
+
+    The steps are chosen along the initial guess; along the answer a light wrist or an unstable arm
+    can make the flow's error thousands of times the guess's (example-robot-data's Z1 at T = 1.6 s:
+    0.14 m summed over the motion at 4 steps, against 1.5e-6 along the guess).
+    """
+    if problem.task.transcription != "rk4" or not any(c.startswith("dynamics:") for c in result.failed_checks):
+        return None
+    steps, _ = rk4_substeps(problem, traj, margin=ANSWER_MARGIN)
+    return steps if steps > problem.substeps else None
 
 
 def _between_the_knots(result, problem: Problem) -> bool:

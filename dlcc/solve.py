@@ -11,7 +11,7 @@ from .kinematics import joint_values
 from .optimize import make_method
 from .optimize.diagnosis import describe_shortfall, shortfall, static_infeasibility, torque_needed
 from .optimize.method import record_dict
-from .optimize.transcription import RK4_SUBSTEPS, rk4_substeps
+from .optimize.transcription import GUESS_MARGIN, fastest_mode, rk4_substeps
 from .problem import Problem, choose_ends, initial_guess, resolve
 from .refine import max_knots_for, refine, start_knots
 from .result import Result
@@ -88,13 +88,14 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
         say(f"initial guess: {kind} carries {guess.payload:.4f} kg")
     say(f"static capacity: {capacity['start']:.4f} kg at the start, {capacity['goal']:.4f} kg at the goal")
     if task.transcription == "rk4" or robot.base_kind != "fixed":
-        substeps, rate = rk4_substeps(problem, guess.trajectory)
+        rate = fastest_mode(problem, guess.trajectory)
         if robot.base_kind != "fixed":
             check_interval(problem, rate)
     if task.transcription == "rk4":
+        substeps, _ = rk4_substeps(problem, guess.trajectory, rate=rate)
         problem.substeps = substeps
-        if problem.substeps > RK4_SUBSTEPS:
-            say(f"rk4: {problem.substeps} steps per interval, to resolve the arm's fastest mode ({rate:.3g} 1/s)")
+        say(f"rk4: {substeps} step{'s' * (substeps > 1)} per interval (the flow's error along the initial guess "
+            f"held {GUESS_MARGIN:g} times below the verification's; the fastest mode {rate:.3g} 1/s)")
 
     initial = initial_table(problem, guess)
     cap = max_knots_for(task, formulation, max_knots) if check else task.knots  # refined only if verified
@@ -104,7 +105,8 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
         optimizer = make_method(problem, method, formulation, lp_solver)
         optimizer.lines_between_knots = between
         outcome = optimizer.run(seed, log=log)
-        return _result(problem, optimizer, outcome, guess, capacity, {**described, "knots": problem.m},
+        return _result(problem, optimizer, outcome, guess, capacity, {**described, "knots": problem.m,
+                       **({"substeps": problem.substeps} if task.transcription == "rk4" else {})},
                        initial, start, check, say, seed), outcome.trajectory
 
     sequenced = seed is None and method == "qp" and formulation == "sparse" and robot.base_kind == "fixed"

@@ -168,7 +168,7 @@ def test_no_refinement_after_a_stop_request(monkeypatch):
                       failed_checks=["torque"], verification={}), seed
 
     monkeypatch.setattr(interrupt, "requested", lambda: True)
-    result = refine(SimpleNamespace(m=10), None, run, 80)
+    result = refine(SimpleNamespace(m=10, task=SimpleNamespace(transcription="trapezoidal")), None, run, 80)
     assert calls == [10] and result.status == "interrupted" and result.exit_code == EXIT_INTERRUPTED
     assert "Interrupted before refining" in result.message
 

@@ -13,6 +13,7 @@ from dlcc.optimize.lp import solve_lp
 from dlcc.optimize.qp import torque_rate_terms
 from dlcc.problem import quintic_guess, resolve
 from dlcc.robot import load_robot
+from dlcc.verify import DRIFT_TOLERANCE
 from dlcc.task import load_task
 from dlcc.verify import verify
 
@@ -34,7 +35,7 @@ def test_torques_do_not_chatter_and_verify_between_knots(dynamics_limited):
     for joint, total in changes.items():
         assert total <= 8.0, joint
     assert r.verification["torque_violation"]["percent_of_K1"] <= 0.5
-    assert r.verification["interval_position_error"] < 1e-6
+    assert r.verification["interval_position_drift"] < 0.1 * DRIFT_TOLERANCE
 
 
 def test_the_torque_rate_price_costs_little_payload(dynamics_limited):
@@ -98,7 +99,7 @@ def test_a_capped_run_reports_its_best_feasible_payload(method, cap):
                 if it["accepted"] and it["max_defect"] <= tol.defect and it["end_error"] <= tol.eps1]
     assert r.payload_kg >= max(feasible, default=0.0) - 1e-12 and r.payload_kg > 5.0
     assert r.payload_kg <= accepted[-1] + 1e-12  # no more than the iteration reached
-    assert r.verification["interval_position_error"] < 1e-6
+    assert not any(c.startswith("dynamics:") for c in r.failed_checks)  # the flow meets its knots
     assert r.verification["torque_violation"]["percent_of_K1"] <= 1.0
     assert "not converged" in r.message and f"{r.payload_kg:.4f} kg" in r.message
     again = verify(r)  # the saved trajectory carries that payload

@@ -312,3 +312,35 @@ def test_a_flow_that_misses_its_knots_is_refined_not_given_rows(drift, expected)
 
     refine(problem, swing_on(problem), run, 400, between=True)
     assert seen == expected
+
+
+def test_a_flow_too_coarse_along_the_answer_gets_more_steps_not_more_knots():
+    """A result that misses its knots although its flow was resolved along the guess is solved again
+    on the same knots with the RK4 steps chosen along itself; where those are no more than it had, the
+    grid is refined (the case above)."""
+    from dlcc.optimize.transcription import rk4_substeps
+    from dlcc.refine import ANSWER_MARGIN, refine
+    from dlcc.result import Result
+    from dlcc.verify import record_verification
+
+    problem = pendulum(10)
+    problem.substeps = 1
+    answer = swing_on(problem)
+    needed, _ = rk4_substeps(problem, answer, margin=ANSWER_MARGIN)
+    seen = []
+
+    def run(p, seed, between=False):
+        seen.append((p.m, p.substeps, between))
+        r = Result(1.0, 0.0, None, {}, True, "converged", "done", [], 0.0, {})
+        failing = len(seen) == 1
+        record_verification(r, {"torque_violation": {"percent_of_K1": 0.0, "joint": "pivot", "time_s": 0.1},
+                                "joint_limit_violation": {"max": 0.0, "joint": "pivot", "time_s": 0.0},
+                                "interval_position_drift": 0.15 if failing else 0.0,
+                                "interval_velocity_drift": 0.0})
+        if failing:
+            r.status = "not_verified"
+        return r, answer
+
+    result = refine(problem, answer, run, 400, between=True)
+    assert needed > 1 and seen == [(10, 1, False), (10, needed, False)]
+    assert [h["substeps"] for h in result.refinement] == [1, needed] and result.verified

@@ -1,15 +1,17 @@
-"""RK4 steps per interval follow the arm's fastest mode: a light pendulum gets as many as its
-closed-form rate asks for, and its flow then meets the true one."""
+"""RK4 steps per interval follow the arm's fastest mode and the flow's accuracy: a light pendulum
+gets at least as many as its closed-form rate asks for, a slow one a single step, and either flow
+then meets the true one within the verification's tolerances."""
 
 import numpy as np
 import pytest
 
 from conftest import MODELS, write_task
-from dlcc.optimize.transcription import RK4_RESOLUTION, Shooting, rk4_substeps
+from dlcc.optimize.transcription import GUESS_MARGIN, RK4_RESOLUTION, Shooting, rk4_substeps
 from dlcc.problem import initial_guess, resolve
 from dlcc.robot import load_robot
 from dlcc.solve import solve
 from dlcc.task import parse_task
+from dlcc.verify import DRIFT_RATE_TOLERANCE, DRIFT_TOLERANCE
 
 MASS, LEVER, IYY = 2.0, 0.01, 1e-5  # centre of mass and tip 1 cm above the pivot: a fast unstable mode
 TASK = {"payload_frame": "tip", "time": 1.0, "knots": 10, "joints": {"planned": ["pivot"]},
@@ -40,13 +42,29 @@ def test_substeps_resolve_the_fastest_mode(tmp_path):
     load = MASS + guess.payload
     expected = np.sqrt(9.81 * load * LEVER / (IYY + load * LEVER**2))
     assert rate == pytest.approx(expected, rel=0.02)
-    assert steps == int(np.ceil(rate * problem.h / RK4_RESOLUTION)) > 4
-    # Its flow over one interval, against the same flow with four times the steps.
-    problem.substeps = steps
-    fine = Shooting(problem, 4 * steps)._flow(guess.trajectory, False)[0]
-    resolved = Shooting(problem)._flow(guess.trajectory, False)[0]
-    coarse = Shooting(problem, 4)._flow(guess.trajectory, False)[0]
-    assert np.abs(resolved - fine).max() < 0.05 * np.abs(coarse - fine).max()
+    assert steps >= int(np.ceil(rate * problem.h / RK4_RESOLUTION)) > 4
+    # Its flow against the same flow with eight times the steps: within the tolerances / GUESS_MARGIN
+    # at the chosen steps, and not at four.
+    assert missed(problem, guess.trajectory, steps) <= 1.0 / GUESS_MARGIN < missed(problem, guess.trajectory, 4)
+
+
+def missed(problem, traj, steps):
+    """The flow of ``steps`` RK4 steps per interval against one of eight times as many, summed over
+    the intervals like the verification's drift, in its tolerances."""
+    n = len(problem.robot.vp)
+    d = np.abs(Shooting(problem, steps)._flow(traj, False)[0] - Shooting(problem, 8 * steps)._flow(traj, False)[0])
+    return max(d[:, :n].max(axis=1).sum() / DRIFT_TOLERANCE, d[:, n:].max(axis=1).sum() / DRIFT_RATE_TOLERANCE)
+
+
+def test_a_slow_arm_gets_one_step_per_interval():
+    """The stock pendulum (its mode about 6 1/s) on 40 knots of 25 ms: one RK4 step per interval
+    already meets the true flow a hundred times inside the tolerances."""
+    task = parse_task({**TASK, "knots": 40})
+    problem = resolve(load_robot(MODELS / "pendulum.urdf", task), task)
+    guess = initial_guess(problem)
+    steps, rate = rk4_substeps(problem, guess.trajectory)
+    assert rate * problem.h < RK4_RESOLUTION and steps == 1
+    assert missed(problem, guess.trajectory, 1) <= 1.0 / GUESS_MARGIN
 
 
 def test_a_light_pendulum_verifies(tmp_path):

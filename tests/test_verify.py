@@ -40,15 +40,20 @@ def test_overstated_payload_is_caught(cart):
 
 
 def test_default_transcription_meets_the_paper_task(solved):
-    """RK4 shooting on the feasible paper task: open-loop end within 1 mm and 1 mrad, torque within 0.5% of K1."""
+    """RK4 shooting on the feasible paper task: each interval's flow meets the next knot within a tenth
+    of the verification's tolerances, the open-loop end (errors grow 2e5-fold) within 2 cm, the
+    torque within 0.5% of K1."""
     import json
+
+    from dlcc.verify import DRIFT_RATE_TOLERANCE, DRIFT_TOLERANCE
 
     r = json.loads((solved / "result.json").read_text())
     v = r["verification"]
     assert r["problem"]["transcription"] == "rk4"
-    assert v["max_position_error"] < 1e-3 and v["payload_position_error_m"] < 1e-3
+    assert v["interval_position_drift"] < 0.1 * DRIFT_TOLERANCE
+    assert v["interval_velocity_drift"] < 0.1 * DRIFT_RATE_TOLERANCE
+    assert v["max_position_error"] < 2e-2 and v["payload_position_error_m"] < 2e-2
     assert v["torque_violation"]["percent_of_K1"] < 0.5
-    assert v["interval_position_error"] < 1e-6
 
 
 def test_exit_zero_only_for_a_verified_result(solved):

@@ -356,27 +356,61 @@ class Shooting:
         return self._defects(traj, end) * self.row_scale, C0, C1, Cu0, Cu1, Cm
 
 
-RK4_SUBSTEPS = 4       # RK4 steps per interval at the least
+RK4_SUBSTEPS = 4       # RK4 steps per interval where the lines are rows between the knots: three points inside
 RK4_SUBSTEPS_MAX = 64
 RK4_RESOLUTION = 0.3   # |lambda| * dt per RK4 step at most: the flow's local error ~ (|lambda| dt)^5 / 120
+# The guess's flow error is held this far below the verification's drift tolerances. Along the answer
+# it differs: on the shipped tasks and the study from 0.03 (Kinova on a rail) to 70 times the guess's
+# (puma_dynamics) and, on the Z1, thousands; a result whose flow then misses its knots is solved again
+# with the steps chosen along itself (refine), so the margin is small.
+GUESS_MARGIN = 3.0
 
 
-def rk4_substeps(problem, traj: Trajectory) -> tuple[int, float]:
-    """RK4 steps per interval that resolve the fastest mode of the linearized dynamics along ``traj``
-    (the largest |eigenvalue| of ``[[0, I], [df/dq, df/dqd]]`` at its knots), and that rate [1/s].
+def flow_error(problem, traj: Trajectory, substeps: int) -> tuple[float, float]:
+    """The estimated error of ``substeps`` RK4 steps per interval along ``traj``: the difference from
+    twice the steps (Richardson; the error falls 16-fold), each interval's largest over the joints,
+    summed over the motion like the verification's drift (positions, velocities)."""
+    n = len(problem.robot.vp)
+    coarse, fine = (Shooting(problem, s)._flow(traj, False)[0] for s in (substeps, 2 * substeps))
+    d = np.abs(coarse - fine)
+    return float(d[:, :n].max(axis=1).sum()), float(d[:, n:].max(axis=1).sum())
 
-    A light wrist on a heavy arm has modes far faster than the motion; RK4 steps as long as the
-    PUMA's then leave each interval's flow far from the true one, and no verification passes.
-    """
+
+def fastest_mode(problem, traj: Trajectory) -> float:
+    """The fastest mode's rate [1/s] of the linearized dynamics along ``traj``: the largest
+    |eigenvalue| of ``[[0, I], [df/dq, df/dqd]]`` at its knots."""
     n, K = len(problem.robot.vp), len(traj.tau)
     _, fq, fv, _, _ = problem.dynamics.linearize(traj.Q[:K], traj.V[:K], traj.tau, problem.profile_a[:K],
                                                  traj.mass)
     A = np.zeros((K, 2 * n, 2 * n))
     A[:, :n, n:] = np.eye(n)
     A[:, n:, :n], A[:, n:, n:] = fq, fv
-    rate = float(np.abs(np.linalg.eigvals(A)).max())
-    need = int(np.ceil(rate * problem.h / RK4_RESOLUTION))
-    return int(np.clip(need, RK4_SUBSTEPS, RK4_SUBSTEPS_MAX)), rate
+    return float(np.abs(np.linalg.eigvals(A)).max())
+
+
+def rk4_substeps(problem, traj: Trajectory, margin: float = GUESS_MARGIN,
+                 rate: float | None = None) -> tuple[int, float]:
+    """The least RK4 steps per interval that resolve the fastest mode along ``traj``
+    (:func:`fastest_mode`, RK4_RESOLUTION per step) and whose flow error (:func:`flow_error`), times
+    ``margin``, is within the verification's drift tolerances; and that mode's rate [1/s] (``rate``
+    where it is known).
+
+    A light wrist on a heavy arm has modes far faster than the motion; RK4 steps as long as the
+    PUMA's then leave each interval's flow far from the true one, and no verification passes. A slow
+    arm (the PUMA on 50 knots) needs one step per interval.
+    """
+    from ..verify import DRIFT_RATE_TOLERANCE, DRIFT_TOLERANCE
+
+    rate = fastest_mode(problem, traj) if rate is None else rate
+    steps = int(np.clip(np.ceil(rate * problem.h / RK4_RESOLUTION), 1, RK4_SUBSTEPS_MAX))
+    while steps < RK4_SUBSTEPS_MAX:
+        position, velocity = flow_error(problem, traj, steps)
+        excess = margin * max(position / DRIFT_TOLERANCE, velocity / DRIFT_RATE_TOLERANCE)
+        if excess <= 1.0:
+            break
+        grow = np.ceil(steps * 1.1 * excess**0.25) if np.isfinite(excess) else 2 * steps  # error ~ steps^-4
+        steps = int(min(max(grow, steps + 1), RK4_SUBSTEPS_MAX))
+    return steps, rate
 
 
 def make_transcription(problem):
