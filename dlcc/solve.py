@@ -94,8 +94,8 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
     if task.transcription == "rk4":
         substeps, _ = rk4_substeps(problem, guess.trajectory, rate=rate)
         problem.substeps = substeps
-        say(f"rk4: {substeps} step{'s' * (substeps > 1)} per interval (the flow's error along the initial guess "
-            f"held {GUESS_MARGIN:g} times below the verification's; the fastest mode {rate:.3g} 1/s)")
+        say(f"rk4: {substeps} step{'s' * (substeps > 1)} per interval (they resolve the initial guess's fastest "
+            f"mode, {rate:.3g} 1/s, and its flow to 1/{GUESS_MARGIN:g} of the verification's tolerances)")
 
     initial = initial_table(problem, guess)
     cap = max_knots_for(task, formulation, max_knots) if check else task.knots  # refined only if verified

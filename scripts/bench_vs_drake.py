@@ -26,9 +26,15 @@ the Drake dynamics with dlcc's at random states (to 1e-8) and exits.
 
 Needs the ``bench`` extra (``pip install -e .[bench]``, i.e. drake).
 
+With ``--process`` each side is timed as a whole process instead, as a user runs it: ``dlcc solve``
+(verification included, no figures or page) and a fresh Python process that imports pydrake, builds
+the plant and the collocation of the problem in dlcc's ``result.json`` and solves it. That process
+uses dlcc to read the problem and make the guess; the time it spends so (numpy's import included)
+is reported, and the ratio also without it.
+
 Usage: python scripts/bench_vs_drake.py [--tasks MODEL:TASK ...] [--knots M] [--method qp|ilp]
            [--solver snopt|ipopt] [--warm-start-from-dlcc] [--resimulate] [--selfcheck]
-           [--study puma|ur5 --count N --seed S]
+           [--study puma|ur5 --count N --seed S] [--process]
 """
 
 import argparse
@@ -37,12 +43,14 @@ import inspect
 import json
 import re
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+_IMPORTS = time.perf_counter()
 import numpy as np
 
 import dlcc
@@ -52,6 +60,7 @@ from dlcc.result import Result
 from dlcc.robot import load_robot, render_urdf
 from dlcc.task import load_task, parse_task
 from dlcc.verify import verify
+DLCC_IMPORT_S = time.perf_counter() - _IMPORTS  # numpy's import included, which Drake needs too
 
 from pydrake.autodiffutils import AutoDiffXd
 from pydrake.multibody.parsing import Parser
@@ -480,6 +489,61 @@ def bench(name, model, task, args) -> dict:
     return row
 
 
+def drake_process(path: str, args) -> int:
+    """The Drake side of ``--process``: the problem of a dlcc ``result.json`` solved from dlcc's quintic
+    guess; prints one JSON line, with the time this process spent importing and running dlcc."""
+    start = time.perf_counter()
+    desc = json.loads(Path(path).read_text())["problem"]
+    problem = dlcc_problem(desc)
+    dlcc_s = time.perf_counter() - start
+    col = Collocation(desc, problem, DrakeRobot(desc))
+    start = time.perf_counter()
+    x0 = guess(col, problem, None, False)
+    dlcc_s += time.perf_counter() - start
+    out = col.solve(args.solver, x0, dict(args.solver_option))
+    result = out.pop("result")
+    print(json.dumps({**out, "payload": col.knots(result)[-1], "dlcc_share_s": DLCC_IMPORT_S + dlcc_s}))
+    return 0
+
+
+def bench_process(name, model, task, args) -> dict:
+    """One task, each side as a user runs it, in a fresh process timed from outside: ``dlcc solve``
+    (its verification included, no figures or page), then a Drake process on the problem of its
+    ``result.json`` (:func:`drake_process`)."""
+    here = Path(sys.executable).parent / "dlcc"
+    solve = [str(here)] if here.exists() else [sys.executable, "-m", "dlcc.cli"]
+    extra = ["--knots", str(args.knots)] if args.knots is not None else []
+    extra += ["--method", args.method] if args.method is not None else []
+    with tempfile.TemporaryDirectory() as folder:
+        out = Path(folder) / "out"
+        start = time.perf_counter()
+        ran = subprocess.run(solve + ["solve", str(model), str(task), "--out", str(out), "--no-plots",
+                                      "--no-html"] + extra, capture_output=True, text=True)
+        dlcc_s = time.perf_counter() - start
+        if not (out / "result.json").exists():
+            return {"task": name, "dlcc": {"exit": ran.returncode, "error": ran.stderr.strip()[-500:]}}
+        r = json.loads((out / "result.json").read_text())
+        options = [a for k, v in args.solver_option for a in ("--solver-option", k, str(v))]
+        start = time.perf_counter()
+        other = subprocess.run([sys.executable, __file__, "--drake-process", str(out / "result.json"),
+                                "--solver", args.solver] + options, capture_output=True, text=True)
+        drake_s = time.perf_counter() - start
+    if other.returncode != 0:
+        return {"task": name, "drake": {"exit": other.returncode, "error": other.stderr.strip()[-500:]}}
+    drake = json.loads(other.stdout.strip().splitlines()[-1])
+    drake.pop("options", None)
+    row = {"task": name, "knots": r["problem"]["knots"],
+           "dlcc": {"exit": ran.returncode, "status": r["status"], "payload": r["payload_kg"],
+                    "iterations": len(r["iterations"]), "verified": r["verified"], "process_s": dlcc_s,
+                    "solve_s": r["wall_time_s"]},
+           "drake": {**drake, "process_s": drake_s},
+           "process_ratio": drake_s / dlcc_s,
+           "process_ratio_without_dlcc_share": (drake_s - drake["dlcc_share_s"]) / dlcc_s}
+    if r["payload_kg"] > 0:
+        row["payload_rel_diff"] = (drake["payload"] - r["payload_kg"]) / r["payload_kg"]
+    return row
+
+
 def study(robot: str, count: int, seed: int):
     """Tasks of scripts/convergence_study.py's ``study_tasks`` as (name, model, Task)."""
     path = ROOT / "scripts" / "convergence_study.py"
@@ -518,6 +582,9 @@ def main(argv=None):
     ap.add_argument("--resimulate", action="store_true", help="dlcc's full verification of Drake's answer")
     ap.add_argument("--selfcheck", action="store_true", help="check Drake's dynamics against dlcc's and exit")
     ap.add_argument("--study", choices=["puma", "ur5"], help="tasks from scripts/convergence_study.py")
+    ap.add_argument("--process", action="store_true",
+                    help="time each side as a whole process (dlcc solve; a Drake process on its result.json)")
+    ap.add_argument("--drake-process", metavar="RESULT_JSON", help=argparse.SUPPRESS)
     ap.add_argument("--count", type=int, default=4)
     ap.add_argument("--seed", type=int, default=1)
     args = ap.parse_args(argv)
@@ -525,8 +592,12 @@ def main(argv=None):
     if args.method and "method" not in inspect.signature(dlcc.solve).parameters:
         sys.exit(f"this dlcc.solve takes no method= keyword; run without --method {args.method}")
 
+    if args.drake_process:
+        return drake_process(args.drake_process, args)
     if args.study:
         tasks = study(args.study, args.count, args.seed)
+        if args.process:  # the study's tasks as their files (tasks/study/)
+            tasks = [(name, model, ROOT / "tasks" / "study" / f"{name}.yaml") for name, model, _ in tasks]
     else:
         pairs = [t.split(":", 1) for t in args.tasks] if args.tasks else DEFAULT_TASKS
         tasks = [(Path(t).stem, repo_path(m), repo_path(t)) for m, t in pairs]
@@ -544,7 +615,7 @@ def main(argv=None):
 
     rows = []
     for name, model, task in tasks:
-        rows.append(bench(name, model, task, args))
+        rows.append((bench_process if args.process else bench)(name, model, task, args))
         print(json.dumps(rows[-1]), flush=True)
     print(json.dumps({"summary": summary(rows, args)}), flush=True)
     return 0
@@ -557,6 +628,14 @@ def summary(rows: list[dict], args) -> dict:
         return statistics.median(values) if values else None
 
     diffs = [r.get("payload_rel_diff") for r in rows]
+    if args.process:
+        return {"tasks": len(rows), "solver": args.solver, "mode": "whole processes",
+                "median_payload_rel_diff": median(diffs),
+                "median_dlcc_process_s": median([r.get("dlcc", {}).get("process_s") for r in rows]),
+                "median_drake_process_s": median([r.get("drake", {}).get("process_s") for r in rows]),
+                "median_process_ratio": median([r.get("process_ratio") for r in rows]),
+                "median_process_ratio_without_dlcc_share": median(
+                    [r.get("process_ratio_without_dlcc_share") for r in rows])}
     return {"tasks": len(rows), "solver": args.solver, "method": args.method or "default",
             "median_payload_rel_diff": median(diffs),
             "median_abs_payload_rel_diff": median([abs(d) for d in diffs if d is not None]),
