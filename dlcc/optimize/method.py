@@ -46,6 +46,11 @@ INFEASIBLE_GROWTH = 4.0   # the trust region's growth after an infeasible subpro
 STALL_WINDOW = 10  # iterations over which the merit must improve by eps3 (eq 49)
 DEFECT_WEIGHT_MAX = 1e5
 PRICING_DEFECT = 100.0  # the largest defect, in tolerances, from which the multipliers price the rows
+# Second-order corrections of one step, each from the last: at most SOC_MAX, a further one while the
+# step is still poor (ratio < POOR), the last at least halved the defects' cost (SOC_CONTRACTION), and
+# a correction is one solve (only the defect rows' right-hand side changes, Method._rhs_only).
+SOC_MAX = 3
+SOC_CONTRACTION = 0.5
 RESTORATION_STEPS = 5      # Newton steps onto the dynamics for a last iterate that misses them
 RESTORATION_RADIUS = 1e-2  # the largest trust radius of a restoration step
 RELAX_WEIGHT = 1.0  # merit per K1 of torque-bound widening when diagnosing: cheap beside defects
@@ -373,6 +378,11 @@ class Method(ABC):
     def judged(self, ratio: float, accepted: bool, at_boundary: bool) -> None:
         """What a method learns from the ratio of a judged step (a damping to adapt); none by default."""
 
+    def stationary(self, solution: LPSolution, predicted: float, at_boundary: bool) -> bool:
+        """Whether a step shows the iterate first-order stationary: its model promises less than eps3
+        anywhere. Never for the paper's LP, whose steps go to the trust region's edge."""
+        return False
+
 
     # -- one iteration ---------------------------------------------------------------------
 
@@ -388,22 +398,43 @@ class Method(ABC):
         total variation's rows price the new torques' variation itself, not its change)."""
         return phi - (solution.objective - traj.mass + self.torque_rate_cost(traj.tau))
 
-    def corrected(self, traj, lin, bounds, radius, step: Step, phi: float, predicted: float) -> Step:
+    def corrected(self, traj, lin, bounds, radius, step: Step, phi: float, predicted: float,
+                  subproblem=None) -> Step:
         """Second-order correction: when a step disappoints, the same subproblem with the defects
-        the step really leaves (minus their linear part) pulls it back onto the dynamics."""
-        if phi - step.merit >= GOOD * predicted:
-            return step
-        soc_lin = (step.defects - linear_defects(self.layout, lin, step.x),) + tuple(lin[1:])
-        if self.ends.free:  # the pose and holding rows are nonlinear too: correct them alike
-            bounds = self.ends.corrected_bounds(bounds, step.candidate, step.x, self.layout)
-        if self.prescribed:  # the prescribed joints' lines curve too
-            bounds = replace(bounds, prescribed=self.prescribed.corrected(bounds.prescribed, self.layout,
-                                                                          step.x, step.candidate))
-        if self.tipover:  # and the ZMP's rows
-            bounds = replace(bounds, tipover=self.tipover.corrected(bounds.tipover, self.layout, step.x,
-                                                                    step.candidate))
-        program, expand = self.subproblem(traj, soc_lin, bounds, radius)
-        best = step
+        the step really leaves (minus their linear part) pulls it back onto the dynamics; repeated
+        from each better correction while the step stays poor and the corrections converge, up to
+        SOC_MAX times where a correction is one solve. ``subproblem``: the step's (program, expand),
+        reused where only the defect rows change."""
+        best, spent = step, step.solution.solve_time
+        cheap = subproblem is not None and self._rhs_only(subproblem[0])
+        for k in range(SOC_MAX if cheap else 1):
+            if phi - best.merit >= (GOOD if k == 0 else POOR) * predicted:
+                break
+            better, time_s = self._correction(traj, lin, bounds, radius, best, phi, predicted, subproblem)
+            spent += time_s
+            if better is best:
+                break
+            converging = self.defect_cost(better.defects) <= SOC_CONTRACTION * self.defect_cost(best.defects)
+            best = better
+            if not converging:
+                break
+        best.solution.solve_time = spent  # the iteration's LP time covers every solve
+        return best
+
+    def _correction(self, traj, lin, bounds, radius, step: Step, phi: float, predicted: float,
+                    subproblem=None):
+        """One second-order correction of ``step`` (the step itself where none is better) and the time
+        its solves took."""
+        soc_defects = step.defects - linear_defects(self.layout, lin, step.x)
+        if subproblem is not None and self._rhs_only(subproblem[0]):
+            program, expand = subproblem
+            b = program.b.copy()
+            b[program.defect_rows] = -np.ravel(soc_defects)  # eq 14's right-hand side (build_lp)
+            program = replace(program, b=b)
+        else:
+            program, expand = self._corrected_subproblem(traj, (soc_defects,) + tuple(lin[1:]), bounds,
+                                                         radius, step)
+        best, spent = step, 0.0
         for anchored in (False, True):
             if anchored:
                 # The correction is a second-order step only if it stays within O(|x|^2) of x; where
@@ -415,13 +446,30 @@ class Method(ABC):
                     break
                 program = self._anchored(program, step.x, radius)
             soc = expand(self.solve(program))
-            step.solution.solve_time += soc.solve_time  # the iteration's LP time covers every solve
+            spent += soc.solve_time
             if soc.ok:
                 other = self.trial(traj, soc)
                 if np.isfinite(other.merit) and other.merit < best.merit:
                     best = other
-        best.solution.solve_time = step.solution.solve_time
-        return best
+        return best, spent
+
+    def _rhs_only(self, program) -> bool:
+        """Whether a correction of ``program`` changes only its defect rows' right-hand side: no free
+        end, bounded prescribed joint or ZMP, whose rows curve too."""
+        return program.defect_rows is not None and not (self.ends.free or self.prescribed or self.tipover)
+
+    def _corrected_subproblem(self, traj, soc_lin, bounds, radius, step: Step):
+        """A correction's subproblem built anew: the defects, and the rows that curve too (free ends'
+        pose and holding rows, the prescribed joints' lines, the ZMP's), as ``step`` leaves them."""
+        if self.ends.free:
+            bounds = self.ends.corrected_bounds(bounds, step.candidate, step.x, self.layout)
+        if self.prescribed:
+            bounds = replace(bounds, prescribed=self.prescribed.corrected(bounds.prescribed, self.layout,
+                                                                          step.x, step.candidate))
+        if self.tipover:
+            bounds = replace(bounds, tipover=self.tipover.corrected(bounds.tipover, self.layout, step.x,
+                                                                    step.candidate))
+        return self.subproblem(traj, soc_lin, bounds, radius)
 
     def _anchored(self, program, x: np.ndarray, radius: float):
         """``program`` with the price ``1/2 |(z - x)/(s r)|^2`` on the step variables (s the scales)."""
@@ -501,7 +549,8 @@ class Method(ABC):
             if self.price_by_multipliers(program, sol, traj, lin[0]):
                 phi = self.merit(traj, lin[0])
             predicted = self.predicted(phi, traj, sol)
-            step = self.corrected(traj, lin, bounds, radius, self.trial(traj, sol), phi, predicted)
+            step = self.corrected(traj, lin, bounds, radius, self.trial(traj, sol), phi, predicted,
+                                  (program, expand))
             dm = float(step.x[self.layout.mass])
             ratio = _ratio(phi - step.merit, predicted, phi)
             accepted = ratio > ACCEPT
@@ -522,6 +571,9 @@ class Method(ABC):
                 if feasible and (best is None or traj.mass >= best.mass):
                     best = traj
                 reason = self.converged(traj, feasible, change, dm, at_boundary)
+                if not reason and feasible and self.stationary(sol, predicted, at_boundary):
+                    reason = (f"stationary: a step inside the trust region whose model promises less than "
+                              f"{tol.eps3:g} kg, and the dynamics are met")
                 if reason:
                     out.converged, out.reason = True, reason
                     break

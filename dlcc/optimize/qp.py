@@ -139,6 +139,16 @@ class RegularizedQP(Method):
         elif ratio > 0.75 and not at_boundary:
             self.damping = max(self.damping * DAMPING_DOWN, lo)
 
+    def stationary(self, solution, predicted: float, at_boundary: bool) -> bool:
+        """An interior step, its damping at most the start's, that promises less than eps3 with the
+        proximal term's price added back (the term vanishes at a fixed point): the step's model has its
+        optimum inside the trust region, and it improves the merit by less than eps3."""
+        if at_boundary or self.damping > 1.0 or self.relax:
+            return False
+        x = solution.x[: self.layout.size]
+        proximal = 0.5 * self.damping * float(x @ (self.proximal @ x))
+        return predicted + proximal <= self.task.tolerances.eps3
+
     def subproblem(self, traj: Trajectory, lin, bounds: StepBounds, radius: float):
         lp = build_lp(self.layout, traj, lin, bounds, radius)
         grad, H = torque_rate_terms(traj.tau, self.K1, self.torque_rate_weight, self.layout.tau,
