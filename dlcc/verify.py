@@ -32,6 +32,9 @@ LIMIT_TOLERANCE = 1e-4     # m or rad past a joint limit (0.1 mm, 0.006 degrees)
 DRIFT_TOLERANCE = 1e-3       # m or rad: the intervals' misses of the next knot, summed over the motion
 DRIFT_RATE_TOLERANCE = 1e-2  # m/s or rad/s, the same for the velocities
 UNSTABLE_GROWTH = 1e3        # open-loop error growth over the motion beyond which the arm is called unstable
+# m or rad: an open-loop run that leaves the returned motion by more at a knot is not followed further
+# (TIAGo's, whose errors grow 1e75-fold, took 2e5 evaluations and 27 s to end 1100 rad off)
+OPEN_LOOP_DEPARTURE = 1.0
 SLIP_TOLERANCE = 1e-6        # m/s: a wheel's contact point sliding across or along its heading
 ZMP_TOLERANCE = 1e-3         # m: how far the ZMP may come closer to the support polygon's edge than the margin
 
@@ -183,33 +186,41 @@ def resimulate(result: Result, problem: Problem) -> dict:
     t = problem.t
     X = _planned_state(result, problem)
     # Open loop, interval by interval: the torques' slope (or, for Euler, the torques) jump at the
-    # knots, and one run across them costs the integrator eight times the evaluations.
-    y, evaluations = np.zeros(2 * n), 0
-    for span in zip(t[:-1], t[1:]):
+    # knots, and one run across them costs the integrator eight times the evaluations. It stops at a
+    # knot where it has left the returned motion by more than OPEN_LOOP_DEPARTURE.
+    y, evaluations, stop = np.zeros(2 * n), 0, len(t) - 1
+    for j, span in enumerate(zip(t[:-1], t[1:]), start=1):
         sol = solve_ivp(rhs, span, y, method="DOP853", rtol=RTOL, atol=ATOL)
         y, evaluations = sol.y[:, -1], evaluations + sol.nfev
+        if j < stop and np.abs(y[:n] - X[j, :n]).max() > OPEN_LOOP_DEPARTURE:
+            stop = j
+            break
     local, times, states = _from_the_knots(result, problem, rhs, X)
     rates = rhs.many(times, states)
     q_p = states[:, :n] + _start(result, problem)
     sampled = motion.sampled(times, q_p, states[:, n:], rates[:, n:])
     flown = _bounds_check(problem, mass, times, q_p, *sampled)
-    qr = motion.prescribed(t[-1])[0]
+    qr = motion.prescribed(t[stop])[0]
     q_end = motion.configuration(y[:n], qr)
-    dq = pin.difference(robot.model, problem.q_goal, q_end)[robot.vp]
-    ee = payload_position(robot, q_end) - payload_position(robot, problem.q_goal)
+    at_goal = stop == len(t) - 1
+    target = problem.q_goal if at_goal else motion.configuration(X[stop, :n], qr)  # the goal, or the knot left
+    dq = pin.difference(robot.model, target, q_end)[robot.vp]
+    dv = y[n:] if at_goal else y[n:] - X[stop, n:]
+    ee = payload_position(robot, q_end) - payload_position(robot, target)
     growth = _open_loop_growth(result, problem)
     if robot.drive is not None:
         flown.update(_rolling_check(problem, times, *sampled[:2]))
     if problem.support is not None:
         flown.update(_tipover_check(problem, mass, times, *sampled))
     return {
-        "integrator": f"DOP853 rtol={RTOL:g} atol={ATOL:g}; open loop, and every interval at once from "
-                      "its knot",
+        "integrator": f"DOP853 rtol={RTOL:g} atol={ATOL:g}; open loop (until it leaves the returned motion "
+                      f"by {OPEN_LOOP_DEPARTURE:g} m or rad at a knot), and every interval at once from its knot",
         "function_evaluations": int(evaluations),
+        "open_loop_stopped_at_s": None if at_goal else float(t[stop]),
         "final_position_error": dict(zip(robot.planned, dq.tolist())),
-        "final_velocity_error": dict(zip(robot.planned, y[n:].tolist())),
+        "final_velocity_error": dict(zip(robot.planned, dv.tolist())),
         "max_position_error": float(np.abs(dq).max()),
-        "max_velocity_error": float(np.abs(y[n:]).max()),
+        "max_velocity_error": float(np.abs(dv).max()),
         "payload_position_error_m": float(np.linalg.norm(ee)),
         "interval_position_error": float(np.abs(local[:, :n]).max()),
         "interval_velocity_error": float(np.abs(local[:, n:]).max()),
@@ -416,9 +427,12 @@ def summary(v: dict) -> str:
     growth = (f"errors grow up to x{v['open_loop_growth']:.3g} over the motion"
               + (": the arm is open-loop unstable, so this end error is not a check; the per-interval "
                  "error below is" if unstable else ""))
-    return (f"verification: open-loop re-simulation ends {v['max_position_error']:.2e} m or rad and "
-            f"{v['max_velocity_error']:.2e} m/s or rad/s from the goal, the payload frame "
-            f"{v['payload_position_error_m'] * 1e3:.3f} mm ({growth})\n"
+    stopped = v.get("open_loop_stopped_at_s")
+    open_loop = (f"leaves the returned motion by {v['max_position_error']:.3g} m or rad at the knot at "
+                 f"t = {stopped:.3f} s and is not followed further" if stopped is not None else
+                 f"ends {v['max_position_error']:.2e} m or rad and {v['max_velocity_error']:.2e} m/s or rad/s "
+                 f"from the goal, the payload frame {v['payload_position_error_m'] * 1e3:.3f} mm")
+    return (f"verification: open-loop re-simulation {open_loop} ({growth})\n"
             f"verification: per interval, the re-simulation departs from the returned knots by "
             f"{v['interval_position_error']:.2e} (positions) and {v['interval_velocity_error']:.2e} (velocities)\n"
             f"verification: along the motion the torques produce, {torque}; {limits}\n"

@@ -110,3 +110,27 @@ def test_a_continuous_joint_turning_past_pi_verifies(tmp_path):
     assert r.trajectory["q_pivot"][0] == pytest.approx(2.6) and r.trajectory["q_pivot"][-1] == pytest.approx(3.7)
     assert r.verified and r.status == "converged", r.failed_checks
     assert r.verification["interval_position_drift"] < 1e-3
+
+
+def test_an_open_loop_run_that_leaves_the_motion_is_not_followed_further(tmp_path):
+    """The pendulum's swing from upright (0) to 1.2 rad with its torques zeroed: at rest upright and
+    unforced, the pendulum stays there, so the open loop leaves the returned motion by the returned
+    angle itself; it stops at the first knot beyond OPEN_LOOP_DEPARTURE, and the per-interval check,
+    which is the verdict, still fails."""
+    import numpy as np
+
+    from dlcc.verify import OPEN_LOOP_DEPARTURE, failed_checks
+
+    task = {"payload_frame": "tip", "time": 1.0, "knots": 20, "joints": {"planned": ["pivot"]},
+            "start": {"joints": {"pivot": 0.0}}, "goal": {"joints": {"pivot": 1.2}}}
+    result = solve(MODELS / "pendulum.urdf", write_task(tmp_path, task), log=None)
+    assert result.verified
+    unforced = copy.deepcopy(result)
+    unforced.trajectory["tau_pivot"] = [0.0] * len(result.trajectory["tau_pivot"])
+    v = verify(unforced)
+    angle, t = np.asarray(result.trajectory["q_pivot"]), np.asarray(result.trajectory["time"])
+    first = int(np.argmax(np.abs(angle) > OPEN_LOOP_DEPARTURE))
+    assert v["open_loop_stopped_at_s"] == pytest.approx(t[first])
+    assert v["max_position_error"] == pytest.approx(abs(angle[first]), rel=1e-6)
+    assert any(c.startswith("dynamics:") for c in failed_checks(v))
+    assert result.verification["open_loop_stopped_at_s"] is None
