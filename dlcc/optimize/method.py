@@ -51,6 +51,7 @@ PRICING_DEFECT = 100.0  # the largest defect, in tolerances, from which the mult
 # a correction is one solve (only the defect rows' right-hand side changes, Method._rhs_only).
 SOC_MAX = 3
 SOC_CONTRACTION = 0.5
+SETTLE_AGAIN = 0.1  # at the capacity, Newton steps again after a failure once the misses fall this far
 RESTORATION_STEPS = 5      # Newton steps onto the dynamics for a last iterate that misses them
 RESTORATION_RADIUS = 1e-2  # the largest trust radius of a restoration step
 RELAX_WEIGHT = 1.0  # merit per K1 of torque-bound widening when diagnosing: cheap beside defects
@@ -495,6 +496,7 @@ class Method(ABC):
         history = []  # merit after each iteration
         out = Outcome(traj, False, "iteration cap reached")
         best = traj if self.feasible(traj, lin[0]) else None
+        unsettled = np.inf  # how far the last iterate that failed to settle at the capacity missed
         if log:
             print(HEADER, file=log, flush=True)
 
@@ -580,12 +582,15 @@ class Method(ABC):
                 t2 = time.perf_counter()
                 lin = self.transcription.linearize(traj)
                 t_lin = time.perf_counter() - t2
-                if not feasible and not self.relax and traj.mass >= self.capacity - 1e-9:
+                missed = max(np.abs(lin[0]).max(), float(np.abs(self.end_error(traj)).max()))
+                if (not feasible and not self.relax and traj.mass >= self.capacity - 1e-9
+                        and missed <= SETTLE_AGAIN * unsettled):
                     settled = self.settled(traj, lin, radius, record)
                     if settled is not None:
                         traj = best = settled
                         out.converged, out.reason = True, AT_CAPACITY
                         break
+                    unsettled = missed  # tried again only once the iterate is ten times nearer
             elif predicted <= 1e-3 * tol.eps3 and self.feasible(traj, lin[0]):
                 out.converged = True
                 out.reason = (f"stationary: no step within the trust region improves the payload by more "
