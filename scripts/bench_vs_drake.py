@@ -51,7 +51,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 _IMPORTS = time.perf_counter()
-import numpy as np
+import numpy as np  # noqa: I001 (timed: the imports dlcc needs, up to DLCC_IMPORT_S)
 
 import dlcc
 from dlcc.kinematics import joint_values, set_joint
@@ -518,7 +518,7 @@ def bench_process(name, model, task, args) -> dict:
         out = Path(folder) / "out"
         start = time.perf_counter()
         ran = subprocess.run(solve + ["solve", str(model), str(task), "--out", str(out), "--no-plots",
-                                      "--no-html"] + extra, capture_output=True, text=True)
+                                      "--no-html"] + extra, capture_output=True, text=True, check=False)
         dlcc_s = time.perf_counter() - start
         if not (out / "result.json").exists():
             return {"task": name, "dlcc": {"exit": ran.returncode, "error": ran.stderr.strip()[-500:]}}
@@ -526,7 +526,7 @@ def bench_process(name, model, task, args) -> dict:
         options = [a for k, v in args.solver_option for a in ("--solver-option", k, str(v))]
         start = time.perf_counter()
         other = subprocess.run([sys.executable, __file__, "--drake-process", str(out / "result.json"),
-                                "--solver", args.solver] + options, capture_output=True, text=True)
+                                "--solver", args.solver] + options, capture_output=True, text=True, check=False)
         drake_s = time.perf_counter() - start
     if other.returncode != 0:
         return {"task": name, "drake": {"exit": other.returncode, "error": other.stderr.strip()[-500:]}}

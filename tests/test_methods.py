@@ -249,6 +249,8 @@ def test_corrections_repeat_while_they_converge(monkeypatch):
     """The first step of tasks/puma_dynamics.yaml leaves second-order defects that one correction
     does not remove. Corrected again from each correction, the defects' cost falls at least twofold
     per correction and the step's merit is lower than after one."""
+    from itertools import pairwise
+
     from dlcc.optimize import method as methods
 
     task = load_task(TASKS / "puma_dynamics.yaml")
@@ -276,7 +278,7 @@ def test_corrections_repeat_while_they_converge(monkeypatch):
         costs.clear()
         steps[most] = method.corrected(traj, lin, bounds, radius, step, phi, predicted, (program, expand))
     converging = costs[:-1]  # each correction but the last halved the cost, or there were no more
-    assert len(costs) > 1 and all(b <= methods.SOC_CONTRACTION * a for a, b in zip(converging, converging[1:]))
+    assert len(costs) > 1 and all(b <= methods.SOC_CONTRACTION * a for a, b in pairwise(converging))
     assert steps[methods.SOC_MAX].merit < steps[1].merit
 
 

@@ -111,6 +111,8 @@ def test_cartesian_line_guess_follows_the_line(tmp_path, feasible_task):
 def test_after_newton_steps_fail_at_the_capacity_they_wait_until_the_iterate_is_ten_times_nearer(monkeypatch):
     """With the Newton steps made to fail, the paper's task stays at the capacity off the dynamics;
     each later attempt comes only once the iterate misses the dynamics and the goal ten times less."""
+    from itertools import pairwise
+
     from dlcc import solve
     from dlcc.optimize import method as methods
 
@@ -118,9 +120,8 @@ def test_after_newton_steps_fail_at_the_capacity_they_wait_until_the_iterate_is_
 
     def failing(self, traj, lin, radius, record):
         misses.append(max(np.abs(lin[0]).max(), float(np.abs(self.end_error(traj)).max())))
-        return None
 
     monkeypatch.setattr(methods.Method, "settled", failing)
     solve(str(PUMA), TASKS / "puma_shoulder_origin.yaml", log=None, check=False)
     assert len(misses) >= 1
-    assert all(b <= methods.SETTLE_AGAIN * a for a, b in zip(misses, misses[1:]))
+    assert all(b <= methods.SETTLE_AGAIN * a for a, b in pairwise(misses))
