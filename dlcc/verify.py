@@ -208,6 +208,7 @@ def resimulate(result: Result, problem: Problem) -> dict:
     dv = y[n:] if at_goal else y[n:] - X[stop, n:]
     ee = payload_position(robot, q_end) - payload_position(robot, target)
     growth = _open_loop_growth(result, problem)
+    drift = interval_drift(local, n)
     if robot.drive is not None:
         flown.update(_rolling_check(problem, times, *sampled[:2]))
     if problem.support is not None:
@@ -224,13 +225,20 @@ def resimulate(result: Result, problem: Problem) -> dict:
         "payload_position_error_m": float(np.linalg.norm(ee)),
         "interval_position_error": float(np.abs(local[:, :n]).max()),
         "interval_velocity_error": float(np.abs(local[:, n:]).max()),
-        "interval_position_drift": float(np.abs(local[:, :n]).max(axis=1).sum()),
-        "interval_velocity_drift": float(np.abs(local[:, n:]).max(axis=1).sum()),
+        "interval_position_drift": drift[0],
+        "interval_velocity_drift": drift[1],
         "open_loop_rate_per_s": growth,
         "open_loop_growth": float(np.exp(growth * problem.task.time)),
         "samples_per_interval": SAMPLES,
         **flown,
     }
+
+
+def interval_drift(misses: np.ndarray, n: int) -> tuple[float, float]:
+    """The intervals' misses of the next knot (m, 2n) summed over the motion, each interval's largest
+    over the joints: (positions, velocities), the figures DRIFT_TOLERANCE and DRIFT_RATE_TOLERANCE bound."""
+    misses = np.abs(misses)
+    return float(misses[:, :n].max(axis=1).sum()), float(misses[:, n:].max(axis=1).sum())
 
 
 def _from_the_knots(result: Result, problem: Problem, rhs: _Rates, X: np.ndarray):

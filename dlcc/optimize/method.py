@@ -407,11 +407,11 @@ class Method(ABC):
         SOC_MAX times where a correction is one solve. ``subproblem``: the step's (program, expand),
         reused where only the defect rows change."""
         best, spent = step, step.solution.solve_time
-        cheap = subproblem is not None and self._rhs_only(subproblem[0])
-        for k in range(SOC_MAX if cheap else 1):
+        reused = subproblem if subproblem is not None and self._rhs_only(subproblem[0]) else None
+        for k in range(SOC_MAX if reused else 1):
             if phi - best.merit >= (GOOD if k == 0 else POOR) * predicted:
                 break
-            better, time_s = self._correction(traj, lin, bounds, radius, best, phi, predicted, subproblem)
+            better, time_s = self._correction(traj, lin, bounds, radius, best, phi, predicted, reused)
             spent += time_s
             if better is best:
                 break
@@ -423,12 +423,13 @@ class Method(ABC):
         return best
 
     def _correction(self, traj, lin, bounds, radius, step: Step, phi: float, predicted: float,
-                    subproblem=None):
+                    reused=None):
         """One second-order correction of ``step`` (the step itself where none is better) and the time
-        its solves took."""
+        its solves took. ``reused``: the step's (program, expand) where only the defect rows change
+        (:meth:`_rhs_only`); else the subproblem is built anew."""
         soc_defects = step.defects - linear_defects(self.layout, lin, step.x)
-        if subproblem is not None and self._rhs_only(subproblem[0]):
-            program, expand = subproblem
+        if reused is not None:
+            program, expand = reused
             b = program.b.copy()
             b[program.defect_rows] = -np.ravel(soc_defects)  # eq 14's right-hand side (build_lp)
             program = replace(program, b=b)
@@ -582,15 +583,15 @@ class Method(ABC):
                 t2 = time.perf_counter()
                 lin = self.transcription.linearize(traj)
                 t_lin = time.perf_counter() - t2
-                missed = max(np.abs(lin[0]).max(), float(np.abs(self.end_error(traj)).max()))
-                if (not feasible and not self.relax and traj.mass >= self.capacity - 1e-9
-                        and missed <= SETTLE_AGAIN * unsettled):
-                    settled = self.settled(traj, lin, radius, record)
-                    if settled is not None:
-                        traj = best = settled
-                        out.converged, out.reason = True, AT_CAPACITY
-                        break
-                    unsettled = missed  # tried again only once the iterate is ten times nearer
+                if not feasible and not self.relax and self.at_capacity(traj):
+                    missed = max(np.abs(lin[0]).max(), float(np.abs(self.end_error(traj)).max()))
+                    if missed <= SETTLE_AGAIN * unsettled:  # after a failure, only ten times nearer
+                        settled = self.settled(traj, lin, radius, record)
+                        if settled is not None:
+                            traj = best = settled
+                            out.converged, out.reason = True, AT_CAPACITY
+                            break
+                        unsettled = missed
             elif predicted <= 1e-3 * tol.eps3 and self.feasible(traj, lin[0]):
                 out.converged = True
                 out.reason = (f"stationary: no step within the trust region improves the payload by more "
@@ -649,7 +650,7 @@ class Method(ABC):
         torques' smoothness for new defects. Each step is recorded, as rejected if they do not."""
         steps = []
         restored = self.restored(traj, lin, radius, lambda step, r: steps.append((step, r)))
-        settled = restored is not None and restored.mass >= self.capacity - 1e-9
+        settled = restored is not None and self.at_capacity(restored)
         for step, r in steps:
             end = float(np.abs(self.end_error(step.candidate)).max())
             record(IterationRecord(0, step.candidate.mass, end, float(np.abs(step.defects).max()),
@@ -688,12 +689,16 @@ class Method(ABC):
             traj, lin = step.candidate, self.transcription.linearize(step.candidate)
         return None
 
+    def at_capacity(self, traj: Trajectory) -> bool:
+        """Whether ``traj`` carries the static capacity (the final constraint of section 4)."""
+        return traj.mass >= self.capacity - 1e-9
+
     def converged(self, traj: Trajectory, feasible: bool, change: float, dm: float, at_boundary: bool) -> str:
         """Why an accepted iterate ends the iteration, or '' to go on."""
         tol = self.task.tolerances
         if feasible and change <= tol.eps2 and abs(dm) <= tol.eps3 and not at_boundary:   # eq 47-49
             return "eq 47-49 hold and the dynamics are met"
-        if feasible and not self.relax and traj.mass >= self.capacity - 1e-9:
+        if feasible and not self.relax and self.at_capacity(traj):
             return AT_CAPACITY
         return ""
 

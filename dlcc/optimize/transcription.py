@@ -368,12 +368,12 @@ GUESS_MARGIN = 3.0
 
 def flow_error(problem, traj: Trajectory, substeps: int) -> tuple[float, float]:
     """The estimated error of ``substeps`` RK4 steps per interval along ``traj``: the difference from
-    twice the steps (Richardson; the error falls 16-fold), each interval's largest over the joints,
-    summed over the motion like the verification's drift (positions, velocities)."""
-    n = len(problem.robot.vp)
+    twice the steps (Richardson; the error falls 16-fold), summed as the verification's drift
+    (:func:`dlcc.verify.interval_drift`: positions, velocities)."""
+    from ..verify import interval_drift
+
     coarse, fine = (Shooting(problem, s)._flow(traj, False)[0] for s in (substeps, 2 * substeps))
-    d = np.abs(coarse - fine)
-    return float(d[:, :n].max(axis=1).sum()), float(d[:, n:].max(axis=1).sum())
+    return interval_drift(coarse - fine, len(problem.robot.vp))
 
 
 def fastest_mode(problem, traj: Trajectory) -> float:
