@@ -9,7 +9,7 @@ import pinocchio as pin
 
 from .kinematics import joint_values
 from .optimize import make_method
-from .optimize.diagnosis import describe_shortfall, shortfall, static_infeasibility, torque_needed
+from .optimize.diagnosis import describe_shortfall, least_widening, shortfall, static_infeasibility
 from .optimize.method import record_dict
 from .optimize.transcription import GUESS_MARGIN, fastest_mode, rk4_substeps
 from .problem import Problem, choose_ends, initial_guess, resolve
@@ -172,11 +172,16 @@ def _result(problem, optimizer, outcome, guess, capacity, described, initial, st
     else:
         diagnosis = shortfall(problem, optimizer, traj)
         status = "not_converged"
-        # from the failed iterate, else from the run's start (an iterate stuck far from the goal may
-        # leave the repair stuck too)
-        needed = torque_needed(problem, formulation, traj) or torque_needed(problem, formulation, seed)
+        if outcome.widening is not None:  # the run itself found that no motion meets the lines
+            needed, most = outcome.widening
+        else:  # from the failed iterate, else from the run's start (an iterate stuck far from the goal
+            # may leave the repair stuck too)
+            found = least_widening(problem, formulation, traj) or least_widening(problem, formulation, seed)
+            needed, most = found[:2] if found else ({}, {})
         if needed:
             diagnosis["torque_needed"] = needed
+            if most:
+                diagnosis["torque_needed_at_s"] = most
             status = "infeasible"
         message = f"did not converge after {count} iterations: {outcome.reason}. " + \
             describe_shortfall(robot, diagnosis, problem.task.tolerances.eps1)

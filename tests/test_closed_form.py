@@ -1,5 +1,7 @@
 """Small problems with known answers: a cart pushed by a bounded force, a pendulum at rest."""
 
+import io
+
 import numpy as np
 import pytest
 
@@ -69,15 +71,51 @@ def test_a_repair_that_fails_from_the_last_iterate_is_tried_from_the_start(tmp_p
 
     def first_fails(problem, formulation, traj):
         calls.append(traj)
-        return {} if len(calls) == 1 else torque_needed(problem, formulation, traj)
+        return None if len(calls) == 1 else least_widening(problem, formulation, traj)
 
-    torque_needed = pipeline.torque_needed
-    monkeypatch.setattr(pipeline, "torque_needed", first_fails)
+    least_widening = pipeline.least_widening
+    monkeypatch.setattr(pipeline, "least_widening", first_fails)
     task = write_task(tmp_path, cart_task(20.0, 1.0, 1.0, 40))
     result = pipeline.solve(str(MODELS / "cart.urdf"), task, log=None)
     assert len(calls) == 2 and calls[0] is not calls[1]
     assert result.status == "infeasible" and result.exit_code == 1
     assert result.diagnosis["torque_needed"]["rail"] == pytest.approx(20.0, rel=0.01)
+
+
+def test_a_run_that_meets_no_motion_for_long_asks_whether_one_exists(tmp_path, monkeypatch):
+    """A run that has met the dynamics and the goal at no iterate for FEASIBILITY_PATIENCE iterations
+    asks whether any motion with no payload can: for the cart that 20 N cannot move 1 m in 1 s the
+    lines widened as little as possible say no, and the run ends there (not at its cap) with the
+    rail 20 N short (4 d M / T^2 = 40 N), needed most at the start or the end of the motion (the
+    push and the brake)."""
+    import dlcc.optimize.method as method
+
+    monkeypatch.setattr(method, "FEASIBILITY_PATIENCE", 3)
+    task = write_task(tmp_path, cart_task(20.0, 1.0, 1.0, 40))
+    log = io.StringIO()
+    result = solve(MODELS / "cart.urdf", task, log=log)
+    out = log.getvalue()
+    assert len(result.iterations) == 3 and result.status == "infeasible" and result.exit_code == 1
+    assert "no iterate has met the dynamics and the goal in 3 iterations" in out and "it cannot" in out
+    assert result.diagnosis["torque_needed"]["rail"] == pytest.approx(20.0, rel=0.01)
+    most = result.diagnosis["torque_needed_at_s"]["rail"]
+    assert most < 0.1 or most > 0.9
+    assert "20 N more than its torque-speed line allows (K1 20 -> 40" in result.message
+
+
+def test_a_motion_found_with_no_payload_is_where_the_run_goes_on(tmp_path, monkeypatch):
+    """Where the check finds that a motion with no payload meets every line, the run goes on from it
+    and still reaches the cart's bang-bang payload F T^2 / (4 d) - M."""
+    import dlcc.optimize.method as method
+
+    monkeypatch.setattr(method, "FEASIBILITY_PATIENCE", 1)
+    force, distance, T, M = 20.0, 1.0, 2.0, 10.0
+    log = io.StringIO()
+    result = solve(MODELS / "cart.urdf", write_task(tmp_path, cart_task(force, distance, T, 40)), log=log)
+    out = log.getvalue()
+    assert "it can" in out and "going on from that motion" in out
+    assert result.converged and result.verified
+    assert result.payload_kg == pytest.approx(force * T**2 / (4 * distance) - M, rel=0.01)
 
 
 def _cart_with_back_emf(K1, K2, d, T):

@@ -2,7 +2,7 @@
 
 - :func:`static_infeasibility`: an end point the robot cannot hold at rest with no payload;
 - :func:`shortfall`: where a trajectory that did not converge misses the goal or the dynamics;
-- :func:`torque_needed`: the least widening of each torque-speed line that makes the motion
+- :func:`least_widening`: the least widening of each torque-speed line that makes the motion
   possible with no payload (a second iteration with the lines relaxed).
 """
 
@@ -65,27 +65,46 @@ def shortfall(problem: Problem, method, traj: Trajectory) -> dict:
             "end_error": float(abs(end[e])), "end_joint": name, "end_error_kind": kind}
 
 
-def torque_needed(problem: Problem, formulation: str, traj: Trajectory) -> dict:
-    """The least widening of each joint's torque-speed line that makes the motion possible with no
-    payload (the paper's ILP with the bounds relaxed, from the failed trajectory); empty if none."""
-    from .ilp import ILP
+def least_widening(problem: Problem, formulation: str, traj: Trajectory):
+    """The least widening of each planned joint's torque-speed line that makes a motion with no payload
+    possible, from ``traj``: the iteration with the lines relaxed (the regularized method's on the
+    sparse formulation, the paper's ILP on the condensed one).
 
-    repair = ILP(problem, formulation, relax=True)
+    Returns:
+        ({joint: widening [N*m or N]} of the joints that need one, {joint: time [s] it is needed most},
+        the motion found), or None if that iteration does not converge.
+    """
+    if formulation == "sparse":
+        from .qp import RegularizedQP
+
+        repair = RegularizedQP(problem, relax=True)
+    else:
+        from .ilp import ILP
+
+        repair = ILP(problem, formulation, relax=True)
     fixed = repair.run(replace(traj, mass=0.0), log=None)
     if not fixed.converged:
-        return {}
-    excess = repair.torque_excess(fixed.trajectory)
-    return {n: float(x) for n, x in zip(problem.robot.planned, excess) if x > 1e-6}
+        return None
+    motion = fixed.trajectory
+    line = np.abs(motion.tau + repair.K2 * motion.V[: len(motion.tau), problem.robot.vp]) - repair.K1
+    excess = repair.torque_excess(motion)
+    needed = {n: float(x) for n, x in zip(problem.robot.planned, excess) if x > 1e-6}
+    most = {n: float(problem.t[int(np.argmax(line[:, i]))]) for i, n in enumerate(problem.robot.planned)
+            if n in needed}
+    return needed, most, motion
 
 
 def describe_shortfall(robot, d: dict, eps1: float) -> str:
     """One or two sentences on a :func:`shortfall` for the user."""
     if d.get("torque_needed"):
+        most = d.get("torque_needed_at_s", {})
         short = " and ".join(f"the {n} joint gets {x:.3g} {torque_unit(robot, n)} more than its torque-speed "
-                             f"line allows (K1 {robot.actuators[n].K1:g} -> {robot.actuators[n].K1 + x:.4g})"
+                             f"line allows (K1 {robot.actuators[n].K1:g} -> {robot.actuators[n].K1 + x:.4g}"
+                             + (f", most at t = {most[n]:.3f} s" if n in most else "") + ")"
                              for n, x in d["torque_needed"].items())
-        return (f"Even with no payload the motion is possible only if {short}. A longer motion time or "
-                "other end points may make the task feasible.")
+        return (f"Even with no payload no motion was found within the torque-speed lines: the nearest one "
+                f"found (the lines widened as little as that search could) is possible only if {short}. A "
+                "longer motion time, other end points or a stronger actuator may make the task feasible.")
     parts = []
     if d["end_error"] > eps1:
         name, kind = d["end_joint"], d["end_error_kind"]

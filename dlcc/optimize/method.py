@@ -56,6 +56,10 @@ RESTORATION_STEPS = 5      # Newton steps onto the dynamics for a last iterate t
 RESTORATION_RADIUS = 1e-2  # the largest trust radius of a restoration step
 RELAX_WEIGHT = 1.0  # merit per K1 of torque-bound widening when diagnosing: cheap beside defects
 BETWEEN_PRICE = 10.0  # merit per K1 of torque-speed excess inside an interval, per kg of capacity
+# Iterations without an iterate that meets the dynamics and the goal before the run asks whether a motion
+# with no payload can (the lines relaxed, .diagnosis.least_widening): on the 22 study tasks and the shipped
+# ones the first such iterate comes by iteration 40 at most.
+FEASIBILITY_PATIENCE = 50
 KEPT_DEFECT = 0.5    # steering: a step keeps the defects when its virtual controls hold this share of them
 REACHABLE = 0.1      # ... while a step that minds only the dynamics would leave at most this share of that
 
@@ -91,6 +95,8 @@ class Outcome:
         trajectory: The last accepted iterate (converged) or the best one that meets the dynamics.
         feasible: Whether ``trajectory`` meets the dynamics and the goal (the payload it carries is real).
         interrupted: A stop was requested (:mod:`dlcc.interrupt`) and the iteration ended early.
+        widening: Set where the run ended on :meth:`Method.possible`'s answer that no motion with no
+            payload meets the lines: each joint's least widening and the time it is needed most.
     """
 
     trajectory: Trajectory
@@ -102,6 +108,7 @@ class Outcome:
     feasible: bool = False
     last: Trajectory | None = None
     interrupted: bool = False
+    widening: tuple | None = None  # ({joint: N*m or N}, {joint: t [s]}): no motion without wider lines
 
 
 HEADER = (" iter  payload[kg]   end err    defect     change   radius    ratio  step     LP status   LP[s]")
@@ -511,6 +518,17 @@ class Method(ABC):
             if interrupt.requested():
                 out.reason, out.interrupted = "interrupted", True
                 break
+            if it == FEASIBILITY_PATIENCE + 1 and best is None and not self.relax:
+                found = self.possible(traj, initial, log)
+                if found is not None and found[0]:
+                    out.reason, out.widening = ("no motion with no payload meets the torque-speed lines "
+                                                f"(checked after {FEASIBILITY_PATIENCE} iterations without one "
+                                                "that meets the dynamics and the goal)"), found[:2]
+                    break
+                if found is not None:  # a motion with no payload meets them: go on from it
+                    traj = best = found[2]
+                    lin = self.transcription.linearize(traj)
+                    phi, history = self.merit(traj, lin[0]), []
             t1 = time.perf_counter()
             bounds = self.bounds(traj)
             program, expand = self.subproblem(traj, lin, bounds, radius)
@@ -637,6 +655,32 @@ class Method(ABC):
         else:  # never less than found: the best iterate that meets the dynamics
             out.trajectory, out.feasible = best, True
         return out
+
+    def possible(self, traj: Trajectory, initial: Trajectory, log) -> tuple | None:
+        """Whether any motion with no payload meets the dynamics, the goal and the lines, asked of a
+        run that has met none in FEASIBILITY_PATIENCE iterations: :func:`.diagnosis.least_widening`
+        from ``traj``, else from ``initial``. Returns its (widenings, times, motion), the widenings
+        empty and the motion real if none is needed; None if neither run converges."""
+        from .diagnosis import least_widening
+
+        if log:
+            print(f"      no iterate has met the dynamics and the goal in {FEASIBILITY_PATIENCE} iterations: "
+                  "asking whether a motion with no payload can (the torque-speed lines widened as needed)",
+                  file=log, flush=True)
+        formulation = getattr(self, "formulation", "sparse")
+        start = time.perf_counter()
+        found = least_widening(self.problem, formulation, traj) or \
+            least_widening(self.problem, formulation, initial)
+        if found is not None and not found[0]:
+            motion = found[2]
+            if not self.feasible(motion, self.transcription.defects(motion)):
+                found = None
+        if log:
+            spent = f"({time.perf_counter() - start:.1f} s)"
+            print("      " + (f"it cannot {spent}" if found is not None and found[0] else
+                              f"it can {spent}: going on from that motion" if found is not None else
+                              f"no answer {spent}: going on"), file=log, flush=True)
+        return found
 
     def change(self, x: np.ndarray) -> float:
         """The largest change of a position or velocity in the step ``x`` (eq 47's)."""

@@ -116,11 +116,13 @@ class RegularizedQP(Method):
     least_travel_scale = 1.0
 
     def __init__(self, problem: Problem, torque_rate_weight: float | None = None,
-                 proximal_weight: float | None = None):
-        super().__init__(problem)
+                 proximal_weight: float | None = None, relax: bool = False):
+        super().__init__(problem, relax=relax)
         weight = TORQUE_RATE_WEIGHT if torque_rate_weight is None else torque_rate_weight
-        self.torque_rate_weight = weight * self.scale[-1]
-        self.torque_variation_weight = TORQUE_VARIATION_WEIGHT * self.scale[-1]
+        # the least widening of the lines is the diagnosis's answer: no price on the torques moves it
+        priced = 0.0 if relax else self.scale[-1]
+        self.torque_rate_weight = weight * priced
+        self.torque_variation_weight = TORQUE_VARIATION_WEIGHT * priced
         rho = PROXIMAL_WEIGHT if proximal_weight is None else proximal_weight
         step_scale = np.ones(self.layout.size)
         step_scale[: self.layout.e] = self.scale
