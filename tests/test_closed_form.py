@@ -104,8 +104,9 @@ def test_a_run_that_meets_no_motion_for_long_asks_whether_one_exists(tmp_path, m
 
 
 def test_a_motion_found_with_no_payload_is_where_the_run_goes_on(tmp_path, monkeypatch):
-    """Where the check finds that a motion with no payload meets every line, the run goes on from it
-    and still reaches the cart's bang-bang payload F T^2 / (4 d) - M."""
+    """Where the check finds that a motion with no payload meets every line, that motion is the answer
+    so far (and the iterate, where the merit prefers it), and the run still reaches the cart's
+    bang-bang payload F T^2 / (4 d) - M."""
     import dlcc.optimize.method as method
 
     monkeypatch.setattr(method, "FEASIBILITY_PATIENCE", 1)
@@ -113,7 +114,7 @@ def test_a_motion_found_with_no_payload_is_where_the_run_goes_on(tmp_path, monke
     log = io.StringIO()
     result = solve(MODELS / "cart.urdf", write_task(tmp_path, cart_task(force, distance, T, 40)), log=log)
     out = log.getvalue()
-    assert "it can" in out and "going on from that motion" in out
+    assert "it can" in out and "going on from" in out
     assert result.converged and result.verified
     assert result.payload_kg == pytest.approx(force * T**2 / (4 * distance) - M, rel=0.01)
 

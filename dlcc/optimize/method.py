@@ -525,10 +525,16 @@ class Method(ABC):
                                                 f"(checked after {FEASIBILITY_PATIENCE} iterations without one "
                                                 "that meets the dynamics and the goal)"), found[:2]
                     break
-                if found is not None:  # a motion with no payload meets them: go on from it
-                    traj = best = found[2]
-                    lin = self.transcription.linearize(traj)
-                    phi, history = self.merit(traj, lin[0]), []
+                if found is not None:  # a motion with no payload meets them: the answer so far
+                    best = motion = found[2]
+                    defects = self.transcription.defects(motion)
+                    if self.merit(motion, defects) < phi:  # and the iterate, where the merit prefers it
+                        traj, lin = motion, self.transcription.linearize(motion)
+                        phi, history = self.merit(traj, lin[0]), []
+                    if log:
+                        print("      going on from " + ("that motion" if traj is motion else
+                                                         "the iterate, that motion kept as the answer so far"),
+                              file=log, flush=True)
             t1 = time.perf_counter()
             bounds = self.bounds(traj)
             program, expand = self.subproblem(traj, lin, bounds, radius)
@@ -678,8 +684,8 @@ class Method(ABC):
         if log:
             spent = f"({time.perf_counter() - start:.1f} s)"
             print("      " + (f"it cannot {spent}" if found is not None and found[0] else
-                              f"it can {spent}: going on from that motion" if found is not None else
-                              f"no answer {spent}: going on"), file=log, flush=True)
+                              f"it can {spent}" if found is not None else f"no answer {spent}: going on"),
+                  file=log, flush=True)
         return found
 
     def change(self, x: np.ndarray) -> float:
