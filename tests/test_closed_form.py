@@ -88,7 +88,7 @@ def test_a_run_that_meets_no_motion_for_long_asks_whether_one_exists(tmp_path, m
     lines widened as little as possible say no, and the run ends there (not at its cap) with the
     rail 20 N short (4 d M / T^2 = 40 N), needed most at the start or the end of the motion (the
     push and the brake)."""
-    import dlcc.optimize.method as method
+    from dlcc.optimize import method
 
     monkeypatch.setattr(method, "FEASIBILITY_PATIENCE", 3)
     task = write_task(tmp_path, cart_task(20.0, 1.0, 1.0, 40))
@@ -107,7 +107,7 @@ def test_a_motion_found_with_no_payload_is_where_the_run_goes_on(tmp_path, monke
     """Where the check finds that a motion with no payload meets every line, that motion is the answer
     so far (and the iterate, where the merit prefers it), and the run still reaches the cart's
     bang-bang payload F T^2 / (4 d) - M."""
-    import dlcc.optimize.method as method
+    from dlcc.optimize import method
 
     monkeypatch.setattr(method, "FEASIBILITY_PATIENCE", 1)
     force, distance, T, M = 20.0, 1.0, 2.0, 10.0
