@@ -104,6 +104,19 @@ def test_straight_run_closed_form(tmp_path):
     assert all(v == pytest.approx(2.0, rel=1e-3) for v in changes.values())
 
 
+def test_a_drive_too_weak_is_diagnosed_on_its_wheels(tmp_path):
+    """1 m in 0.8 s rest-to-rest needs the bare cart's wheels to push 4 d M / T^2 together, so each
+    wheel lacks 2 d M r / T^2 - K1 = 1.25 N*m: exit 1, the wheels named (not the base's slots)."""
+    d, T = 1.0, 0.8
+    lacking = 2 * d * MASS * R / T**2 - K1
+    result = solve(str(CART), write_task(tmp_path, cart_task((d, 0.0, 0.0), time=T, knots=40)), log=None)
+    assert result.status == "infeasible" and result.exit_code == 1
+    needed = result.diagnosis["torque_needed"]
+    assert sorted(needed) == ["wheel_left_joint", "wheel_right_joint"]
+    assert all(v == pytest.approx(lacking, rel=0.01) for v in needed.values())
+    assert "the wheel_right_joint joint gets 1.26 N*m more" in result.message
+
+
 def test_sideways_goal_is_reached_by_turning(tmp_path):
     """A goal 1 m to the side (y only) is reached by turning; the re-simulated slip stays below 1e-6 m/s."""
     result = solve(str(CART), write_task(tmp_path, cart_task((0.0, 1.0, 0.0), time=2.0, knots=24)), log=None)

@@ -18,7 +18,9 @@ from ..trajectory import Trajectory
 
 
 def torque_unit(robot, joint: str) -> str:
-    """N for a prismatic joint, N*m for a revolute one."""
+    """N for a prismatic joint, N*m for a revolute one (a differential drive's wheel too)."""
+    if robot.drive is not None and joint in robot.drive.wheels:
+        return "N*m"
     return "N" if robot.model.joints[robot.joint_id(joint)].shortname().startswith("JointModelP") else "N*m"
 
 
@@ -71,8 +73,9 @@ def least_widening(problem: Problem, formulation: str, traj: Trajectory):
     sparse formulation, the paper's ILP on the condensed one).
 
     Returns:
-        ({joint: widening [N*m or N]} of the joints that need one, {joint: time [s] it is needed most},
-        the motion found), or None if that iteration does not converge.
+        ({actuator: widening [N*m or N]} of the joints (or a differential drive's wheels) that need
+        one, {actuator: time [s] it is needed most}, the motion found), or None if that iteration
+        does not converge.
     """
     if formulation == "sparse":
         from .qp import RegularizedQP
@@ -85,12 +88,11 @@ def least_widening(problem: Problem, formulation: str, traj: Trajectory):
     fixed = repair.run(replace(traj, mass=0.0), log=None)
     if not fixed.converged:
         return None
-    motion = fixed.trajectory
-    line = np.abs(motion.tau + repair.K2 * motion.V[: len(motion.tau), problem.robot.vp]) - repair.K1
-    excess = repair.torque_excess(motion)
-    needed = {n: float(x) for n, x in zip(problem.robot.planned, excess) if x > 1e-6}
-    most = {n: float(problem.t[int(np.argmax(line[:, i]))]) for i, n in enumerate(problem.robot.planned)
-            if n in needed}
+    motion, robot = fixed.trajectory, problem.robot
+    line = repair.line_excess(motion)
+    wide = [(str(robot.label(n)), i) for i, n in enumerate(robot.planned) if line[:, i].max() > 1e-6]
+    needed = {name: float(line[:, i].max()) for name, i in wide}
+    most = {name: float(problem.t[int(np.argmax(line[:, i]))]) for name, i in wide}
     return needed, most, motion
 
 

@@ -200,9 +200,6 @@ def _same_matrices(a: LP, b: LP) -> bool:
                and np.array_equal(x.indices, y.indices) and np.array_equal(x.data, y.data) for x, y in pairs)
 
 
-INFEASIBLE = ("PrimalInfeasible", "DualInfeasible")
-
-
 class Clarabel:
     """Clarabel's interior-point method, each LP or QP solved afresh (the default); a program that
     differs from the last one only in ``c`` and ``b`` (the second-order correction's) reuses its
@@ -223,7 +220,10 @@ class Clarabel:
         sol, solver = _clarabel(lp, 1e-9, False, reuse)
         self.last = (lp, solver)
         spent = sol.solve_time
-        if sol.status == "Solved" or sol.status in INFEASIBLE:
+        # Every step variable is boxed by the trust region and every other one is nonnegative and
+        # priced, so no subproblem is unbounded: a certificate of dual infeasibility is the tolerances' (defect rows
+        # priced at 1e5 times a moving base's impulse weights), and the program is solved again.
+        if sol.status == "Solved" or sol.status == "PrimalInfeasible":
             return sol
         if lp.P is not None and not lp.equilibrate:
             sol = solve_lp(replace(lp, equilibrate=True), refine=False)

@@ -304,10 +304,19 @@ class Method(ABC):
         (positions in the tangent space, then velocities), the pose and rest errors at free ends."""
         return self.ends.residual(traj)
 
+    def line_excess(self, traj: Trajectory) -> np.ndarray:
+        """``|tau + K2 qd| - K1`` of each torque slot at the torque knots, (K, n) [N*m or N]; on a
+        differential drive the wheels' own lines in the slots of base_x and base_y (:mod:`.wheels`)."""
+        K = len(traj.tau)
+        speed = traj.V[:K, self.robot.vp].copy()
+        if self.robot.drive is not None:
+            speed[:, :2] = self.robot.drive.wheel_speeds(traj.Q[:K], traj.V[:K])
+            speed[:, 2] = 0.0
+        return np.abs(traj.tau + self.K2 * speed) - self.K1
+
     def torque_excess(self, traj: Trajectory) -> np.ndarray:
         """How far each planned joint's torque leaves its torque-speed line, at worst [N*m or N]."""
-        line = np.abs(traj.tau + self.K2 * traj.V[: len(traj.tau), self.robot.vp]) - self.K1
-        return np.maximum(line.max(axis=0), 0.0)
+        return np.maximum(self.line_excess(traj).max(axis=0), 0.0)
 
     def torque_rate_cost(self, tau: np.ndarray) -> float:
         """``R(tau) = w/2 * sum ((tau_{j+1} - tau_j) / K1)^2``, the price of a torque's changes."""
