@@ -117,6 +117,18 @@ def test_a_drive_too_weak_is_diagnosed_on_its_wheels(tmp_path):
     assert "the wheel_right_joint joint gets 1.26 N*m more" in result.message
 
 
+def test_a_base_slot_that_misses_its_dynamics_is_named_as_the_base_not_a_joint():
+    """The base's slots have no torque-speed line of their own (the wheels drive them): a shortfall
+    there is named as the base's motion and what the wheels do not give."""
+    from dlcc.optimize.diagnosis import describe_shortfall
+
+    robot = load_robot(str(CART), parse_task(cart_task((1.0, 0.0, 0.0)), "cart"))
+    text = describe_shortfall(robot, {"joint": "base_x", "time_s": 0.36, "short_by": 52.3, "max_defect": 0.1,
+                                      "end_error": 0.0, "end_joint": "base_x", "end_error_kind": "position"}, 1e-4)
+    assert "the base's x motion at t = 0.360 s, which would need 52.3 N more than the wheels give" in text
+    assert "base_x joint" not in text
+
+
 def test_sideways_goal_is_reached_by_turning(tmp_path):
     """A goal 1 m to the side (y only) is reached by turning; the re-simulated slip stays below 1e-6 m/s."""
     result = solve(str(CART), write_task(tmp_path, cart_task((0.0, 1.0, 0.0), time=2.0, knots=24)), log=None)

@@ -118,11 +118,17 @@ def describe_shortfall(robot, d: dict, eps1: float) -> str:
             unit = ("m" if torque_unit(robot, name) == "N" else "rad") + ("/s" if kind == "velocity" else "")
             parts.append(f"The closest motion found ends with the {name} joint {d['end_error']:.3g} {unit} "
                          f"off its goal {kind}.")
-    K1 = robot.actuators[d["joint"]].K1 if d["joint"] in robot.actuators else 1.0
+    wheeled = robot.drive is not None and d["joint"] in ("base_x", "base_y")  # a slot the wheels drive
+    K1 = robot.actuator(d["joint"]).K1 if d["joint"] in robot.actuators or wheeled else 1.0
     if not np.isfinite(d["short_by"]) or d["short_by"] > 1e3 * K1:  # no torque closes that: the flow diverged
         parts.append(f"The integrated motion diverges near the {d['joint']} joint at t = {d['time_s']:.3f} s "
                      f"(dynamics defects up to {d['max_defect']:.3g}): the intervals are too long for the arm's "
                      "fastest dynamics there. Use more knots, or a longer time.")
+    elif d["short_by"] > 1e-3 and robot.drive is not None and d["joint"] in ("base_x", "base_y", "base_yaw"):
+        axis = d["joint"].removeprefix("base_")
+        parts.append(f"It breaks the dynamics most in the base's {axis} motion at t = {d['time_s']:.3f} s, "
+                     f"which would need {d['short_by']:.3g} {'N*m' if axis == 'yaw' else 'N'} more than the "
+                     "wheels give.")
     elif d["short_by"] > 1e-3:
         parts.append(f"It breaks the dynamics most at the {d['joint']} joint at t = {d['time_s']:.3f} s, which "
                      f"would need {d['short_by']:.3g} {torque_unit(robot, d['joint'])} more than its "
