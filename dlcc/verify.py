@@ -400,8 +400,8 @@ def failed_checks(v: dict) -> list[str]:
     if drift > DRIFT_TOLERANCE or rate > DRIFT_RATE_TOLERANCE:
         failed.append(f"dynamics: the torques do not produce the returned knots; each interval's flow misses the "
                       f"next knot, by {drift:.2g} m or rad and {rate:.2g} m/s or rad/s summed over the motion "
-                      f"(tolerances {DRIFT_TOLERANCE:g} and {DRIFT_RATE_TOLERANCE:g}); use more knots (or rk4 in place of "
-                      "euler or trapezoidal)")
+                      f"(tolerances {DRIFT_TOLERANCE:g} and {DRIFT_RATE_TOLERANCE:g}); use more knots (or rk4 in "
+                      "place of euler or trapezoidal)")
     return failed
 
 

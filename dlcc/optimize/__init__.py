@@ -13,14 +13,13 @@ METHODS = ("qp", "ilp")
 LP_SOLVERS = ("clarabel", "highs")
 
 
-def make_method(problem, method: str = "qp", formulation: str = "sparse", lp_solver: str = "clarabel",
-                relax: bool = False):
+def make_method(problem, method: str = "qp", formulation: str = "sparse", lp_solver: str = "clarabel"):
     """The method a solve asks for: "qp" (the default) or the paper's "ilp", its subproblems solved by
     "clarabel" (the default) or "highs" (the LP methods only)."""
     if method == "ilp":
         from .ilp import ILP
 
-        return ILP(problem, formulation, relax=relax, lp_solver=lp_solver)
+        return ILP(problem, formulation, lp_solver=lp_solver)
     if method == "qp":
         if lp_solver != "clarabel":
             raise InputError(f'the qp method\'s subproblems are QPs, which Clarabel solves; --lp-solver '
@@ -30,5 +29,5 @@ def make_method(problem, method: str = "qp", formulation: str = "sparse", lp_sol
                              "--method ilp (the qp method keeps the states as variables).")
         from .qp import RegularizedQP
 
-        return RegularizedQP(problem, relax=relax)
+        return RegularizedQP(problem)
     raise InputError(f'method "{method}" is not known; use one of {", ".join(METHODS)}.')

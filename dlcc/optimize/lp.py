@@ -221,8 +221,8 @@ class Clarabel:
         self.last = (lp, solver)
         spent = sol.solve_time
         # Every step variable is boxed by the trust region and every other one is nonnegative and
-        # priced, so no subproblem is unbounded: a certificate of dual infeasibility is the tolerances' (defect rows
-        # priced at 1e5 times a moving base's impulse weights), and the program is solved again.
+        # priced, so no subproblem is unbounded: a certificate of dual infeasibility is the tolerances'
+        # (defect rows priced at 1e5 times a moving base's impulse weights); it is solved again.
         if sol.status == "Solved" or sol.status == "PrimalInfeasible":
             return sol
         if lp.P is not None and not lp.equilibrate:

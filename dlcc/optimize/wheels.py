@@ -47,15 +47,13 @@ def wheel_rows(layout, traj: Trajectory, robot):
     state = layout.X + j[:, None] * nx + np.array([2, n + 0, n + 1, n + 2])[None, :]
     cols = np.hstack([state, (layout.tau + j * n + w)[:, None]])
     vals = np.hstack([K2[w, None] * D[j, w], np.ones((count, 1))])
+    widen = []
     if layout.relax:  # diagnosing: each wheel's line widened by the sigma of its slot
         cols = np.hstack([cols, (layout.sigma + w)[:, None]])
-        vals = np.hstack([vals, np.zeros((count, 1))])
-    width = cols.shape[1]
-    rows = np.repeat(np.arange(count), width)
-    widen = np.zeros(width)
-    widen[-1] = -1.0 if layout.relax else 0.0
-    ineq = [(rows, cols.ravel(), (vals + widen).ravel(), (K1[w] - line[j, w])),
-            (rows, cols.ravel(), (-vals + widen).ravel(), (K1[w] + line[j, w]))]
+        widen = [np.full((count, 1), -1.0)]
+    rows = np.repeat(np.arange(count), cols.shape[1])
+    ineq = [(rows, cols.ravel(), np.hstack([vals] + widen).ravel(), (K1[w] - line[j, w])),
+            (rows, cols.ravel(), np.hstack([-vals] + widen).ravel(), (K1[w] + line[j, w]))]
     unused = layout.tau + np.arange(K) * n + 2
     eq = [(np.arange(K), unused, np.ones(K), -traj.tau[:K, 2])]
     knots = np.arange(1, layout.m + 1)  # knot 0 is the start, at rest
