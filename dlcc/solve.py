@@ -107,7 +107,7 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
         outcome = optimizer.run(seed, log=log)
         return _result(problem, optimizer, outcome, guess, capacity, {**described, "knots": problem.m,
                        **({"substeps": problem.substeps} if task.transcription == "rk4" else {})},
-                       initial, start, check, say, seed), outcome.trajectory
+                       initial, start, check, say, seed, log), outcome.trajectory
 
     sequenced = seed is None and method == "qp" and formulation == "sparse" and robot.base_kind == "fixed"
     return refine(problem, guess.trajectory, run, cap, say,
@@ -137,8 +137,9 @@ def check_interval(problem: Problem, rate: float) -> None:
 
 
 def _result(problem, optimizer, outcome, guess, capacity, described, initial, start, check, say,
-            seed) -> Result:
-    """The result of one run of the iteration from ``seed``, verified if ``check`` and its motion is real."""
+            seed, log=None) -> Result:
+    """The result of one run of the iteration from ``seed``, verified if ``check`` and its motion is real;
+    a diagnosis's iterations printed to ``log``."""
     robot, formulation = problem.robot, described["formulation"]
     traj = outcome.trajectory
     if optimizer.ends.free:  # the configurations chosen at the free ends become the endpoints
@@ -176,7 +177,9 @@ def _result(problem, optimizer, outcome, guess, capacity, described, initial, st
             needed, most = outcome.widening
         else:  # from the failed iterate, else from the run's start (an iterate stuck far from the goal
             # may leave the repair stuck too)
-            found = least_widening(problem, formulation, traj) or least_widening(problem, formulation, seed)
+            say("the torque-speed lines widened as little as possible, with no payload:")
+            found = least_widening(problem, formulation, traj, log) or \
+                least_widening(problem, formulation, seed, log)
             needed, most = found[:2] if found else ({}, {})
         if needed:
             diagnosis["torque_needed"] = needed

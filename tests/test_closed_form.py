@@ -69,9 +69,9 @@ def test_a_repair_that_fails_from_the_last_iterate_is_tried_from_the_start(tmp_p
     pipeline = importlib.import_module("dlcc.solve")  # the module (dlcc.solve is the function)
     calls = []
 
-    def first_fails(problem, formulation, traj):
+    def first_fails(problem, formulation, traj, log=None):
         calls.append(traj)
-        return None if len(calls) == 1 else least_widening(problem, formulation, traj)
+        return None if len(calls) == 1 else least_widening(problem, formulation, traj, log)
 
     least_widening = pipeline.least_widening
     monkeypatch.setattr(pipeline, "least_widening", first_fails)

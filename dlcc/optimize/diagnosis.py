@@ -67,10 +67,10 @@ def shortfall(problem: Problem, method, traj: Trajectory) -> dict:
             "end_error": float(abs(end[e])), "end_joint": name, "end_error_kind": kind}
 
 
-def least_widening(problem: Problem, formulation: str, traj: Trajectory):
+def least_widening(problem: Problem, formulation: str, traj: Trajectory, log=None):
     """The least widening of each planned joint's torque-speed line that makes a motion with no payload
     possible, from ``traj``: the iteration with the lines relaxed (the regularized method's on the
-    sparse formulation, the paper's ILP on the condensed one).
+    sparse formulation, the paper's ILP on the condensed one), its progress printed to ``log``.
 
     Returns:
         ({actuator: widening [N*m or N]} of the joints (or a differential drive's wheels) that need
@@ -85,7 +85,7 @@ def least_widening(problem: Problem, formulation: str, traj: Trajectory):
         from .ilp import ILP
 
         repair = ILP(problem, formulation, relax=True)
-    fixed = repair.run(replace(traj, mass=0.0), log=None)
+    fixed = repair.run(replace(traj, mass=0.0), log=log)
     if not fixed.converged:
         return None
     motion, robot = fixed.trajectory, problem.robot

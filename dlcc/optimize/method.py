@@ -684,8 +684,8 @@ class Method(ABC):
                   file=log, flush=True)
         formulation = getattr(self, "formulation", "sparse")
         start = time.perf_counter()
-        found = least_widening(self.problem, formulation, traj) or \
-            least_widening(self.problem, formulation, initial)
+        found = least_widening(self.problem, formulation, traj, log) or \
+            least_widening(self.problem, formulation, initial, log)
         if found is not None and not found[0]:
             motion = found[2]
             if not self.feasible(motion, self.transcription.defects(motion)):
