@@ -9,7 +9,7 @@ import pinocchio as pin
 
 from .kinematics import joint_values
 from .optimize import make_method
-from .optimize.diagnosis import describe_shortfall, least_widening, shortfall, static_infeasibility
+from .optimize.diagnosis import describe_shortfall, least_widening_from, shortfall, static_infeasibility
 from .optimize.method import record_dict
 from .optimize.transcription import GUESS_MARGIN, fastest_mode, rk4_substeps
 from .problem import Problem, choose_ends, initial_guess, resolve
@@ -175,11 +175,10 @@ def _result(problem, optimizer, outcome, guess, capacity, described, initial, st
         status = "not_converged"
         if outcome.widening is not None:  # the run itself found that no motion meets the lines
             needed, most = outcome.widening
-        else:  # from the failed iterate, else from the run's start (an iterate stuck far from the goal
+        else:  # from the failed iterate and from the run's start (an iterate stuck far from the goal
             # may leave the repair stuck too)
             say("the torque-speed lines widened as little as possible, with no payload:")
-            found = least_widening(problem, formulation, traj, log) or \
-                least_widening(problem, formulation, seed, log)
+            found = least_widening_from(problem, formulation, (traj, seed), log)
             needed, most = found[:2] if found else ({}, {})
         if needed:
             diagnosis["torque_needed"] = needed

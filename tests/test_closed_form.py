@@ -66,6 +66,8 @@ def test_a_repair_that_fails_from_the_last_iterate_is_tried_from_the_start(tmp_p
     stuck far from the goal), it is sought from the run's start: still exit 1, the rail 20 N short."""
     import importlib
 
+    from dlcc.optimize import diagnosis
+
     pipeline = importlib.import_module("dlcc.solve")  # the module (dlcc.solve is the function)
     calls = []
 
@@ -73,13 +75,31 @@ def test_a_repair_that_fails_from_the_last_iterate_is_tried_from_the_start(tmp_p
         calls.append(traj)
         return None if len(calls) == 1 else least_widening(problem, formulation, traj, log)
 
-    least_widening = pipeline.least_widening
-    monkeypatch.setattr(pipeline, "least_widening", first_fails)
+    least_widening = diagnosis.least_widening
+    monkeypatch.setattr(diagnosis, "least_widening", first_fails)
     task = write_task(tmp_path, cart_task(20.0, 1.0, 1.0, 40))
     result = pipeline.solve(str(MODELS / "cart.urdf"), task, log=None)
     assert len(calls) == 2 and calls[0] is not calls[1]
     assert result.status == "infeasible" and result.exit_code == 1
     assert result.diagnosis["torque_needed"]["rail"] == pytest.approx(20.0, rel=0.01)
+
+
+def test_the_least_widening_from_several_starts_is_the_smallest_or_none_needed(monkeypatch):
+    """The search is local: from each start in turn, the smallest widening (summed over K1) is kept,
+    and a start from which no widening is needed ends the search with that motion."""
+    from types import SimpleNamespace
+
+    from dlcc.optimize import diagnosis
+
+    problem = SimpleNamespace(robot=SimpleNamespace(actuators={"rail": SimpleNamespace(K1=20.0),
+                                                               "arm": SimpleNamespace(K1=2.0)}))
+    answers = {"a": ({"rail": 30.0}, {"rail": 0.1}, "a"), "b": None, "c": ({"rail": 8.0, "arm": 3.0}, {}, "c"),
+               "d": ({}, {}, "d"), "e": ({"rail": 1.0}, {}, "e")}
+    monkeypatch.setattr(diagnosis, "least_widening", lambda problem, formulation, start, log=None: answers[start])
+    assert diagnosis.least_widening_from(problem, "sparse", "cba")[2] == "a"   # 1.5 against 0.4 + 1.5
+    assert diagnosis.least_widening_from(problem, "sparse", "cde")[2] == "d"   # none needed: found
+    assert diagnosis.least_widening_from(problem, "sparse", "ce")[2] == "e"    # 1.9 against 0.05
+    assert diagnosis.least_widening_from(problem, "sparse", "b") is None
 
 
 def test_a_run_that_meets_no_motion_for_long_asks_whether_one_exists(tmp_path, monkeypatch):

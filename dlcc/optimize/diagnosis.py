@@ -3,7 +3,8 @@
 - :func:`static_infeasibility`: an end point the robot cannot hold at rest with no payload;
 - :func:`shortfall`: where a trajectory that did not converge misses the goal or the dynamics;
 - :func:`least_widening`: the least widening of each torque-speed line that makes the motion
-  possible with no payload (a second iteration with the lines relaxed).
+  possible with no payload (a second iteration with the lines relaxed), and
+  :func:`least_widening_from` the least of it from several starts.
 """
 
 from __future__ import annotations
@@ -94,6 +95,23 @@ def least_widening(problem: Problem, formulation: str, traj: Trajectory, log=Non
     needed = {name: float(line[:, i].max()) for name, i in wide}
     most = {name: float(problem.t[int(np.argmax(line[:, i]))]) for name, i in wide}
     return needed, most, motion
+
+
+def least_widening_from(problem: Problem, formulation: str, starts, log=None):
+    """:func:`least_widening` from each of ``starts`` in turn (the search is local), the least found:
+    the first that needs no widening ends the search; otherwise the smallest in the sum of the
+    widenings over K1. None if no search converges."""
+    best, cost = None, np.inf
+    for start in starts:
+        found = least_widening(problem, formulation, start, log)
+        if found is None:
+            continue
+        if not found[0]:
+            return found
+        total = sum(x / problem.robot.actuators[n].K1 for n, x in found[0].items())
+        if total < cost:
+            best, cost = found, total
+    return best
 
 
 def describe_shortfall(robot, d: dict, eps1: float) -> str:

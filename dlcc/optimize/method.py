@@ -673,10 +673,11 @@ class Method(ABC):
 
     def possible(self, traj: Trajectory, initial: Trajectory, log) -> tuple | None:
         """Whether any motion with no payload meets the dynamics, the goal and the lines, asked of a
-        run that has met none in FEASIBILITY_PATIENCE iterations: :func:`.diagnosis.least_widening`
-        from ``traj``, else from ``initial``. Returns its (widenings, times, motion), the widenings
-        empty and the motion real if none is needed; None if neither run converges."""
-        from .diagnosis import least_widening
+        run that has met none in FEASIBILITY_PATIENCE iterations: the least widening of the lines
+        found from ``traj`` and from ``initial`` (:func:`.diagnosis.least_widening_from`). Returns its
+        (widenings, times, motion), the widenings empty and the motion real if none is needed; None
+        if no search converges."""
+        from .diagnosis import least_widening_from
 
         if log:
             print(f"      no iterate has met the dynamics and the goal in {FEASIBILITY_PATIENCE} iterations: "
@@ -684,8 +685,7 @@ class Method(ABC):
                   file=log, flush=True)
         formulation = getattr(self, "formulation", "sparse")
         start = time.perf_counter()
-        found = least_widening(self.problem, formulation, traj, log) or \
-            least_widening(self.problem, formulation, initial, log)
+        found = least_widening_from(self.problem, formulation, (traj, initial), log)
         if found is not None and not found[0]:
             motion = found[2]
             if not self.feasible(motion, self.transcription.defects(motion)):
