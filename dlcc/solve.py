@@ -173,17 +173,13 @@ def _result(problem, optimizer, outcome, guess, capacity, described, initial, st
     else:
         diagnosis = shortfall(problem, optimizer, traj)
         status = "not_converged"
-        if outcome.widening is not None:  # the run itself found that no motion meets the lines
-            needed, most = outcome.widening
-        else:  # from the failed iterate and from the run's start (an iterate stuck far from the goal
-            # may leave the repair stuck too)
+        found = outcome.widening  # the run itself found that no motion meets the lines
+        if found is None:  # from the failed iterate and from the run's start (an iterate stuck far from
+            # the goal may leave the repair stuck too)
             say("the torque-speed lines widened as little as possible, with no payload:")
             found = least_widening_from(problem, formulation, (traj, seed), log)
-            needed, most = found[:2] if found else ({}, {})
-        if needed:
-            diagnosis["torque_needed"] = needed
-            if most:
-                diagnosis["torque_needed_at_s"] = most
+        if found is not None and found.needed:
+            diagnosis["torque_needed"], diagnosis["torque_needed_at_s"] = found.needed, found.most
             status = "infeasible"
         message = f"did not converge after {count} iterations: {outcome.reason}. " + \
             describe_shortfall(robot, diagnosis, problem.task.tolerances.eps1)

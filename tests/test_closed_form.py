@@ -93,8 +93,9 @@ def test_the_least_widening_from_several_starts_is_the_smallest_or_none_needed(m
 
     problem = SimpleNamespace(robot=SimpleNamespace(actuators={"rail": SimpleNamespace(K1=20.0),
                                                                "arm": SimpleNamespace(K1=2.0)}))
-    answers = {"a": ({"rail": 30.0}, {"rail": 0.1}, "a"), "b": None, "c": ({"rail": 8.0, "arm": 3.0}, {}, "c"),
-               "d": ({}, {}, "d"), "e": ({"rail": 1.0}, {}, "e")}
+    answers = {"a": diagnosis.Widening({"rail": 30.0}, {"rail": 0.1}, "a"), "b": None,
+               "c": diagnosis.Widening({"rail": 8.0, "arm": 3.0}, {}, "c"),
+               "d": diagnosis.Widening({}, {}, "d"), "e": diagnosis.Widening({"rail": 1.0}, {}, "e")}
     monkeypatch.setattr(diagnosis, "least_widening", lambda problem, formulation, start, log=None: answers[start])
     assert diagnosis.least_widening_from(problem, "sparse", "cba")[2] == "a"   # 1.5 against 0.4 + 1.5
     assert diagnosis.least_widening_from(problem, "sparse", "cde")[2] == "d"   # none needed: found

@@ -10,6 +10,7 @@
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -68,15 +69,26 @@ def shortfall(problem: Problem, method, traj: Trajectory) -> dict:
             "end_error": float(abs(end[e])), "end_joint": name, "end_error_kind": kind}
 
 
-def least_widening(problem: Problem, formulation: str, traj: Trajectory, log=None):
+class Widening(NamedTuple):
+    """What the iteration with the lines relaxed finds: each actuator's widening where it needs one,
+    the time it needs it most, and the motion (with no payload)."""
+
+    needed: dict   # {actuator: widening [N*m or N]}: the joints (or a differential drive's wheels) short
+    most: dict     # {actuator: time [s]} where each needs its widening most
+    motion: Trajectory
+
+    def cost(self, robot) -> float:
+        """The widenings summed over each actuator's K1."""
+        return sum(x / robot.actuators[n].K1 for n, x in self.needed.items())
+
+
+def least_widening(problem: Problem, formulation: str, traj: Trajectory, log=None) -> Widening | None:
     """The least widening of each planned joint's torque-speed line that makes a motion with no payload
     possible, from ``traj``: the iteration with the lines relaxed (the regularized method's on the
     sparse formulation, the paper's ILP on the condensed one), its progress printed to ``log``.
 
     Returns:
-        ({actuator: widening [N*m or N]} of the joints (or a differential drive's wheels) that need
-        one, {actuator: time [s] it is needed most}, the motion found), or None if that iteration
-        does not converge.
+        The :class:`Widening` found, or None if that iteration does not converge.
     """
     if formulation == "sparse":
         from .qp import RegularizedQP
@@ -94,10 +106,10 @@ def least_widening(problem: Problem, formulation: str, traj: Trajectory, log=Non
     wide = [(str(robot.label(n)), i) for i, n in enumerate(robot.planned) if line[:, i].max() > 1e-6]
     needed = {name: float(line[:, i].max()) for name, i in wide}
     most = {name: float(problem.t[int(np.argmax(line[:, i]))]) for name, i in wide}
-    return needed, most, motion
+    return Widening(needed, most, motion)
 
 
-def least_widening_from(problem: Problem, formulation: str, starts, log=None):
+def least_widening_from(problem: Problem, formulation: str, starts, log=None) -> Widening | None:
     """:func:`least_widening` from each of ``starts`` in turn (the search is local), the least found:
     the first that needs no widening ends the search; otherwise the smallest in the sum of the
     widenings over K1. None if no search converges."""
@@ -106,9 +118,9 @@ def least_widening_from(problem: Problem, formulation: str, starts, log=None):
         found = least_widening(problem, formulation, start, log)
         if found is None:
             continue
-        if not found[0]:
+        if not found.needed:
             return found
-        total = sum(x / problem.robot.actuators[n].K1 for n, x in found[0].items())
+        total = found.cost(problem.robot)
         if total < cost:
             best, cost = found, total
     return best

@@ -21,6 +21,7 @@ import sys
 import time
 from abc import ABC, abstractmethod
 from dataclasses import asdict, dataclass, field, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
@@ -38,6 +39,9 @@ from .prescribed import PrescribedTorques
 from .tipover import TipOver
 from .wheels import wheel_rows
 from .transcription import Layout, StepBounds, linear_defects, make_transcription
+
+if TYPE_CHECKING:  # diagnosis imports the methods
+    from .diagnosis import Widening
 
 RADIUS_MAX, RADIUS_MIN = 10.0, 1e-6
 ACCEPT, POOR, GOOD = 1e-4, 0.1, 0.5      # ratio thresholds: accept a step, shrink, grow
@@ -96,7 +100,7 @@ class Outcome:
         feasible: Whether ``trajectory`` meets the dynamics and the goal (the payload it carries is real).
         interrupted: A stop was requested (:mod:`dlcc.interrupt`) and the iteration ended early.
         widening: Set where the run ended on :meth:`Method.possible`'s answer that no motion with no
-            payload meets the lines: each joint's least widening and the time it is needed most.
+            payload meets the lines (:class:`.diagnosis.Widening`).
     """
 
     trajectory: Trajectory
@@ -108,7 +112,7 @@ class Outcome:
     feasible: bool = False
     last: Trajectory | None = None
     interrupted: bool = False
-    widening: tuple | None = None  # ({joint: N*m or N}, {joint: t [s]}): no motion without wider lines
+    widening: Widening | None = None
 
 
 HEADER = (" iter  payload[kg]   end err    defect     change   radius    ratio  step     LP status   LP[s]")
@@ -529,13 +533,13 @@ class Method(ABC):
                 break
             if it == FEASIBILITY_PATIENCE + 1 and best is None and not self.relax:
                 found = self.possible(traj, initial, log)
-                if found is not None and found[0]:
+                if found is not None and found.needed:
                     out.reason, out.widening = ("no motion with no payload meets the torque-speed lines "
                                                 f"(checked after {FEASIBILITY_PATIENCE} iterations without one "
-                                                "that meets the dynamics and the goal)"), found[:2]
+                                                "that meets the dynamics and the goal)"), found
                     break
                 if found is not None:  # a motion with no payload meets them: the answer so far
-                    best = motion = found[2]
+                    best = motion = found.motion
                     defects = self.transcription.defects(motion)
                     if self.merit(motion, defects) < phi:  # and the iterate, where the merit prefers it
                         traj, lin = motion, self.transcription.linearize(motion)
@@ -674,9 +678,9 @@ class Method(ABC):
     def possible(self, traj: Trajectory, initial: Trajectory, log) -> tuple | None:
         """Whether any motion with no payload meets the dynamics, the goal and the lines, asked of a
         run that has met none in FEASIBILITY_PATIENCE iterations: the least widening of the lines
-        found from ``traj`` and from ``initial`` (:func:`.diagnosis.least_widening_from`). Returns its
-        (widenings, times, motion), the widenings empty and the motion real if none is needed; None
-        if no search converges."""
+        found from ``traj`` and from ``initial`` (:func:`.diagnosis.least_widening_from`): its
+        :class:`.diagnosis.Widening`, with nothing needed and a motion that meets them if none is
+        needed; None if no search converges."""
         from .diagnosis import least_widening_from
 
         if log:
@@ -685,14 +689,10 @@ class Method(ABC):
                   file=log, flush=True)
         formulation = getattr(self, "formulation", "sparse")
         start = time.perf_counter()
-        found = least_widening_from(self.problem, formulation, (traj, initial), log)
-        if found is not None and not found[0]:
-            motion = found[2]
-            if not self.feasible(motion, self.transcription.defects(motion)):
-                found = None
+        found = least_widening_from(self.problem, formulation, (traj, initial), log)  # converged: feasible
         if log:
             spent = f"({time.perf_counter() - start:.1f} s)"
-            print("      " + (f"it cannot {spent}" if found is not None and found[0] else
+            print("      " + (f"it cannot {spent}" if found is not None and found.needed else
                               f"it can {spent}" if found is not None else f"no answer {spent}: going on"),
                   file=log, flush=True)
         return found
