@@ -183,8 +183,11 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
                 f"the run on m = {m} did not converge; solving on m = {finer.m} from the initial guess")
             problem = finer
             continue
-        if coarser is not None and not result.converged and result.payload_kg < coarser[0].payload_kg:
-            # never less than found: a refinement that fails keeps the coarser result it started from
+        if (coarser is not None and not result.converged and result.payload_kg < coarser[0].payload_kg
+                and (coarser[0].verified or result.status != "infeasible")):
+            # never less than found: a refinement that fails keeps the coarser result it started from,
+            # unless that one is no motion (it does not verify) and the refinement, the more exact
+            # problem, finds that no motion meets the lines even without payload: its diagnosis stands
             if m != coarser[1].m:
                 how = f"refining to m = {m}"
             elif rows != history[-2]["lines_between_knots"]:

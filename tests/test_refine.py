@@ -344,3 +344,32 @@ def test_a_flow_too_coarse_along_the_answer_gets_more_steps_not_more_knots():
     result = refine(problem, answer, run, 400, between=True)
     assert needed > 1 and seen == [(10, 1, False), (10, needed, False)]
     assert [h["substeps"] for h in result.refinement] == [1, needed] and result.verified
+
+
+def test_an_infeasible_finer_solve_is_the_answer_over_a_result_that_does_not_verify():
+    """Solved again with a finer flow, a task whose first result misses its knots (no motion the
+    torques produce) is found infeasible: that diagnosis is the answer, not the first result's payload."""
+    from dlcc.refine import refine
+    from dlcc.result import Result
+    from dlcc.verify import record_verification
+
+    problem = pendulum(10)
+    problem.substeps = 1
+    answer = swing_on(problem)
+    seen = []
+
+    def run(p, seed, between=False):
+        seen.append(p.substeps)
+        if len(seen) == 2:
+            return Result(0.0, 0.0, None, {}, False, "infeasible", "the pivot needs 5 N*m more", [], 0.0, {}), seed
+        r = Result(1.0, 0.0, None, {}, True, "converged", "done", [], 0.0, {})
+        record_verification(r, {"torque_violation": {"percent_of_K1": 0.0, "joint": "pivot", "time_s": 0.1},
+                                "joint_limit_violation": {"max": 0.0, "joint": "pivot", "time_s": 0.0},
+                                "interval_position_drift": 0.15, "interval_velocity_drift": 0.0})
+        r.status = "not_verified"
+        return r, answer
+
+    result = refine(problem, answer, run, 400, between=True)
+    assert len(seen) == 2 and seen[1] > 1
+    assert result.status == "infeasible" and result.exit_code == 1 and result.payload_kg == 0.0
+    assert [h["status"] for h in result.refinement] == ["not_verified", "infeasible"]
