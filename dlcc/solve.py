@@ -177,7 +177,8 @@ def _result(problem, optimizer, outcome, guess, capacity, described, initial, st
         if found is None:  # from the failed iterate and from the run's start (an iterate stuck far from
             # the goal may leave the repair stuck too)
             say("the torque-speed lines widened as little as possible, with no payload:")
-            found = least_widening_from(problem, formulation, (traj, seed), log)
+            found = least_widening_from(problem, formulation, {"the last iterate": traj, "the initial guess": seed},
+                                        log)
         if found is not None and found.needed:
             diagnosis["torque_needed"], diagnosis["torque_needed_at_s"] = found.needed, found.most
             status = "infeasible"

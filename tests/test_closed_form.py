@@ -97,10 +97,10 @@ def test_the_least_widening_from_several_starts_is_the_smallest_or_none_needed(m
                "c": diagnosis.Widening({"rail": 8.0, "arm": 3.0}, {}, "c"),
                "d": diagnosis.Widening({}, {}, "d"), "e": diagnosis.Widening({"rail": 1.0}, {}, "e")}
     monkeypatch.setattr(diagnosis, "least_widening", lambda problem, formulation, start, log=None: answers[start])
-    assert diagnosis.least_widening_from(problem, "sparse", "cba")[2] == "a"   # 1.5 against 0.4 + 1.5
-    assert diagnosis.least_widening_from(problem, "sparse", "cde")[2] == "d"   # none needed: found
-    assert diagnosis.least_widening_from(problem, "sparse", "ce")[2] == "e"    # 1.9 against 0.05
-    assert diagnosis.least_widening_from(problem, "sparse", "b") is None
+    assert diagnosis.least_widening_from(problem, "sparse", dict(zip("cba", "cba")))[2] == "a"   # 1.5 against 0.4 + 1.5
+    assert diagnosis.least_widening_from(problem, "sparse", dict(zip("cde", "cde")))[2] == "d"   # none needed: found
+    assert diagnosis.least_widening_from(problem, "sparse", dict(zip("ce", "ce")))[2] == "e"    # 1.9 against 0.05
+    assert diagnosis.least_widening_from(problem, "sparse", dict(zip("b", "b"))) is None
 
 
 def test_a_run_that_meets_no_motion_for_long_asks_whether_one_exists(tmp_path, monkeypatch):

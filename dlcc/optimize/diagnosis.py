@@ -109,12 +109,14 @@ def least_widening(problem: Problem, formulation: str, traj: Trajectory, log=Non
     return Widening(needed, most, motion)
 
 
-def least_widening_from(problem: Problem, formulation: str, starts, log=None) -> Widening | None:
-    """:func:`least_widening` from each of ``starts`` in turn (the search is local), the least found:
-    the first that needs no widening ends the search; otherwise the smallest in the sum of the
-    widenings over K1. None if no search converges."""
+def least_widening_from(problem: Problem, formulation: str, starts: dict, log=None) -> Widening | None:
+    """:func:`least_widening` from each of ``starts`` ({what it is: trajectory}) in turn (the search is
+    local), the least found: the first that needs no widening ends the search; otherwise the smallest in
+    the sum of the widenings over K1. None if no search converges."""
     best, cost = None, np.inf
-    for start in starts:
+    for name, start in starts.items():
+        if log:
+            print(f"      from {name}:", file=log, flush=True)
         found = least_widening(problem, formulation, start, log)
         if found is None:
             continue

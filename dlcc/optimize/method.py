@@ -116,10 +116,14 @@ class Outcome:
 
 
 HEADER = (" iter  payload[kg]   end err    defect     change   radius    ratio  step     LP status   LP[s]")
+# a diagnosis carries no payload: its first column is how far the lines are widened, summed over the joints
+RELAX_HEADER = HEADER.replace("payload[kg]", "widened[K1]")
 
 
-def _line(r: IterationRecord) -> str:
-    return (f"{r.iteration:5d}  {r.payload_kg:11.5f}  {r.end_error:8.2e}  {r.max_defect:8.2e}  "
+def _line(r: IterationRecord, first: float | None = None) -> str:
+    """One line of progress; ``first``: the first column in place of the payload."""
+    first = r.payload_kg if first is None else first
+    return (f"{r.iteration:5d}  {first:11.5f}  {r.end_error:8.2e}  {r.max_defect:8.2e}  "
             f"{r.trajectory_change:8.2e}  {r.radius:7.1e}  {r.ratio:7.3f}  "
             f"{_verdict(r)}  {r.lp_status:>12s}  {r.lp_time_s:6.3f}")
 
@@ -322,6 +326,10 @@ class Method(ABC):
         """How far each planned joint's torque leaves its torque-speed line, at worst [N*m or N]."""
         return np.maximum(self.line_excess(traj).max(axis=0), 0.0)
 
+    def widened(self, traj: Trajectory) -> float:
+        """How far ``traj`` widens the planned joints' lines, summed over them in K1 (a diagnosis's aim)."""
+        return float(np.sum(self.torque_excess(traj) / self.K1))
+
     def torque_rate_cost(self, tau: np.ndarray) -> float:
         """``R(tau) = w/2 * sum ((tau_{j+1} - tau_j) / K1)^2``, the price of a torque's changes."""
         if not self.torque_rate_weight:
@@ -347,7 +355,7 @@ class Method(ABC):
         if self.tipover:
             phi += self.tipover.penalty(traj, self.defect_weight)
         if self.relax:
-            phi += np.sum(RELAX_WEIGHT / self.K1 * self.torque_excess(traj))
+            phi += RELAX_WEIGHT * self.widened(traj)
         if self.lines_between_knots:
             phi += BETWEEN_PRICE * self.scale[-1] * self.between_excess(traj)
         return phi
@@ -519,13 +527,15 @@ class Method(ABC):
         best = traj if self.feasible(traj, lin[0]) else None
         unsettled = np.inf  # how far the last iterate that failed to settle at the capacity missed
         if log:
-            print(HEADER, file=log, flush=True)
+            print(RELAX_HEADER if self.relax else HEADER, file=log, flush=True)
 
-        def record(rec):
+        def record(rec, at: Trajectory | None = None):
+            """Keep ``rec`` and print it; ``at``: the iterate it ends on (a diagnosis shows its widening)."""
             rec.iteration = len(out.iterations) + 1  # in order, the Newton steps at the capacity included
             out.iterations.append(rec)
             if log:
-                print(_line(rec), file=log, flush=True)
+                widened = self.widened(at) if self.relax and at is not None else None
+                print(_line(rec, widened), file=log, flush=True)
 
         for it in range(1, task.max_iterations + 1):
             if interrupt.requested():
@@ -570,7 +580,7 @@ class Method(ABC):
             if not sol.ok:
                 record(IterationRecord(it, traj.mass, np.abs(bounds.end_error).max(), np.abs(lin[0]).max(),
                                        0.0, 0.0, radius, float("nan"), False, sol.status, sol.solve_time,
-                                       t_lin, t_build))
+                                       t_lin, t_build), traj)
                 t_lin = 0.0
                 if sol.status == "PrimalInfeasible":
                     # A smaller trust region only shrinks the feasible set: the linear rows (a torque-speed
@@ -601,7 +611,7 @@ class Method(ABC):
             end_err = float(np.abs(self.end_error(now)).max())
             max_def = float(np.abs(step.defects if accepted else lin[0]).max())
             record(IterationRecord(it, now.mass, end_err, max_def, change, abs(dm), radius, float(ratio),
-                                   bool(accepted), sol.status, step.solution.solve_time, t_lin, t_build))
+                                   bool(accepted), sol.status, step.solution.solve_time, t_lin, t_build), now)
             radius = _new_radius(radius, ratio, accepted, at_boundary)
             self.judged(ratio, accepted, at_boundary)
             t_lin = 0.0
@@ -689,7 +699,9 @@ class Method(ABC):
                   file=log, flush=True)
         formulation = getattr(self, "formulation", "sparse")
         start = time.perf_counter()
-        found = least_widening_from(self.problem, formulation, (traj, initial), log)  # converged: feasible
+        # a converged search's motion meets the dynamics and the goal
+        starts = {"the iterate": traj, "the initial guess": initial}
+        found = least_widening_from(self.problem, formulation, starts, log)
         if log:
             spent = f"({time.perf_counter() - start:.1f} s)"
             print("      " + (f"it cannot {spent}" if found is not None and found.needed else
