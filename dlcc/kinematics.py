@@ -281,12 +281,12 @@ def solve_endpoint(robot: Robot, end: Endpoint, prescribed: dict[str, float], wh
             raise InputError(f"{where}.{key}: {', '.join(unknown)} "
                              f"{'is not a planned joint' if len(unknown) == 1 else 'are not planned joints'}; "
                              f"an end gives values of planned joints only (planned: {', '.join(robot.planned)}).")
-    if end.position is not None:  # held at a Cartesian end: the IK keeps them, so they must lie within limits
-        for n, v in end.joints.items():
-            lo, hi = robot.limits.get(n, (-np.inf, np.inf))
-            if not lo <= v <= hi:
-                raise InputError(f'{where}.joints.{n}: {v:g} is outside the joint\'s limits [{lo:g}, {hi:g}]; '
-                                 "hold it within them.")
+    for n, v in end.joints.items():  # an end's joints (held ones at a Cartesian end too) lie within limits
+        lo, hi = robot.limits.get(n, (-np.inf, np.inf))
+        if not lo - 1e-9 <= v <= hi + 1e-9:
+            raise InputError(f'{where}.joints.{n}: {v:g} is outside the joint\'s limits [{lo:g}, {hi:g}] (the '
+                             "task's limits, else the URDF's); give it a value within them, or widen them under "
+                             "limits in the task.")
     for n, v in {**end.guess, **end.joints}.items():
         set_joint(robot, q, n, v)
     for n, v in prescribed.items():

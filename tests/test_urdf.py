@@ -207,6 +207,23 @@ def test_locked_value_outside_limits_is_refused(tmp_path, capsys):
     assert "leave it out to hold it at 0.2" in io.err and io.err.strip().count("\n") == 0
 
 
+@pytest.mark.parametrize("where, joint_name, value, limits", [("goal", "slide", 2.5, "[0, 2]"),
+                                                              ("start", "elbow", 0.1, "[0.2, 1.5]")])
+def test_an_end_beyond_a_joint_limit_is_refused(tmp_path, capsys, where, joint_name, value, limits):
+    """A joint-space end outside a joint's limits is bad input (exit 2, one paragraph), not a task the
+    iteration fails at: no motion within the limits reaches it."""
+    path = write_urdf(tmp_path, *SPINNER)
+    ends = {"start": {"slide": 0.2, "elbow": 0.5}, "goal": {"slide": 0.8, "elbow": 0.6}}
+    ends[where][joint_name] = value
+    t = write_task(tmp_path, {"payload_frame": "tip", "time": 1.0, "knots": 10,
+                              "joints": {"planned": ["slide", "elbow"]},
+                              "start": {"joints": ends["start"]}, "goal": {"joints": ends["goal"]}})
+    code, io, out = run(tmp_path, capsys, path, t)
+    assert code == 2 and not out.exists() and "Traceback" not in io.err
+    assert f"{where}.joints.{joint_name}: {value:g} is outside the joint's limits {limits}" in io.err
+    assert io.err.strip().count("\n") == 0
+
+
 def test_payload_no_bounded_joint_carries_is_refused(tmp_path, capsys):
     """Wheels that do not carry the payload frame cannot bound it: refused, not iterated upward."""
     parts = [link("base", 10.0),
