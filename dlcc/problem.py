@@ -361,7 +361,8 @@ def guess_from_motion(problem: Problem, Q, V, A) -> InitialGuess:
     excess, k, i = bound_violation(tau0, lower, upper)
     if lo > hi and excess > 0:
         violation = {"joint": robot.label(names[i]), "time_s": float(problem.t[k]), "excess": excess,
-                     "torque": float(tau0[k, i]),
+                     "torque": float(tau0[k, i]), "speed": float(speed[k, i]),
+                     "above": bool(tau0[k, i] > upper[k, i]),
                      "bound": float(upper[k, i] if tau0[k, i] > upper[k, i] else lower[k, i])}
     tau = tau0[:, :n] + payload * tauL[:, :n]
     # At every knot (Euler's ILP drops the last); a prescribed joint has no torque to clip: the

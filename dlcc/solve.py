@@ -9,7 +9,8 @@ import pinocchio as pin
 
 from .kinematics import joint_values
 from .optimize import make_method
-from .optimize.diagnosis import describe_shortfall, least_widening_from, shortfall, static_infeasibility
+from .optimize.diagnosis import (describe_shortfall, least_widening_from, shortfall, static_infeasibility,
+                                 torque_unit)
 from .optimize.method import record_dict
 from .optimize.transcription import GUESS_MARGIN, fastest_mode, rk4_substeps
 from .problem import Problem, choose_ends, initial_guess, resolve
@@ -81,9 +82,11 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
                 "cartesian_line": "straight Cartesian line, rest-to-rest"}[task.initial_guess]
     if guess.violation:
         v = guess.violation
-        say(f"initial guess: {kind} carries no payload: the {v['joint']} joint "
-            f"needs {v['torque']:.2f} at t = {v['time_s']:.3f} s against its bound {v['bound']:.2f} "
-            f"(over by {v['excess']:.2f}); the iteration starts from it and repairs it")
+        unit = torque_unit(robot, v["joint"])
+        say(f"initial guess: {kind} carries no payload: the {v['joint']} joint needs {v['torque']:.2f} {unit} "
+            f"at t = {v['time_s']:.3f} s, where at {v['speed']:.3g} {'m/s' if unit == 'N' else 'rad/s'} its "
+            f"torque-speed line allows {'at most' if v['above'] else 'at least'} {v['bound']:.2f} {unit} (over by "
+            f"{v['excess']:.2f}); the iteration starts from it and repairs it")
     else:
         say(f"initial guess: {kind} carries {guess.payload:.4f} kg")
     say(f"static capacity: {capacity['start']:.4f} kg at the start, {capacity['goal']:.4f} kg at the goal")

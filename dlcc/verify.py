@@ -382,7 +382,7 @@ def failed_checks(v: dict) -> list[str]:
     failed = []
     tv, jl = v["torque_violation"], v["joint_limit_violation"]
     if tv["percent_of_K1"] > TORQUE_TOLERANCE:
-        failed.append(f"torque: the {tv['joint']} joint needs {tv['percent_of_K1']:.2f}% of K1 more than its "
+        failed.append(f"torque: the {tv['joint']} joint needs {tv['percent_of_K1']:.3g}% of K1 more than its "
                       f"torque-speed line allows at t = {tv['time_s']:.3f} s (tolerance {TORQUE_TOLERANCE:g}%)")
     if jl["max"] > LIMIT_TOLERANCE:
         failed.append(f"limits: the {jl['joint']} joint passes its limit by {jl['max']:.3g} at t = "
@@ -427,7 +427,7 @@ def record_verification(result: Result, v: dict) -> None:
 def summary(v: dict) -> str:
     """Three lines for the terminal."""
     tv, jl = v["torque_violation"], v["joint_limit_violation"]
-    torque = (f"largest torque-speed violation {tv['max']:.3g} ({tv['percent_of_K1']:.2f}% of K1) at the "
+    torque = (f"largest torque-speed violation {tv['max']:.3g} ({tv['percent_of_K1']:.3g}% of K1) at the "
               f"{tv['joint']} joint, t = {tv['time_s']:.3f} s" if tv["max"] > 0 else
               "no torque-speed violation at or between the knots")
     limits = f"joint limits exceeded by {jl['max']:.3g} at the {jl['joint']} joint" if jl["max"] > 0 else \

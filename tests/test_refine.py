@@ -114,7 +114,7 @@ def test_refinement_prints_one_line_per_refinement(tmp_path, capsys):
           "--no-plots", "--no-html"])
     text = capsys.readouterr().out
     assert text.count("refining to") == 1
-    assert re.search(r"verification failed at m = 20 \(torque: the \w+ joint needs \d+\.\d\d% of K1", text)
+    assert re.search(r"verification failed at m = 20 \(torque: the \w+ joint needs \d+(\.\d+)?% of K1", text)
     assert "refining to m = 40 from the current solution" in text
     assert "not verified at m = 40 (max_knots 40): torque:" in text
 
