@@ -180,12 +180,13 @@ def _result(problem, optimizer, outcome, guess, capacity, described, initial, st
         if found is None:  # from the failed iterate and from the run's start (an iterate stuck far from
             # the goal may leave the repair stuck too)
             say("the torque-speed lines widened as little as possible, with no payload:")
-            found = least_widening_from(problem, formulation, {"the last iterate": traj, "the initial guess": seed},
-                                        log)
+            starts = {"the last iterate": traj, "the initial guess": seed}
+            found = least_widening_from(problem, formulation, starts, log)
         if found is not None and found.needed:
             diagnosis["torque_needed"], diagnosis["torque_needed_at_s"] = found.needed, found.most
             status = "infeasible"
-        message = f"did not converge after {count} iterations: {outcome.reason}. " + \
+        message = (f"infeasible after {count} iterations ({outcome.reason}). " if status == "infeasible" else
+                   f"did not converge after {count} iterations: {outcome.reason}. ") + \
             describe_shortfall(robot, diagnosis, problem.task.tolerances.eps1)
     say(message)
     result = Result(
