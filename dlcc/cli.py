@@ -44,7 +44,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="qp (default): the LP with a torque-rate price and a proximal term, solved as a QP; "
                         "ilp: the paper's LP per iteration")
     s.add_argument("--lp-solver", choices=LP_SOLVERS, default="clarabel",
-                   help="the subproblems' solver: clarabel (default), or highs with --method ilp (HiGHS's "
+                   help="the subproblems' solver: clarabel (default); piqp (PIQP's interior point with the "
+                        "trust region as bounds; the piqp extra); or highs with --method ilp (HiGHS's "
                         "simplex from the last LP's basis; the highs extra)")
     s.add_argument("--formulation", choices=["sparse", "condensed"], default="sparse",
                    help="LP of one iteration: states as variables (sparse), or eliminated as in the "

@@ -41,7 +41,8 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
             again on twice the knots, from itself, up to this many (:mod:`dlcc.refine`).
         seed: A related task's result (a neighbour in a sweep) whose motion and payload to start
             from instead of the task's initial guess (:mod:`dlcc.warmstart`).
-        lp_solver: "clarabel" (the default) or "highs" (with method "ilp": HiGHS's simplex, each LP
+        lp_solver: "clarabel" (the default), "piqp" (PIQP's interior point, the trust region as
+            bounds; :mod:`dlcc.optimize.piqp`) or "highs" (with method "ilp": HiGHS's simplex, each LP
             from the last one's basis; :mod:`dlcc.optimize.highs`).
 
     Under :func:`dlcc.interrupt.stop_on_signal` a first SIGINT or SIGTERM ends the iteration: the

@@ -32,7 +32,7 @@ the plant and the collocation of the problem in dlcc's ``result.json`` and solve
 uses dlcc to read the problem and make the guess; the time it spends so (numpy's import included)
 is reported, and the ratio also without it.
 
-Usage: python scripts/bench_vs_drake.py [--tasks MODEL:TASK ...] [--knots M] [--method qp|ilp]
+Usage: python scripts/bench_vs_drake.py [--tasks MODEL:TASK ...] [--knots M] [--method qp|ilp] [--lp-solver S]
            [--solver snopt|ipopt] [--warm-start-from-dlcc] [--resimulate] [--selfcheck]
            [--study puma|ur5 --count N --seed S] [--process]
 """
@@ -432,6 +432,8 @@ def run_dlcc(model, task, args):
         kw["knots"] = args.knots
     if args.method is not None:
         kw["method"] = args.method
+    if args.lp_solver is not None:
+        kw["lp_solver"] = args.lp_solver
     start = time.perf_counter()
     r = dlcc.solve(model, task, log=None, check=False, **kw)
     return r, time.perf_counter() - start
@@ -514,6 +516,7 @@ def bench_process(name, model, task, args) -> dict:
     solve = [str(here)] if here.exists() else [sys.executable, "-m", "dlcc.cli"]
     extra = ["--knots", str(args.knots)] if args.knots is not None else []
     extra += ["--method", args.method] if args.method is not None else []
+    extra += ["--lp-solver", args.lp_solver] if args.lp_solver is not None else []
     with tempfile.TemporaryDirectory() as folder:
         out = Path(folder) / "out"
         start = time.perf_counter()
@@ -575,6 +578,7 @@ def main(argv=None):
     ap.add_argument("--tasks", nargs="+", metavar="MODEL:TASK", help="default: the shipped tasks")
     ap.add_argument("--knots", type=int, help="override the tasks' knots m")
     ap.add_argument("--method", choices=["qp", "ilp"], help="dlcc.solve's method (if it has one)")
+    ap.add_argument("--lp-solver", help="dlcc.solve's subproblem solver (clarabel, piqp)")
     ap.add_argument("--solver", choices=["snopt", "ipopt"], default="snopt")
     ap.add_argument("--solver-option", nargs=2, action="append", default=[], metavar=("KEY", "VALUE"),
                     type=str, help="an extra SNOPT/IPOPT option, e.g. 'Scale option' 0")

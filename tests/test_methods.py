@@ -5,11 +5,12 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 
 from dlcc import solve
 from dlcc.errors import InputError
 from dlcc.optimize import make_method
-from dlcc.optimize.lp import solve_lp
+from dlcc.optimize.lp import LP, solve_lp
 from dlcc.optimize.qp import torque_rate_terms
 from dlcc.problem import quintic_guess, resolve
 from dlcc.robot import load_robot
@@ -297,3 +298,44 @@ def test_a_stationary_step_ends_the_run_where_going_on_gains_less_than_eps3():
     assert isinstance(on, RegularizedQP)
     further = on.run(out.trajectory, log=None)
     assert further.converged and further.trajectory.mass - out.trajectory.mass < task.tolerances.eps3
+
+
+def test_piqp_solves_the_subproblems_as_clarabel_does():
+    """PIQP, the trust region as bounds, solves a subproblem of the dynamics-limited task to
+    Clarabel's objective and step, with the defect rows' multipliers (which price the merit) and the
+    whole stationarity condition ``P x + c + A'z = 0`` in Clarabel's row order and sign; a program
+    whose bounds contradict each other is infeasible to both."""
+    from dlcc.optimize.lp import Clarabel
+    from dlcc.optimize.piqp import PIQP
+
+    problem = resolve(load_robot(PUMA, load_task(TASKS / "puma_dynamics.yaml")),
+                      load_task(TASKS / "puma_dynamics.yaml"))
+    qp = make_method(problem, "qp")
+    traj = quintic_guess(problem).trajectory
+    lin = qp.transcription.linearize(traj)
+    program, _ = qp.subproblem(traj, lin, qp.bounds(traj), 0.25)
+    a, b = PIQP().solve(program), Clarabel().solve(program)
+    assert a.status == b.status == "Solved"
+    assert a.objective == pytest.approx(b.objective, rel=1e-7, abs=1e-9)
+    np.testing.assert_allclose(a.x, b.x, atol=1e-5 * np.abs(b.x).max())
+    rows = program.defect_rows
+    np.testing.assert_allclose(a.duals[rows], b.duals[rows], atol=1e-5 * np.abs(b.duals[rows]).max())
+    P = program.P + program.P.T - sp.diags(program.P.diagonal())
+    assert np.abs(P @ a.x + program.c + program.A.T @ a.duals).max() < 1e-6 * np.abs(program.c).max()
+    # x_0 <= -1 and x_0 >= 0
+    A = sp.csc_matrix(([1.0, -1.0], ([0, 1], [0, 0])), shape=(2, 2))
+    bad = LP(np.zeros(2), A, np.array([-1.0, 0.0]), 0, 2, sp.identity(2, format="csc"))
+    assert PIQP().solve(bad).status == Clarabel().solve(bad).status == "PrimalInfeasible"
+
+
+def test_the_qp_method_with_piqp_reaches_the_same_answers():
+    """``--lp-solver piqp``: the dynamics-limited task's payload as with Clarabel (within 1e-5),
+    converged and verified, and the paper's feasible reading at its static capacity."""
+    runs = {s: solve(str(PUMA), TASKS / "puma_dynamics.yaml", log=None, lp_solver=s)
+            for s in ("clarabel", "piqp")}
+    for r in runs.values():
+        assert r.converged and r.verified
+    assert runs["piqp"].problem["lp_solver"] == "piqp"
+    assert runs["piqp"].payload_kg == pytest.approx(runs["clarabel"].payload_kg, rel=1e-5)
+    paper = solve(str(PUMA), TASKS / "puma_shoulder_origin.yaml", log=None, lp_solver="piqp")
+    assert paper.converged and paper.verified and paper.payload_kg == pytest.approx(2.8635, abs=1e-4)

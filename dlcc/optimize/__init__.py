@@ -10,24 +10,24 @@ from __future__ import annotations
 from ..errors import InputError
 
 METHODS = ("qp", "ilp")
-LP_SOLVERS = ("clarabel", "highs")
+LP_SOLVERS = ("clarabel", "highs", "piqp")
 
 
 def make_method(problem, method: str = "qp", formulation: str = "sparse", lp_solver: str = "clarabel"):
     """The method a solve asks for: "qp" (the default) or the paper's "ilp", its subproblems solved by
-    "clarabel" (the default) or "highs" (the LP methods only)."""
+    "clarabel" (the default), "piqp", or "highs" (the LP methods only)."""
     if method == "ilp":
         from .ilp import ILP
 
         return ILP(problem, formulation, lp_solver=lp_solver)
     if method == "qp":
-        if lp_solver != "clarabel":
-            raise InputError(f'the qp method\'s subproblems are QPs, which Clarabel solves; --lp-solver '
-                             f'{lp_solver} serves the LP method: use --method ilp with it.')
+        if lp_solver == "highs":
+            raise InputError("the qp method's subproblems are QPs, which Clarabel or PIQP solve; --lp-solver "
+                             "highs serves the LP method: use --method ilp with it.")
         if formulation != "sparse":
             raise InputError(f'formulation "{formulation}" is the paper\'s condensed LP; it goes with '
                              "--method ilp (the qp method keeps the states as variables).")
         from .qp import RegularizedQP
 
-        return RegularizedQP(problem)
+        return RegularizedQP(problem, lp_solver=lp_solver)
     raise InputError(f'method "{method}" is not known; use one of {", ".join(METHODS)}.')

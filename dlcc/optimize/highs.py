@@ -43,6 +43,7 @@ class HiGHS:
     the last one of the same shape."""
 
     name = "highs"
+    solves_qp = False
 
     def __init__(self):
         try:

@@ -206,6 +206,7 @@ class Clarabel:
     solver's set-up."""
 
     name = "clarabel"
+    solves_qp = True
 
     def __init__(self):
         self.last = None  # the last program solved without refinement, and its solver
@@ -237,13 +238,18 @@ class Clarabel:
 
 
 def make_lp_solver(name: str = "clarabel"):
-    """The subproblem solver a solve asks for: "clarabel" (the default) or "highs" (:mod:`.highs`)."""
+    """The subproblem solver a solve asks for: "clarabel" (the default), "highs" (:mod:`.highs`) or
+    "piqp" (:mod:`.piqp`)."""
     if name == "clarabel":
         return Clarabel()
     if name == "highs":
         from .highs import HiGHS
 
         return HiGHS()
+    if name == "piqp":
+        from .piqp import PIQP
+
+        return PIQP()
     from . import LP_SOLVERS
 
     raise InputError(f'LP solver "{name}" is not known; use one of {", ".join(LP_SOLVERS)}.')

@@ -174,8 +174,8 @@ class Method(ABC):
         self.problem = problem
         self.relax = relax
         self.lp_solver = make_lp_solver(lp_solver)
-        # the restoration's anchored steps are QPs: Clarabel solves them whatever the subproblems' solver
-        self.qp_solver = self.lp_solver if self.lp_solver.name == "clarabel" else make_lp_solver("clarabel")
+        # the restoration's anchored steps are QPs: Clarabel solves them where the subproblems' solver cannot
+        self.qp_solver = self.lp_solver if self.lp_solver.solves_qp else make_lp_solver("clarabel")
         self.strict = False  # this iteration's subproblems first without virtual controls (:meth:`solve`)
         robot, task = problem.robot, problem.task
         self.robot, self.task = robot, task

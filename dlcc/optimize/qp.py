@@ -105,6 +105,7 @@ class RegularizedQP(Method):
     Args:
         torque_rate_weight: ``w`` of ``R`` per (K1)^2 and kg of capacity; None for the default.
         proximal_weight: ``rho``; None for the default.
+        lp_solver: The subproblems' solver, "clarabel" or "piqp" (:func:`.lp.make_lp_solver`).
     """
 
     name = "qp"
@@ -116,8 +117,8 @@ class RegularizedQP(Method):
     least_travel_scale = 1.0
 
     def __init__(self, problem: Problem, torque_rate_weight: float | None = None,
-                 proximal_weight: float | None = None, relax: bool = False):
-        super().__init__(problem, relax=relax)
+                 proximal_weight: float | None = None, relax: bool = False, lp_solver: str = "clarabel"):
+        super().__init__(problem, relax=relax, lp_solver=lp_solver)
         weight = TORQUE_RATE_WEIGHT if torque_rate_weight is None else torque_rate_weight
         # the least widening of the lines is the diagnosis's answer: no price on the torques moves it
         priced = 0.0 if relax else self.scale[-1]
