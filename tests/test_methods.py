@@ -339,3 +339,34 @@ def test_the_qp_method_with_piqp_reaches_the_same_answers():
     assert runs["piqp"].payload_kg == pytest.approx(runs["clarabel"].payload_kg, rel=1e-5)
     paper = solve(str(PUMA), TASKS / "puma_shoulder_origin.yaml", log=None, lp_solver="piqp")
     assert paper.converged and paper.verified and paper.payload_kg == pytest.approx(2.8635, abs=1e-4)
+
+
+def test_each_variables_trust_region_follows_the_signs_of_its_steps():
+    """After an accepted step a variable's scale shrinks by SCALE_DOWN where its step reverses the last
+    one's sign and grows by SCALE_UP where it keeps it, between SCALE_LEAST and its own; a variable
+    that either step hardly moves keeps its scale; a rejected step changes nothing; and the region's
+    boundary is judged on the own scales."""
+    from dlcc.optimize import qp as qp_module
+
+    task = load_task(TASKS / "puma_dynamics.yaml")
+    method = make_method(resolve(load_robot(PUMA, task), task), "qp")
+    e, own = method.layout.e, method.own_scale.copy()
+    first = np.zeros(e)
+    first[:4] = [1.0, -1.0, 1.0, 1e-6]
+    second = np.zeros(e)
+    second[:4] = [-0.5, -0.5, 0.2, 1.0]   # reversed, kept, kept; the fourth barely moved before
+    method.judged(0.5, True, False, first * own)
+    np.testing.assert_array_equal(method.scale, own)     # a first step sets no sign to follow
+    method.judged(0.5, True, False, second * own)
+    down, up = qp_module.SCALE_DOWN, qp_module.SCALE_UP
+    np.testing.assert_allclose(method.scale[:4] / own[:4], [down, 1.0, 1.0, 1.0])   # kept: capped at 1
+    assert np.array_equal(method.scale[4:], own[4:])
+    method.judged(0.5, False, False, first * own)        # a rejected step changes nothing
+    np.testing.assert_allclose(method.scale[:4] / own[:4], [down, 1.0, 1.0, 1.0])
+    for k in range(12):                                  # reversing again and again: down to the floor
+        method.judged(0.5, True, False, (first if k % 2 == 0 else second) * own)
+    assert method.scale[0] / own[0] == pytest.approx(qp_module.SCALE_LEAST)
+    method.judged(0.5, True, False, -second * own)       # the first variable keeps its sign now
+    method.judged(0.5, True, False, -second * own)
+    assert method.scale[0] / own[0] == pytest.approx(qp_module.SCALE_LEAST * up)
+    np.testing.assert_array_equal(method.region_scale(), own)

@@ -89,19 +89,21 @@ def solve_cli(tmp_path, *extra):
 
 
 def test_a_result_that_fails_verification_verifies_after_refinement(tmp_path, capsys):
-    """ur5_07 at 20 knots converges but its prescribed wrist 1 needs 2.4% of K1 more than its line between
-    the knots; refined to 40, the planned shoulder pan breaks its own (1.3%), so the lines between the
-    knots become rows there too; the wrist still needs 0.65%, and at 80 knots it verifies: exit 0,
-    solved at 80 knots, the history kept."""
+    """ur5_07 at 20 knots converges but its planned shoulder pan needs 2.4% of K1 more than its line
+    between the knots, so it is solved again there with the lines between the knots as rows; then its
+    prescribed wrist 1 needs 2.6% (its line is not a row), 0.65% at 40 knots, and at 80 knots it
+    verifies: exit 0, solved at 80 knots, the history kept."""
     code, r = solve_cli(tmp_path)
     assert code == 0 and r["status"] == "converged" and r["verified"] is True
     assert r["problem"]["knots"] == 80 > 20
-    assert [(h["knots"], h["lines_between_knots"]) for h in r["refinement"]] == [(20, False), (40, False),
+    assert [(h["knots"], h["lines_between_knots"]) for h in r["refinement"]] == [(20, False), (20, True),
                                                                                (40, True), (80, True)]
     assert [h["verified"] for h in r["refinement"]] == [False, False, False, True]
     assert r["refinement"][0]["failed_checks"][0].startswith("torque: the ")
     assert sum(h["iterations"] for h in r["refinement"]) == len(r["iterations"])
     assert {i["knots"] for i in r["iterations"]} == {20, 40, 80}
+    assert "shoulder_pan_joint" in r["refinement"][0]["failed_checks"][0]
+    assert "wrist_1_joint" in r["refinement"][1]["failed_checks"][0]
     lines = (tmp_path / "out" / "trajectory.csv").read_text().splitlines()
     assert len(lines) == 1 + 81
     assert main(["verify", str(tmp_path / "out")]) == 0
@@ -120,10 +122,11 @@ def test_refinement_prints_one_line_per_refinement(tmp_path, capsys):
 
 
 def test_a_result_that_cannot_verify_at_the_cap_exits_one(tmp_path):
-    """With the cap at the task's own knots nothing is refined: exit 1, not_verified, the check named."""
+    """With the cap at the task's own knots no grid is refined (the lines between the knots may still
+    become rows there): exit 1, not_verified, the check named."""
     code, r = solve_cli(tmp_path, "--max-knots", "20")
     assert code == 1 and r["status"] == "not_verified" and r["verified"] is False and r["converged"]
-    assert r["problem"]["knots"] == 20 and [h["knots"] for h in r["refinement"]] == [20]
+    assert r["problem"]["knots"] == 20 and {h["knots"] for h in r["refinement"]} == {20}
     assert any(c.startswith("torque: the ") and "% of K1 more than its torque-speed line" in c for c in r["failed_checks"])
     assert "max_knots = 20" in r["message"]
 

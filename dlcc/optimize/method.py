@@ -404,8 +404,13 @@ class Method(ABC):
     def subproblem(self, traj: Trajectory, lin, bounds: StepBounds, radius: float):
         """The convex program of one step and the map of its solution to the layout's variables."""
 
-    def judged(self, ratio: float, accepted: bool, at_boundary: bool) -> None:
-        """What a method learns from the ratio of a judged step (a damping to adapt); none by default."""
+    def judged(self, ratio: float, accepted: bool, at_boundary: bool, x: np.ndarray) -> None:
+        """What a method learns from a judged step ``x`` and its ratio (a damping, scales to adapt); none
+        by default."""
+
+    def region_scale(self) -> np.ndarray:
+        """The scales against which a step reaches the trust region's boundary (and the region grows)."""
+        return self.scale
 
     def stationary(self, solution: LPSolution, predicted: float, at_boundary: bool) -> bool:
         """Whether a step shows the iterate first-order stationary: its model promises less than eps3
@@ -605,7 +610,7 @@ class Method(ABC):
             ratio = _ratio(phi - step.merit, predicted, phi)
             accepted = ratio > ACCEPT
             change = self.change(step.x)
-            step_ratio = np.abs(step.x[: self.layout.e]) / (self.scale * radius)
+            step_ratio = np.abs(step.x[: self.layout.e]) / (self.region_scale() * radius)
             at_boundary = step_ratio.max(initial=0) > 0.99
             now = step.candidate if accepted else traj
             end_err = float(np.abs(self.end_error(now)).max())
@@ -613,7 +618,7 @@ class Method(ABC):
             record(IterationRecord(it, now.mass, end_err, max_def, change, abs(dm), radius, float(ratio),
                                    bool(accepted), sol.status, step.solution.solve_time, t_lin, t_build), now)
             radius = _new_radius(radius, ratio, accepted, at_boundary)
-            self.judged(ratio, accepted, at_boundary)
+            self.judged(ratio, accepted, at_boundary, step.x)
             t_lin = 0.0
             if accepted:
                 traj, phi = step.candidate, step.merit

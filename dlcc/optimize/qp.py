@@ -22,6 +22,15 @@ solved by Clarabel with the same rows, remove both:
   prediction inside the trust region, doubled after a poor or rejected one. A fixed weight that damps
   the flat directions also shortens the steps along the payload's valley, which then shrink by a
   constant factor per iteration while the ratio exceeds 1.
+
+Near the optimum the steps zigzag across the payload's curved valley, which the step's model, first
+order in the dynamics, does not see: on ``puma_05`` of ``scripts/convergence_study.py`` successive
+accepted steps point back against each other (cosines of -0.3 to -0.9 from iteration 18 to 45) while
+the payload gains 1e-5 kg a step. Each variable's trust region therefore shrinks where its step
+reverses the last one's sign and grows back where it keeps it, as Rprop adapts its steps (Riedmiller
+and Braun, 1993): the zigzagging variables settle and the others go on along the valley. On the 22
+study tasks (m = 50) the iterations fall from a median of 26.5 to 22.5 and those to within 1e-4 of
+the answer from 18 (at most 36) to 16 (24); to tight tolerances from 1778 in all to 1080.
 """
 
 from __future__ import annotations
@@ -42,6 +51,10 @@ TORQUE_VARIATION_WEIGHT = 3e-4  # w_v per K1 of torque change between neighbouri
 PROXIMAL_WEIGHT = 1e-4      # rho, per squared trust-region scale of each step variable, at the start
 DAMPING_RANGE = (1e-4, 1e6)  # the factor on rho that the steps' ratios adapt, least and largest
 DAMPING_DOWN, DAMPING_UP = 1.0 / 3.0, 2.0   # after a good step (ratio > 3/4) and a poor one (< 1/4)
+# Each variable's trust-region scale after an accepted step: times SCALE_DOWN where its step reverses the
+# last one's sign, SCALE_UP where it keeps it, between SCALE_LEAST and 1 of its own (Method._scales).
+SCALE_DOWN, SCALE_UP, SCALE_LEAST = 0.7, 1.1, 0.1
+MOVED = 1e-3  # a variable's step counts for its sign from this share of the step's largest (in scales)
 
 
 def torque_rate_terms(tau: np.ndarray, K1: np.ndarray, weight: float, column0: int, size: int):
@@ -130,17 +143,40 @@ class RegularizedQP(Method):
         self.proximal = sp.diags(np.where(np.arange(self.layout.size) < self.layout.e,
                                           rho / step_scale**2, 0.0), format="csc")
         self.damping = 1.0
+        self.own_scale = self.scale.copy()
+        self.last_step = None  # the last accepted step in the trust-region scales (:meth:`judged`)
 
     def run(self, initial: Trajectory, log=sys.stdout):
         self.damping = 1.0
+        self.scale, self.last_step = self.own_scale.copy(), None
         return super().run(initial, log)
 
-    def judged(self, ratio: float, accepted: bool, at_boundary: bool) -> None:
+    def judged(self, ratio: float, accepted: bool, at_boundary: bool, x: np.ndarray) -> None:
         lo, hi = DAMPING_RANGE
         if not accepted or ratio < 0.25:
             self.damping = min(self.damping * DAMPING_UP, hi)
         elif ratio > 0.75 and not at_boundary:
             self.damping = max(self.damping * DAMPING_DOWN, lo)
+        if accepted and not self.relax:
+            self.scale = self.own_scale * self.scale_factors(x[: self.layout.e] / self.own_scale)
+
+    def region_scale(self) -> np.ndarray:
+        """A variable whose scale has shrunk reaches its own bound by design: the region is at its
+        boundary (and grows) where a variable reaches its own scale's."""
+        return self.own_scale
+
+    def scale_factors(self, step: np.ndarray) -> np.ndarray:
+        """Each step variable's trust-region scale as a share of its own after the accepted ``step``
+        (in its own scales): shrunk where the step reverses the last one's sign, grown back where it
+        keeps it, for the variables that both steps move (Rprop's rule)."""
+        factors = self.scale / self.own_scale
+        last, self.last_step = self.last_step, step
+        if last is None:
+            return factors
+        moved = (np.abs(step) > MOVED * np.abs(step).max()) & (np.abs(last) > MOVED * np.abs(last).max())
+        sign = np.sign(step * last) * moved
+        factors = factors * np.where(sign < 0, SCALE_DOWN, np.where(sign > 0, SCALE_UP, 1.0))
+        return np.clip(factors, SCALE_LEAST, 1.0)
 
     def stationary(self, solution, predicted: float, at_boundary: bool) -> bool:
         """An interior step, its damping at most the start's, that promises less than eps3 with the
