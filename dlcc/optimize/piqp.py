@@ -7,8 +7,8 @@ changes only right-hand sides, and successive iterations only values. On the QPs
 ``tasks/puma_dynamics.yaml`` it solves to Clarabel's objectives (within 1e-7) in as many
 interior-point iterations; over the study's 22 tasks and four shipped ones
 (``scripts/compare_lp_solvers.py``) the subproblems take a median 0.63 times Clarabel's time and a
-solve 0.74 times, to the same payloads, but on the Panda's pose ends 1.3 times (some of its QPs
-do not converge, and go on to Clarabel). A subproblem it neither solves nor proves infeasible is
+solve 0.74 times, to the same payloads (within 1.4e-5), but on the Panda's pose ends as long (some of
+its QPs do not converge, and go on to Clarabel). A subproblem it neither solves nor proves infeasible is
 handed to Clarabel. Needs the ``piqp`` extra.
 """
 
