@@ -350,23 +350,23 @@ def test_each_variables_trust_region_follows_the_signs_of_its_steps():
 
     task = load_task(TASKS / "puma_dynamics.yaml")
     method = make_method(resolve(load_robot(PUMA, task), task), "qp")
-    e, own = method.layout.e, method.own_scale.copy()
+    e, own = method.layout.e, method.scale.copy()
     first = np.zeros(e)
     first[:4] = [1.0, -1.0, 1.0, 1e-6]
     second = np.zeros(e)
     second[:4] = [-0.5, -0.5, 0.2, 1.0]   # reversed, kept, kept; the fourth barely moved before
     method.judged(0.5, True, False, first * own)
-    np.testing.assert_array_equal(method.scale, own)     # a first step sets no sign to follow
+    np.testing.assert_array_equal(method.trust_scale(), own)     # a first step sets no sign to follow
     method.judged(0.5, True, False, second * own)
     down, up = qp_module.SCALE_DOWN, qp_module.SCALE_UP
-    np.testing.assert_allclose(method.scale[:4] / own[:4], [down, 1.0, 1.0, 1.0])   # kept: capped at 1
-    assert np.array_equal(method.scale[4:], own[4:])
+    np.testing.assert_allclose(method.trust_scale()[:4] / own[:4], [down, 1.0, 1.0, 1.0])   # kept: capped at 1
+    assert np.array_equal(method.trust_scale()[4:], own[4:])
     method.judged(0.5, False, False, first * own)        # a rejected step changes nothing
-    np.testing.assert_allclose(method.scale[:4] / own[:4], [down, 1.0, 1.0, 1.0])
+    np.testing.assert_allclose(method.trust_scale()[:4] / own[:4], [down, 1.0, 1.0, 1.0])
     for k in range(12):                                  # reversing again and again: down to the floor
         method.judged(0.5, True, False, (first if k % 2 == 0 else second) * own)
-    assert method.scale[0] / own[0] == pytest.approx(qp_module.SCALE_LEAST)
+    assert method.trust_scale()[0] / own[0] == pytest.approx(qp_module.SCALE_LEAST)
     method.judged(0.5, True, False, -second * own)       # the first variable keeps its sign now
     method.judged(0.5, True, False, -second * own)
-    assert method.scale[0] / own[0] == pytest.approx(qp_module.SCALE_LEAST * up)
-    np.testing.assert_array_equal(method.region_scale(), own)
+    assert method.trust_scale()[0] / own[0] == pytest.approx(qp_module.SCALE_LEAST * up)
+    np.testing.assert_array_equal(method.scale, own)   # the own scales, against which the boundary is judged

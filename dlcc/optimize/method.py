@@ -390,7 +390,7 @@ class Method(ABC):
                           start_fixed=self.ends.fixed_start() if free else None,
                           holding=self.ends.holding_rows(traj) if free and not self.relax else (),
                           capacity=0.0 if self.relax else self.capacity,
-                          scale=self.scale, end_weight=self.end_weight,
+                          scale=self.trust_scale(), end_weight=self.end_weight,
                           defect_weight=self.defect_weight if self.row_weight is None else
                           self.defect_weight * np.tile(self.row_weight, self.m),
                           relax_weight=RELAX_WEIGHT / self.K1 if self.relax else None,
@@ -408,8 +408,9 @@ class Method(ABC):
         """What a method learns from a judged step ``x`` and its ratio (a damping, scales to adapt); none
         by default."""
 
-    def region_scale(self) -> np.ndarray:
-        """The scales against which a step reaches the trust region's boundary (and the region grows)."""
+    def trust_scale(self) -> np.ndarray:
+        """Each step variable's trust-region scale this iteration (its own, :attr:`scale`, by default);
+        a step reaches the region's boundary, and the region grows, where it reaches its own scale's."""
         return self.scale
 
     def stationary(self, solution: LPSolution, predicted: float, at_boundary: bool) -> bool:
@@ -510,7 +511,7 @@ class Method(ABC):
         """``program`` with the price ``1/2 |(z - x)/(s r)|^2`` on the step variables (s the scales)."""
         e = self.layout.e
         w = np.zeros(len(program.c))
-        w[:e] = 1.0 / (self.scale * radius) ** 2
+        w[:e] = 1.0 / (self.trust_scale() * radius) ** 2
         anchor = sp.diags(w, format="csc")
         P = anchor if program.P is None else sp.triu(program.P + anchor, format="csc")
         return replace(program, c=program.c - w * x, P=P)
@@ -610,7 +611,7 @@ class Method(ABC):
             ratio = _ratio(phi - step.merit, predicted, phi)
             accepted = ratio > ACCEPT
             change = self.change(step.x)
-            step_ratio = np.abs(step.x[: self.layout.e]) / (self.region_scale() * radius)
+            step_ratio = np.abs(step.x[: self.layout.e]) / (self.scale * radius)
             at_boundary = step_ratio.max(initial=0) > 0.99
             now = step.candidate if accepted else traj
             end_err = float(np.abs(self.end_error(now)).max())
@@ -690,7 +691,7 @@ class Method(ABC):
             out.trajectory, out.feasible = best, True
         return out
 
-    def possible(self, traj: Trajectory, initial: Trajectory, log) -> tuple | None:
+    def possible(self, traj: Trajectory, initial: Trajectory, log) -> Widening | None:
         """Whether any motion with no payload meets the dynamics, the goal and the lines, asked of a
         run that has met none in FEASIBILITY_PATIENCE iterations: the least widening of the lines
         found from ``traj`` and from ``initial`` (:func:`.diagnosis.least_widening_from`): its

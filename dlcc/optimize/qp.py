@@ -143,12 +143,12 @@ class RegularizedQP(Method):
         self.proximal = sp.diags(np.where(np.arange(self.layout.size) < self.layout.e,
                                           rho / step_scale**2, 0.0), format="csc")
         self.damping = 1.0
-        self.own_scale = self.scale.copy()
-        self.last_step = None  # the last accepted step in the trust-region scales (:meth:`judged`)
+        self.shares = np.ones(self.layout.e)  # each trust-region scale as a share of its own (:meth:`judged`)
+        self.last_step = None  # the last accepted step in the own scales
 
     def run(self, initial: Trajectory, log=sys.stdout):
         self.damping = 1.0
-        self.scale, self.last_step = self.own_scale.copy(), None
+        self.shares, self.last_step = np.ones(self.layout.e), None
         return super().run(initial, log)
 
     def judged(self, ratio: float, accepted: bool, at_boundary: bool, x: np.ndarray) -> None:
@@ -158,25 +158,23 @@ class RegularizedQP(Method):
         elif ratio > 0.75 and not at_boundary:
             self.damping = max(self.damping * DAMPING_DOWN, lo)
         if accepted and not self.relax:
-            self.scale = self.own_scale * self.scale_factors(x[: self.layout.e] / self.own_scale)
+            self.follow_signs(x[: self.layout.e] / self.scale)
 
-    def region_scale(self) -> np.ndarray:
-        """A variable whose scale has shrunk reaches its own bound by design: the region is at its
-        boundary (and grows) where a variable reaches its own scale's."""
-        return self.own_scale
+    def trust_scale(self) -> np.ndarray:
+        return self.scale * self.shares
 
-    def scale_factors(self, step: np.ndarray) -> np.ndarray:
-        """Each step variable's trust-region scale as a share of its own after the accepted ``step``
-        (in its own scales): shrunk where the step reverses the last one's sign, grown back where it
-        keeps it, for the variables that both steps move (Rprop's rule)."""
-        factors = self.scale / self.own_scale
+    def follow_signs(self, step: np.ndarray) -> None:
+        """Each trust-region share after the accepted ``step`` (in the own scales): shrunk where the step
+        reverses the last one's sign, grown back where it keeps it, for the variables that both steps
+        move (Rprop's rule). A variable whose share has shrunk reaches its bound by design: the region
+        grows only where a step reaches its own scale's (:meth:`Method.trust_scale`)."""
         last, self.last_step = self.last_step, step
         if last is None:
-            return factors
+            return
         moved = (np.abs(step) > MOVED * np.abs(step).max()) & (np.abs(last) > MOVED * np.abs(last).max())
         sign = np.sign(step * last) * moved
-        factors = factors * np.where(sign < 0, SCALE_DOWN, np.where(sign > 0, SCALE_UP, 1.0))
-        return np.clip(factors, SCALE_LEAST, 1.0)
+        shares = self.shares * np.where(sign < 0, SCALE_DOWN, np.where(sign > 0, SCALE_UP, 1.0))
+        self.shares = np.clip(shares, SCALE_LEAST, 1.0)
 
     def stationary(self, solution, predicted: float, at_boundary: bool) -> bool:
         """An interior step, its damping at most the start's, that promises less than eps3 with the
