@@ -94,7 +94,7 @@ def drake_urdf(path, xacro_args) -> str:
         for tag in ("visual", "collision"):
             for element in link.findall(tag):
                 link.remove(element)
-    children = {j.find("child").get("link") for j in root.iter("joint")}
+    children = {j.find("child").get("link") for j in root.findall("joint")}  # not a transmission's
     roots = [link.get("name") for link in root.iter("link") if link.get("name") not in children]
     if len(roots) != 1:
         raise ValueError(f"the model has {len(roots)} root links ({roots}); one is needed")

@@ -99,6 +99,20 @@ def test_torque_figure_draws_those_bounds_and_units(solved):
         assert np.all(tau <= upper + 1e-6) and np.all(tau >= lower - 1e-6)
 
 
+def test_a_transmission_does_not_hide_a_joints_type():
+    """ROS URDFs name each actuated joint again inside a <transmission>, without a type: the rail
+    stays prismatic (its torques in N, its positions in m)."""
+    from dlcc.viz.model import joint_types
+
+    urdf = """<robot name="r"><link name="world"/><link name="cart"/>
+      <joint name="rail" type="prismatic"><parent link="world"/><child link="cart"/>
+        <axis xyz="1 0 0"/><limit lower="0" upper="1" effort="10" velocity="1"/></joint>
+      <transmission name="t"><type>transmission_interface/SimpleTransmission</type>
+        <joint name="rail"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>
+      </transmission></robot>"""
+    assert joint_types(urdf) == {"rail": "prismatic"}
+
+
 def test_rejected_steps_are_marked(solved):
     result = load_result(solved)
     fig = payload_figure(result)

@@ -57,8 +57,9 @@ def result_urdf(result: Result, out_dir: Path) -> tuple[str, Path]:
 
 
 def joint_types(urdf: str) -> dict[str, str]:
-    """``joint name: URDF type`` ("prismatic", "revolute", "continuous", "fixed", ...)."""
-    return {j.get("name"): j.get("type") for j in ET.fromstring(urdf).iter("joint")}
+    """``joint name: URDF type`` ("prismatic", "revolute", "continuous", "fixed", ...), of the robot's
+    own joints (a ``<transmission>`` names its joints too, without a type)."""
+    return {j.get("name"): j.get("type") for j in ET.fromstring(urdf).findall("joint")}
 
 
 def guess_joint_types(names) -> dict[str, str]:
