@@ -109,6 +109,32 @@ def test_a_capped_run_reports_its_best_feasible_payload(method, cap):
     assert again["torque_violation"]["percent_of_K1"] <= 1.0
 
 
+def test_a_converged_run_reports_no_less_than_its_best_iterate(dynamics_limited):
+    """Converged, a run reports at least the largest payload among its iterates that meet the dynamics
+    and the goal: the regularization trades a converged iterate's last 1e-5 for smoother torques, and
+    the iterate it passed on the way is kept."""
+    r = dynamics_limited
+    tol = load_task(TASKS / "puma_dynamics.yaml").tolerances
+    feasible = [it["payload_kg"] for it in r.iterations
+                if it["accepted"] and it["max_defect"] <= tol.defect and it["end_error"] <= tol.eps1]
+    assert r.converged and len(feasible) > 5
+    assert r.payload_kg >= max(feasible) - 1e-12
+
+
+def test_eq_49_ends_a_run_whose_payload_stalls_on_the_dynamics():
+    """Eq 49 on the payload: a window of iterates that all meet the dynamics (nan: one that does not)
+    and gain less than eps3 over the first of them stalls, whatever the merit does meanwhile."""
+    from dlcc.optimize.method import STALL_WINDOW, _payload_stalled
+
+    flat = [39.2222] + [39.2222 + 4e-5 * (k % 2) for k in range(STALL_WINDOW)]
+    assert _payload_stalled(flat, 1e-3)
+    assert _payload_stalled([1.0, 5.0] + flat, 1e-3)          # only the last window counts
+    assert not _payload_stalled(flat[1:], 1e-3)                # shorter than the window
+    assert not _payload_stalled(flat[:-1] + [39.2233], 1e-3)   # gains eps3 at the end
+    assert not _payload_stalled(flat[:4] + [np.nan] + flat[5:], 1e-3)  # one misses the dynamics
+    assert _payload_stalled(flat[:-1] + [39.0], 1e-3)          # a loss is no gain
+
+
 def test_unknown_method_is_refused():
     """A method name that does not exist is an input error naming the ones that do."""
 

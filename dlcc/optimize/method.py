@@ -529,6 +529,7 @@ class Method(ABC):
         phi = self.merit(traj, lin[0])
         radius = task.initial_radius
         history = []  # merit after each iteration
+        carried = []  # the payload after each iteration where it meets the dynamics, else nan
         out = Outcome(traj, False, "iteration cap reached")
         best = traj if self.feasible(traj, lin[0]) else None
         unsettled = np.inf  # how far the last iterate that failed to settle at the capacity missed
@@ -559,7 +560,7 @@ class Method(ABC):
                     defects = self.transcription.defects(motion)
                     if self.merit(motion, defects) < phi:  # and the iterate, where the merit prefers it
                         traj, lin = motion, self.transcription.linearize(motion)
-                        phi, history = self.merit(traj, lin[0]), []
+                        phi, history, carried = self.merit(traj, lin[0]), [], []
                     if log:
                         print("      going on from " + ("that motion" if traj is motion else
                                                          "the iterate, that motion kept as the answer so far"),
@@ -579,7 +580,7 @@ class Method(ABC):
                 sol = expand(self.solve(program))
                 sol.solve_time += spent
             if raised:
-                phi, history = self.merit(traj, lin[0]), []
+                phi, history, carried = self.merit(traj, lin[0]), [], []
                 if log:
                     print(f"      defect weight raised to {self.defect_weight:g}: the step kept defects "
                           "that a step minding only the dynamics removes", file=log, flush=True)
@@ -651,8 +652,10 @@ class Method(ABC):
                               f"than {1e-3 * tol.eps3:g} kg, and the dynamics are met")
                 break
             history.append(phi)
+            carried.append(traj.mass if self.feasible(traj, lin[0]) else np.nan)
             penalty = phi + traj.mass - self.regularization(traj.tau)  # what the end error and defects cost
-            stalled = len(history) > STALL_WINDOW and history[-STALL_WINDOW - 1] - phi < tol.eps3 + 1e-3 * penalty
+            stalled = ((len(history) > STALL_WINDOW and history[-STALL_WINDOW - 1] - phi < tol.eps3 + 1e-3 * penalty)
+                       or (not self.relax and _payload_stalled(carried, tol.eps3)))  # a diagnosis minds the lines
             if stalled and not self.feasible(traj, lin[0]) and self.defect_weight < DEFECT_WEIGHT_MAX:
                 # An exact penalty needs a weight above the defects' multipliers: raise it and go on.
                 self.defect_weight *= 10.0
@@ -685,11 +688,19 @@ class Method(ABC):
                 if log:
                     print(f"      the last iterate, its defects removed at {restored.mass:.5f} kg, meets the "
                           "dynamics", file=log, flush=True)
-        if out.converged or best is None:
+        # never less than found: the best iterate that meets the dynamics, also where the converged one
+        # carries less (the regularization trades its last 1e-5 for smoothness); a diagnosis minds the lines
+        if best is None or (out.converged and (self.relax or not self.carries_more(best, traj))):
             out.trajectory, out.feasible = traj, out.converged
-        else:  # never less than found: the best iterate that meets the dynamics
+        else:
             out.trajectory, out.feasible = best, True
         return out
+
+    def carries_more(self, best: Trajectory, traj: Trajectory) -> bool:
+        """Whether ``best`` carries more payload than ``traj`` and keeps the lines between the knots as
+        well, where they are priced (an iterate that meets the dynamics may still break them)."""
+        return best.mass > traj.mass and (not self.lines_between_knots
+                                          or self.between_excess(best) <= self.between_excess(traj))
 
     def possible(self, traj: Trajectory, initial: Trajectory, log) -> Widening | None:
         """Whether any motion with no payload meets the dynamics, the goal and the lines, asked of a
@@ -778,6 +789,14 @@ class Method(ABC):
         if feasible and not self.relax and self.at_capacity(traj):
             return AT_CAPACITY
         return ""
+
+
+def _payload_stalled(carried: list[float], eps3: float) -> bool:
+    """Eq 49 on the payload itself: every iterate of the last STALL_WINDOW met the dynamics, and none
+    carries eps3 more than the one before them. The merit alone goes on falling while a step trades
+    nothing but the torques' smoothness (free ends sliding along their redundancy)."""
+    window = np.asarray(carried[-STALL_WINDOW - 1:])
+    return len(window) > STALL_WINDOW and bool(np.all(np.isfinite(window))) and window[1:].max() - window[0] < eps3
 
 
 def _payload_held(program, mass_column: int):
