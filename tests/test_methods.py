@@ -124,9 +124,9 @@ def test_a_converged_run_reports_no_less_than_its_best_iterate(dynamics_limited)
 def test_eq_49_ends_a_run_whose_payload_stalls_on_the_dynamics():
     """Eq 49 on the payload: a window of iterates that all meet the dynamics (nan: one that does not)
     and gain less than eps3 over the first of them stalls, whatever the merit does meanwhile."""
-    from dlcc.optimize.method import STALL_WINDOW, _payload_stalled
+    from dlcc.optimize.method import PAYLOAD_WINDOW, _payload_stalled
 
-    flat = [39.2222] + [39.2222 + 4e-5 * (k % 2) for k in range(STALL_WINDOW)]
+    flat = [39.2222] + [39.2222 + 4e-5 * (k % 2) for k in range(PAYLOAD_WINDOW)]
     assert _payload_stalled(flat, 1e-3)
     assert _payload_stalled([1.0, 5.0] + flat, 1e-3)          # only the last window counts
     assert not _payload_stalled(flat[1:], 1e-3)                # shorter than the window

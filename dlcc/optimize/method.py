@@ -48,6 +48,10 @@ ACCEPT, POOR, GOOD = 1e-4, 0.1, 0.5      # ratio thresholds: accept a step, shri
 REJECT_FACTOR, POOR_FACTOR, GROW_FACTOR = 0.5, 0.7, 1.5
 INFEASIBLE_GROWTH = 4.0   # the trust region's growth after an infeasible subproblem
 STALL_WINDOW = 10  # iterations over which the merit must improve by eps3 (eq 49)
+# ... or, once each of them meets the dynamics, the payload itself (eq 49 reads one iteration): on the 22
+# study tasks at m = 50, 423 iterations in all against 450 over 10, every payload within 1e-4 of its tight
+# reference; over 3, 398, two of them 5e-5 to 1e-4 below theirs.
+PAYLOAD_WINDOW = 5
 DEFECT_WEIGHT_MAX = 1e5
 PRICING_DEFECT = 100.0  # the largest defect, in tolerances, from which the multipliers price the rows
 # Second-order corrections of one step, each from the last: at most SOC_MAX, a further one while the
@@ -654,8 +658,10 @@ class Method(ABC):
             history.append(phi)
             carried.append(traj.mass if self.feasible(traj, lin[0]) else np.nan)
             penalty = phi + traj.mass - self.regularization(traj.tau)  # what the end error and defects cost
-            stalled = ((len(history) > STALL_WINDOW and history[-STALL_WINDOW - 1] - phi < tol.eps3 + 1e-3 * penalty)
-                       or (not self.relax and _payload_stalled(carried, tol.eps3)))  # a diagnosis minds the lines
+            merit_stalled = (len(history) > STALL_WINDOW
+                             and history[-STALL_WINDOW - 1] - phi < tol.eps3 + 1e-3 * penalty)
+            # a diagnosis minds the lines, not the payload
+            stalled = merit_stalled or (not self.relax and _payload_stalled(carried, tol.eps3))
             if stalled and not self.feasible(traj, lin[0]) and self.defect_weight < DEFECT_WEIGHT_MAX:
                 # An exact penalty needs a weight above the defects' multipliers: raise it and go on.
                 self.defect_weight *= 10.0
@@ -792,11 +798,12 @@ class Method(ABC):
 
 
 def _payload_stalled(carried: list[float], eps3: float) -> bool:
-    """Eq 49 on the payload itself: every iterate of the last STALL_WINDOW met the dynamics, and none
+    """Eq 49 on the payload itself: every iterate of the last PAYLOAD_WINDOW met the dynamics, and none
     carries eps3 more than the one before them. The merit alone goes on falling while a step trades
     nothing but the torques' smoothness (free ends sliding along their redundancy)."""
-    window = np.asarray(carried[-STALL_WINDOW - 1:])
-    return len(window) > STALL_WINDOW and bool(np.all(np.isfinite(window))) and window[1:].max() - window[0] < eps3
+    window = np.asarray(carried[-PAYLOAD_WINDOW - 1:])
+    return (len(window) > PAYLOAD_WINDOW and bool(np.all(np.isfinite(window)))
+            and window[1:].max() - window[0] < eps3)
 
 
 def _payload_held(program, mass_column: int):
