@@ -174,14 +174,14 @@ def test_no_refinement_after_a_stop_request(monkeypatch):
 
 
 def test_method_stops_on_a_request_with_its_best_feasible_iterate(monkeypatch):
-    """A request after 20 iterations: status "interrupted", the best feasible payload, not verified."""
+    """A request after 16 iterations (of 19): status "interrupted", the best feasible payload, not verified."""
     from dlcc import solve
     from conftest import PUMA
 
     count = iter(range(10**6))
-    monkeypatch.setattr(interrupt, "requested", lambda: next(count) >= 20)
+    monkeypatch.setattr(interrupt, "requested", lambda: next(count) >= 16)
     r = solve(str(PUMA), TASKS / "puma_dynamics.yaml", log=None)
-    assert r.status == "interrupted" and len(r.iterations) == 20 and r.exit_code == EXIT_INTERRUPTED
+    assert r.status == "interrupted" and len(r.iterations) == 16 and r.exit_code == EXIT_INTERRUPTED
     assert r.payload_kg > 5.0 and r.trajectory and r.verification is None and not r.converged
     feasible = [it["payload_kg"] for it in r.iterations
                 if it["accepted"] and it["max_defect"] <= DEFECT and it["end_error"] <= EPS1]

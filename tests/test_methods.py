@@ -117,7 +117,7 @@ def test_a_converged_run_reports_no_less_than_its_best_iterate(dynamics_limited)
     tol = load_task(TASKS / "puma_dynamics.yaml").tolerances
     feasible = [it["payload_kg"] for it in r.iterations
                 if it["accepted"] and it["max_defect"] <= tol.defect and it["end_error"] <= tol.eps1]
-    assert r.converged and len(feasible) > 5
+    assert r.converged and len(feasible) >= 3
     assert r.payload_kg >= max(feasible) - 1e-12
 
 

@@ -673,8 +673,9 @@ class Method(ABC):
                 continue
             if stalled:
                 out.converged = self.feasible(traj, lin[0])
+                window = STALL_WINDOW if merit_stalled else PAYLOAD_WINDOW
                 out.reason = (f"eq 49: the payload improved by less than {tol.eps3:g} kg over the last "
-                              f"{STALL_WINDOW} iterations, and the dynamics are met" if out.converged else
+                              f"{window} iterations, and the dynamics are met" if out.converged else
                               f"stalled: the merit improved by less than {tol.eps3:g} over the last "
                               f"{STALL_WINDOW} iterations while the goal or the dynamics are still missed")
                 break
