@@ -184,7 +184,8 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
             problem = finer
             continue
         if (coarser is not None and not result.converged and result.payload_kg < coarser[0].payload_kg
-                and (coarser[0].verified or result.status != "infeasible")):
+                and (coarser[0].verified or result.status != "infeasible")
+                and (coarser[0].verified or not result.verified)):  # a motion that verifies beats one that does not
             # never less than found: a refinement that fails keeps the coarser result it started from,
             # unless that one is no motion (it does not verify) and the refinement, the more exact
             # problem, finds that no motion meets the lines even without payload: its diagnosis stands
@@ -198,8 +199,17 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
             say(f"{failed}; the result at m = {coarser[1].m} is kept")
             result, problem = coarser
             break
-        if not (result.converged and result.verified is False):
+        if result.verified is not False:
             break
+        if not result.converged:  # a stopped run's best iterate misses its knots: only a finer flow tells its payload
+            steps = _finer_flow(result, problem, traj)
+            if not steps or interrupt.requested():
+                break
+            say(f"the best iterate at m = {m} does not verify ({'; '.join(result.failed_checks)}); the flow of "
+                f"{problem.substeps} RK4 steps per interval is too coarse along it: solving again at m = {m} "
+                f"with {steps} from it")
+            coarser, seed, problem = (result, problem), traj, replace(problem, substeps=steps)
+            continue
         if interrupt.requested():  # a stop request: no further solve
             result.status = "interrupted"
             result.message += f". Interrupted before refining beyond m = {m}"

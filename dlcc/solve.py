@@ -205,6 +205,9 @@ def _result(problem, optimizer, outcome, guess, capacity, described, initial, st
             result.status = "not_verified"
             result.message += (". It does not verify, so it is not called solved: "
                                + "; ".join(result.failed_checks))
+        elif not result.verified:  # the discretized dynamics met, the robot's perhaps not
+            result.message += (". It does not verify, so that payload is not one the robot is known to carry: "
+                               + "; ".join(result.failed_checks))
     result.wall_time_s = time.perf_counter() - start
     return result
 

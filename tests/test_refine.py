@@ -202,6 +202,36 @@ def test_a_refinement_that_fails_keeps_the_coarser_result():
     assert [h["knots"] for h in result.refinement] == [10, 20]
 
 
+def test_a_stopped_run_whose_best_iterate_misses_its_knots_is_solved_again_with_a_finer_flow(monkeypatch):
+    """A run stopped by its cap whose best iterate meets the discretized dynamics but not the robot's
+    (the flow too coarse along it: its knots are missed) is solved again from it with more RK4 steps;
+    the re-solve's verified, lower payload is returned, not the overstated one, and an unverified
+    best iterate is said not to verify."""
+    from dlcc import refine as refining
+    from dlcc.result import Result
+    from dlcc.verify import record_verification
+
+    problem = pendulum(10)
+    seen, lines = [], []
+    monkeypatch.setattr(refining, "_finer_flow", lambda result, p, traj: 4 if p.substeps < 4 else None)
+
+    def run(p, seed, between=False):
+        seen.append(p.substeps)
+        r = Result(7.1 if p.substeps < 4 else 6.7, 0.0, None, {}, False, "not_converged", "capped", [], 0.0, {})
+        record_verification(r, {"torque_violation": {"percent_of_K1": 0.1, "joint": "pivot", "time_s": 0.1},
+                                "joint_limit_violation": {"max": 0.0, "joint": "pivot", "time_s": 0.0},
+                                "interval_position_drift": 0.3 if p.substeps < 4 else 0.0,
+                                "interval_velocity_drift": 0.0})
+        return r, swing_on(p)
+
+    problem.substeps = 1
+    result = refining.refine(problem, swing_on(problem), run, 400, lines.append)
+    assert seen == [1, 4]
+    assert result.payload_kg == 6.7 and result.verified and result.status == "not_converged"
+    assert [h["substeps"] for h in result.refinement] == [1, 4]
+    assert "the best iterate at m = 10 does not verify" in lines[0]
+
+
 def test_start_knots_halve_down_to_about_fifty():
     from dlcc.refine import start_knots
 
