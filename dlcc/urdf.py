@@ -63,6 +63,30 @@ def tree_faults(urdf: str) -> list[str]:
     return faults
 
 
+def limit_faults(urdf: str) -> list[str]:
+    """The joints whose ``<limit>`` urdfdom refuses, by name: missing on a revolute or prismatic joint,
+    or without its effort or velocity (urdfdom's own words name neither the joint nor the fix)."""
+    faults = []
+    for joint in urdf_joints(ET.fromstring(urdf)):
+        name, kind, limit = joint.get("name"), joint.get("type"), joint.find("limit")
+        if limit is None:
+            if kind in ("revolute", "prismatic"):
+                faults.append(f'{kind} joint "{name}" has no <limit>: give it <limit lower="..." upper="..." '
+                              'effort="..." velocity="..."/>')
+            continue
+        missing = [a for a in ("effort", "velocity") if limit.get(a) is None]
+        if missing:
+            faults.append(f'the <limit> of joint "{name}" has no {" and no ".join(missing)} attribute, which '
+                          f'urdfdom requires (dlcc reads the effort as K1 and effort/velocity as K2; a task '
+                          f'can override them under actuators, but the attributes must be there)')
+    return faults
+
+
+def urdf_joints(root: ET.Element) -> list[ET.Element]:
+    """The robot's own joints: the top-level ``<joint>`` elements (a ``<transmission>`` names joints too)."""
+    return root.findall("joint")
+
+
 def attribute_faults(urdf: str) -> list[str]:
     """yourdfpy's validation of a URDF's elements and attributes (missing names, types, limits)."""
     import yourdfpy
@@ -105,7 +129,7 @@ def build_model(urdf: str, where: str) -> pin.Model:
         with _stderr_captured(captured):
             return pin.buildModelFromXML(urdf)
     except Exception as exc:
-        causes = tree_faults(urdf) or attribute_faults(urdf)
+        causes = tree_faults(urdf) or limit_faults(urdf) or attribute_faults(urdf)
         if not causes:  # urdfdom's own words: "Error: <reason>\n at line ... in model.cpp"
             lines = [s.strip() for s in "".join(captured).splitlines()]
             causes = [s.removeprefix("Error:").strip() for s in lines if s.startswith("Error:")] or [str(exc)]
