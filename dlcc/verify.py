@@ -430,8 +430,10 @@ def summary(v: dict) -> str:
     torque = (f"largest torque-speed violation {tv['max']:.3g} ({tv['percent_of_K1']:.3g}% of K1) at the "
               f"{tv['joint']} joint, t = {tv['time_s']:.3f} s" if tv["max"] > 0 else
               "no torque-speed violation at or between the knots")
-    limits = f"joint limits exceeded by {jl['max']:.3g} at the {jl['joint']} joint" if jl["max"] > 0 else \
-        "joint limits hold"
+    limits = (f"joint limits exceeded by {jl['max']:.3g} at the {jl['joint']} joint" if jl["max"] > LIMIT_TOLERANCE
+              else f"joint limits hold (the {jl['joint']} joint reaches its limit, {jl['max']:.1g} past it, within "
+                   f"the tolerance of {LIMIT_TOLERANCE:g})" if jl["max"] > 0
+              else "joint limits hold")
     unstable = v["open_loop_growth"] > UNSTABLE_GROWTH
     growth = (f"errors grow up to x{v['open_loop_growth']:.3g} over the motion"
               + (": the arm is open-loop unstable, so this end error is not a check; the per-interval "

@@ -134,3 +134,21 @@ def test_an_open_loop_run_that_leaves_the_motion_is_not_followed_further(tmp_pat
     assert v["max_position_error"] == pytest.approx(abs(angle[first]), rel=1e-6)
     assert any(c.startswith("dynamics:") for c in failed_checks(v))
     assert result.verification["open_loop_stopped_at_s"] is None
+
+
+def test_a_joint_at_its_limit_by_round_off_holds_it():
+    """The summary calls a limit held within LIMIT_TOLERANCE (a joint driven onto its limit ends 1e-15
+    past it) and exceeded beyond, naming the joint either way."""
+    from dlcc.verify import LIMIT_TOLERANCE, summary
+
+    def line(past):
+        v = {"torque_violation": {"max": 0.0, "percent_of_K1": 0.0, "joint": None, "time_s": None},
+             "joint_limit_violation": {"max": past, "joint": "wrist", "time_s": 1.0}, "open_loop_growth": 1.0,
+             "max_position_error": 0.0, "max_velocity_error": 0.0, "payload_position_error_m": 0.0,
+             "interval_position_error": 0.0, "interval_velocity_error": 0.0,
+             "interval_position_drift": 0.0, "interval_velocity_drift": 0.0}
+        return summary(v).splitlines()[2]
+
+    assert "joint limits hold (the wrist joint reaches its limit" in line(5.3e-15)
+    assert "joint limits exceeded by 0.01 at the wrist joint" in line(0.01)
+    assert line(0.0).endswith("joint limits hold") and 2 * LIMIT_TOLERANCE < 0.01
