@@ -225,12 +225,26 @@ def diff_drive_geometry(spec: BaseSpec, urdf: str, full_model, where: str) -> Di
     wheels = spec.wheels
     if wheels is None:
         found = _wheel_candidates(tree)
+        if not found:
+            raise InputError(f'"{where}": base kind diff_drive needs its two driven wheels, and the URDF has no '
+                             "continuous joint named like a wheel (its wheels or casters may be fixed joints). "
+                             "Name the two driven wheels under base.wheels if they have other names; otherwise "
+                             "model the base as kind: planar, with K1 and K2 for base_x, base_y and base_yaw "
+                             "under actuators.")
         if len(found) != 2:
             raise InputError(f'"{where}": base kind diff_drive needs its two driven wheels; the URDF has '
-                             f"{len(found)} continuous joint(s) named like a wheel ({', '.join(found) or 'none'}). "
-                             "Name them under base.wheels: [right_wheel_joint, left_wheel_joint].")
+                             f"{len(found)} continuous joints named like a wheel ({', '.join(found)}). If two of "
+                             "them are a differential drive's, name them under base.wheels: [right_wheel_joint, "
+                             "left_wheel_joint]; an omnidirectional base (mecanum or omni wheels, powered "
+                             "casters) is kind: planar, with K1 and K2 for base_x, base_y and base_yaw under "
+                             "actuators.")
         wheels = tuple(found)
+    kinds = {j.get("name"): j.get("type") for j in tree.findall("joint")}
     for w in wheels:
+        if kinds.get(w) == "fixed":
+            raise InputError(f'base.wheels: "{w}" is a fixed joint of "{where}": a driven wheel turns. A base '
+                             "whose wheels the URDF welds is kind: planar, with K1 and K2 for base_x, base_y "
+                             "and base_yaw under actuators.")
         if not full_model.existJointName(w):
             raise InputError(f'base.wheels: "{w}" is not a joint of "{where}".')
     data = full_model.createData()

@@ -271,6 +271,10 @@ def load_robot(model_path, task) -> Robot:
             # No constants given: the URDF's effort as stall torque, its velocity as no-load speed.
             K2 = effort / speed if np.isfinite(speed) and speed > 0 else 0.0
             actuators[n] = Actuator(effort, K2)
+        elif n in planned and n in VIRTUAL:  # the planar base's own joints: no URDF to take them from
+            raise InputError(f'the planar base\'s joint "{n}" has no actuator constants: give K1 and K2 for '
+                             f'each of {", ".join(VIRTUAL)} under actuators in the task (K1 the largest force in N, '
+                             'or torque in N*m for base_yaw; K2 = K1 over the top speed).')
         elif n in planned:
             raise InputError(f'planned joint "{n}" has no actuator constants: give K1 and K2 under '
                              "actuators in the task, or an effort limit in the URDF.")

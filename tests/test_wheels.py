@@ -54,6 +54,27 @@ def test_task_radius_and_track_override():
         parse_task(cart_task((1, 0, 0), base={"kind": "omni"}))
 
 
+def test_a_base_without_a_differential_drive_is_pointed_to_planar(tmp_path):
+    """Welded wheels (the cart's wheels made fixed), four wheels, a fixed joint named as a wheel and a
+    planar base without its constants: each refused with what to write instead."""
+    welded = tmp_path / "welded.urdf"
+    welded.write_text(CART.read_text().replace('type="continuous"', 'type="fixed"'))
+    with pytest.raises(InputError, match="no continuous joint named like a wheel.*kind: planar"):
+        load_robot(welded, parse_task(cart_task((1, 0, 0))))
+    four = tmp_path / "four.urdf"
+    text = CART.read_text()
+    wheels = text[text.index('  <link name="wheel_right_link"'): text.index('  <link name="caster_link"')]
+    four.write_text(text.replace('  <link name="caster_link"', wheels.replace("wheel_", "wheel_rear_")
+                                 + '  <link name="caster_link"'))
+    with pytest.raises(InputError, match="4 continuous joints named like a wheel.*omnidirectional base"):
+        load_robot(four, parse_task(cart_task((1, 0, 0))))
+    with pytest.raises(InputError, match='"caster_joint" is a fixed joint.*kind: planar'):
+        load_robot(CART, parse_task(cart_task((1, 0, 0), base={"kind": "diff_drive",
+                                                               "wheels": ["wheel_right_joint", "caster_joint"]})))
+    with pytest.raises(InputError, match='planar base.s joint "base_x" has no actuator constants.*base_yaw'):
+        load_robot(CART, parse_task({**cart_task((1, 0, 0)), "base": {"kind": "planar"}, "actuators": {}}))
+
+
 def test_constrained_dynamics_jacobians_match_finite_differences():
     """The KKT accelerations' Jacobians (state, wheel torques, payload) match central differences."""
     problem = resolve(load_robot(CART, parse_task(cart_task((1, 0, 0)))), parse_task(cart_task((1, 0, 0))))
