@@ -118,7 +118,7 @@ def test_after_newton_steps_fail_at_the_capacity_they_wait_until_the_iterate_is_
 
     misses = []
 
-    def failing(self, traj, lin, radius, record):
+    def failing(self, traj, lin, radius, record, at_capacity=True):
         misses.append(max(np.abs(lin[0]).max(), float(np.abs(self.end_error(traj)).max())))
 
     monkeypatch.setattr(methods.Method, "settled", failing)

@@ -52,6 +52,10 @@ STALL_WINDOW = 10  # iterations over which the merit must improve by eps3 (eq 49
 # study tasks at m = 50, 423 iterations in all against 450 over 10, every payload within 1e-4 of its tight
 # reference; over 3, 398, two of them 5e-5 to 1e-4 below theirs.
 PAYLOAD_WINDOW = 5
+# An iterate is near the dynamics within this many defect tolerances: a payload settled there over the window
+# is held while Newton steps meet them (a TIAGo Pro's free ends hovered at 3 tolerances for 20 iterations at
+# the same payload). Within 100, on the study's puma_07 a dip and its recovery passed for settled, 1.5e-4 short.
+NEAR_DEFECT = 10.0
 DEFECT_WEIGHT_MAX = 1e5
 PRICING_DEFECT = 100.0  # the largest defect, in tolerances, from which the multipliers price the rows
 # Second-order corrections of one step, each from the last: at most SOC_MAX, a further one while the
@@ -74,6 +78,8 @@ REACHABLE = 0.1      # ... while a step that minds only the dynamics would leave
 
 AT_CAPACITY = ("the payload reached the static capacity of the end points (the final constraint of "
                "section 4) and the dynamics are met")
+SETTLED = (f"eq 49: the payload settled over {PAYLOAD_WINDOW} iterations near the dynamics, and Newton steps at "
+           "that payload met them")
 
 
 @dataclass
@@ -534,6 +540,7 @@ class Method(ABC):
         radius = task.initial_radius
         history = []  # merit after each iteration
         carried = []  # the payload after each iteration where it meets the dynamics, else nan
+        nearly = []   # ... where its defects are within NEAR_DEFECT tolerances, else nan
         out = Outcome(traj, False, "iteration cap reached")
         best = traj if self.feasible(traj, lin[0]) else None
         unsettled = np.inf  # how far the last iterate that failed to settle at the capacity missed
@@ -564,7 +571,7 @@ class Method(ABC):
                     defects = self.transcription.defects(motion)
                     if self.merit(motion, defects) < phi:  # and the iterate, where the merit prefers it
                         traj, lin = motion, self.transcription.linearize(motion)
-                        phi, history, carried = self.merit(traj, lin[0]), [], []
+                        phi, history, carried, nearly = self.merit(traj, lin[0]), [], [], []
                     if log:
                         print("      going on from " + ("that motion" if traj is motion else
                                                          "the iterate, that motion kept as the answer so far"),
@@ -584,7 +591,7 @@ class Method(ABC):
                 sol = expand(self.solve(program))
                 sol.solve_time += spent
             if raised:
-                phi, history, carried = self.merit(traj, lin[0]), [], []
+                phi, history, carried, nearly = self.merit(traj, lin[0]), [], [], []
                 if log:
                     print(f"      defect weight raised to {self.defect_weight:g}: the step kept defects "
                           "that a step minding only the dynamics removes", file=log, flush=True)
@@ -641,13 +648,17 @@ class Method(ABC):
                 t2 = time.perf_counter()
                 lin = self.transcription.linearize(traj)
                 t_lin = time.perf_counter() - t2
-                if not feasible and not self.relax and self.at_capacity(traj):
+                capacity = self.at_capacity(traj)
+                if not feasible and not self.relax and (capacity or _payload_stalled(
+                        nearly + [self._near_mass(traj, lin[0])], tol.eps3)):
                     missed = max(np.abs(lin[0]).max(), float(np.abs(self.end_error(traj)).max()))
                     if missed <= SETTLE_AGAIN * unsettled:  # after a failure, only ten times nearer
-                        settled = self.settled(traj, lin, radius, record)
+                        settled = self.settled(traj, lin, radius, record, at_capacity=capacity)
                         if settled is not None:
-                            traj = best = settled
-                            out.converged, out.reason = True, AT_CAPACITY
+                            traj = settled
+                            if best is None or traj.mass >= best.mass:
+                                best = traj
+                            out.converged, out.reason = True, AT_CAPACITY if capacity else SETTLED
                             break
                         unsettled = missed
             elif predicted <= 1e-3 * tol.eps3 and self.feasible(traj, lin[0]):
@@ -657,6 +668,7 @@ class Method(ABC):
                 break
             history.append(phi)
             carried.append(traj.mass if self.feasible(traj, lin[0]) else np.nan)
+            nearly.append(self._near_mass(traj, lin[0]))
             penalty = phi + traj.mass - self.regularization(traj.tau)  # what the end error and defects cost
             merit_stalled = (len(history) > STALL_WINDOW
                              and history[-STALL_WINDOW - 1] - phi < tol.eps3 + 1e-3 * penalty)
@@ -738,14 +750,20 @@ class Method(ABC):
         dq, dv, *_ = self.layout.unpack(x)
         return float(max(np.abs(dq).max(initial=0), np.abs(dv).max(initial=0)))
 
-    def settled(self, traj: Trajectory, lin, radius: float, record) -> Trajectory | None:
-        """``traj`` at the static capacity moved onto the dynamics, or None. There the payload is
-        settled and only the dynamics are left to meet: Newton steps on the defects at that payload
-        (:meth:`restored`) meet them in a step or two, where full steps would go on trading the
-        torques' smoothness for new defects. Each step is recorded, as rejected if they do not."""
+    def _near_mass(self, traj: Trajectory, defects: np.ndarray) -> float:
+        """The payload of an iterate whose defects are within NEAR_DEFECT tolerances, else nan."""
+        near = np.abs(defects).max() <= NEAR_DEFECT * self.task.tolerances.defect
+        return traj.mass if near else np.nan
+
+    def settled(self, traj: Trajectory, lin, radius: float, record, at_capacity: bool = True) -> Trajectory | None:
+        """``traj`` at the static capacity (or, not ``at_capacity``, at a payload that has settled near the
+        dynamics) moved onto the dynamics, or None. There the payload is settled and only the dynamics
+        are left to meet: Newton steps on the defects at that payload (:meth:`restored`) meet them in a
+        step or two, where full steps would go on trading the torques' smoothness for new defects. Each
+        step is recorded, as rejected if they do not."""
         steps = []
         restored = self.restored(traj, lin, radius, lambda step, r: steps.append((step, r)))
-        settled = restored is not None and self.at_capacity(restored)
+        settled = restored is not None and (not at_capacity or self.at_capacity(restored))
         for step, r in steps:
             end = float(np.abs(self.end_error(step.candidate)).max())
             record(IterationRecord(0, step.candidate.mass, end, float(np.abs(step.defects).max()),
