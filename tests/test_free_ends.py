@@ -183,6 +183,8 @@ def test_shipped_arms_with_every_joint_planned_verify(tmp_path, model, task):
     result = json.loads((out / "result.json").read_text())
     assert code == 0 and result["status"] == "converged" and result["verified"], result["message"]
     assert result["payload_kg"] > 5.0
+    # eq 49 on the payload ends the slide of free ends along their redundancy (ur5_track: 43, was 131)
+    assert len(result["iterations"]) <= 80, result["message"]
     table = read_table(out / "trajectory.csv")
     joints = result["problem"]["planned"]
     assert len(joints) >= 7 and not result["problem"]["prescribed"]

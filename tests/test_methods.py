@@ -396,3 +396,28 @@ def test_each_variables_trust_region_follows_the_signs_of_its_steps():
     method.judged(0.5, True, False, -second * own)
     assert method.trust_scale()[0] / own[0] == pytest.approx(qp_module.SCALE_LEAST * up)
     np.testing.assert_array_equal(method.scale, own)   # the own scales, against which the boundary is judged
+
+
+def test_a_qp_that_needed_equilibration_makes_the_next_ones_start_equilibrated(monkeypatch):
+    """Clarabel's QPs: where the plain solve fails and the equilibrated one solves, the next QPs are
+    solved equilibrated first; where that fails, plain again (and from then on)."""
+    from dlcc.optimize import lp as lps
+
+    calls = []
+    outcomes = iter(["AlmostSolved", "Solved",      # plain fails, equilibrated solves
+                     "Solved",                      # the next: equilibrated first, solves
+                     "AlmostSolved", "Solved",      # equilibrated first fails, plain solves
+                     "Solved"])                     # plain first again
+
+    def fake(program, tol, refine, solver=None):
+        calls.append(program.equilibrate)
+        return lps.LPSolution(np.zeros(2), 0.0, next(outcomes), 1e-3), object()
+
+    monkeypatch.setattr(lps, "_clarabel", fake)
+    qp = LP(c=np.zeros(2), A=sp.csc_matrix(np.eye(2)), b=np.ones(2), n_eq=0, n_ineq=2,
+            P=sp.csc_matrix(np.eye(2)))
+    solver = lps.Clarabel()
+    statuses = [solver.solve(qp).status for _ in range(4)]
+    assert statuses == ["Solved"] * 4
+    assert calls == [False, True, True, True, False, False]
+    assert not solver.equilibrated

@@ -210,26 +210,42 @@ class Clarabel:
 
     def __init__(self):
         self.last = None  # the last program solved without refinement, and its solver
+        self.equilibrated = False  # QPs are solved equilibrated first: one was where the plain one failed
 
     def solve(self, lp: LP) -> LPSolution:
         """Without iterative refinement first (:func:`solve_lp`). Where that neither solves to the full
         tolerance nor proves the program infeasible (a certificate is checked to the same tolerance
         either way), a QP is solved again equilibrated (a moving base's rows, priced by impulse, span
         the whole robot's mass down to a wrist's inertia: TIAGo's QPs that end AlmostSolved after
-        124-144 interior-point iterations are solved so in 23-24), and then with the refinement."""
-        reuse = self.last[1] if self.last is not None and _same_matrices(self.last[0], lp) else None
-        sol, solver = _clarabel(lp, 1e-9, False, reuse)
-        self.last = (lp, solver)
+        124-144 interior-point iterations are solved so in 23-24), and then with the refinement.
+
+        Once an equilibrated QP has solved where the plain one did not, the next ones are solved
+        equilibrated first (the plain solves of TIAGo's QPs that do end Solved take 88-313 iterations),
+        until one fails so."""
+        first = lp
+        if self.equilibrated and lp.P is not None and not lp.equilibrate:
+            first = replace(lp, equilibrate=True)
+        reuse = self.last[1] if self.last is not None and _same_matrices(self.last[0], first) else None
+        sol, solver = _clarabel(first, 1e-9, False, reuse)
+        self.last = (first, solver)
         spent = sol.solve_time
         # Every step variable is boxed by the trust region and every other one is nonnegative and
         # priced, so no subproblem is unbounded: a certificate of dual infeasibility is the tolerances'
         # (defect rows priced at 1e5 times a moving base's impulse weights); it is solved again.
         if sol.status == "Solved" or sol.status == "PrimalInfeasible":
             return sol
-        if lp.P is not None and not lp.equilibrate:
+        if first is not lp:  # equilibrated first and failed: plain again from here on
+            self.equilibrated = False
+            sol = solve_lp(lp, refine=False)
+            spent += sol.solve_time
+            if sol.status == "Solved" or sol.status == "PrimalInfeasible":
+                sol.solve_time = spent
+                return sol
+        elif lp.P is not None and not lp.equilibrate:
             sol = solve_lp(replace(lp, equilibrate=True), refine=False)
             spent += sol.solve_time
             if sol.status == "Solved":
+                self.equilibrated = True
                 sol.solve_time = spent
                 return sol
         refined = solve_lp(lp)
