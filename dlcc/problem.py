@@ -117,6 +117,8 @@ class Problem:
             "actuators": {n: {"K1": a.K1, "K2": a.K2, **({"bounded": False} if n in task.unbounded else {})}
                           for n, a in r.actuators.items()},
             "limits": {n: list(v) for n, v in r.limits.items()},
+            **({"velocity_limits": {n: r.speeds[n] for n in r.planned if n in r.speeds}}
+               if task.velocity_limits else {}),
             "gravity": self.dynamics.gravity.tolist(),
             "tolerances": vars(task.tolerances),
             "weights": {"W": task.end_weight, "defect": task.defect_weight},
@@ -403,6 +405,7 @@ def task_from_description(desc: dict) -> Task:
         "actuators": desc.get("actuators") or {},
         "limits": desc.get("limits") or {},
         "transcription": desc.get("transcription", "rk4"),
+        **({"velocity_limits": True} if desc.get("velocity_limits") is not None else {}),
     }
     if desc.get("base", {}).get("kind", "fixed") != "fixed":
         raw["base"] = {k: v for k, v in desc["base"].items() if k not in ("support_polygon", "floor_z_m")}

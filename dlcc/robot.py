@@ -101,6 +101,8 @@ class Robot:
         payload_frame: Frame whose origin carries the point-mass payload.
         actuators: ``name: Actuator`` for every moving joint.
         limits: ``name: (lower, upper)`` for every scalar moving joint with finite limits.
+        speeds: ``name: velocity limit`` of the planned joints whose URDF gives one, [rad/s or m/s];
+            bounds only where the task asks (``velocity_limits: true``).
         urdf: The URDF text the model was built from (for viewers).
         model_path: The file the URDF came from.
         defaulted: Names of the locked joints the task does not list (held at their default).
@@ -118,6 +120,7 @@ class Robot:
     defaulted: list[str] = field(default_factory=list)
     base_kind: str = "fixed"
     drive: DiffDrive | None = None  # the differential drive's wheels (base_kind "diff_drive")
+    speeds: dict[str, float] = field(default_factory=dict)
     payload_frame_id: int = field(init=False)
     vp: np.ndarray = field(init=False)
     vr: np.ndarray = field(init=False)
@@ -243,7 +246,7 @@ def load_robot(model_path, task) -> Robot:
 
     check_model(model, model_path, planned)
 
-    actuators, limits = {}, {}
+    actuators, limits, speeds = {}, {}, {}
     if drive is not None:  # the wheels' lines: the task's constants, else the URDF's effort and velocity
         for w in drive.wheels:
             j = full.joints[full.getJointId(w)]
@@ -265,6 +268,8 @@ def load_robot(model_path, task) -> Robot:
             raise InputError(f'prescribed joint "{n}" must have one degree of freedom.')
         effort = float(model.effortLimit[j.idx_v]) if j.nv == 1 else np.inf
         speed = float(model.velocityLimit[j.idx_v]) if j.nv == 1 else np.inf
+        if n in planned and np.isfinite(speed) and speed > 0:
+            speeds[n] = speed
         if n in task.actuators:
             actuators[n] = Actuator(*task.actuators[n])
         elif np.isfinite(effort) and effort > 0:
@@ -288,7 +293,7 @@ def load_robot(model_path, task) -> Robot:
     return Robot(model=model, planned=planned, prescribed=prescribed, locked=locked,
                  payload_frame=task.payload_frame, actuators=actuators, limits=limits,
                  urdf=urdf, model_path=str(model_path), defaulted=[n for n in held if n not in task.locked],
-                 base_kind=kind, drive=drive)
+                 base_kind=kind, drive=drive, speeds=speeds)
 
 
 def set_value(model: pin.Model, q: np.ndarray, name: str, value) -> None:

@@ -90,6 +90,16 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
             f"{v['excess']:.2f}); the iteration starts from it and repairs it")
     else:
         say(f"initial guess: {kind} carries {guess.payload:.4f} kg")
+    fast = [n for n in robot.planned if task.velocity_limits and n in robot.speeds]
+    if fast:  # the speeds' own bound, where the task asks for it
+        V = guess.trajectory.V[:, [robot.v_index(n) for n in fast]]
+        over = np.abs(V) / np.array([robot.speeds[n] for n in fast])
+        k, i = np.unravel_index(np.argmax(over), over.shape)
+        if over[k, i] > 1.0:
+            unit = "m/s" if torque_unit(robot, fast[i]) == "N" else "rad/s"
+            say(f"initial guess: it breaks a velocity limit: the {fast[i]} joint runs at {abs(V[k, i]):.3g} {unit} "
+                f"at t = {problem.t[k]:.3f} s, over its limit of {robot.speeds[fast[i]]:.3g} {unit}; the "
+                "iteration repairs it")
     say(f"static capacity: {capacity['start']:.4f} kg at the start, {capacity['goal']:.4f} kg at the goal")
     if task.transcription == "rk4" or robot.base_kind != "fixed":
         rate = fastest_mode(problem, guess.trajectory)

@@ -28,7 +28,7 @@ MIN_STALL = 1e-6      # N*m or N: a smaller stall torque is no motor
 MAX_KNOTS = 10000     # 800 knots resolve the dynamics-limited payload to 0.01%
 TOP_KEYS = {"description", "xacro_args", "payload_frame", "time", "knots", "joints", "start", "goal",
             "actuators", "limits", "tolerances", "weights", "max_iterations", "trust_region",
-            "initial_guess", "transcription", "max_knots", "base"}
+            "initial_guess", "transcription", "max_knots", "base", "velocity_limits"}
 
 
 @dataclass
@@ -110,6 +110,7 @@ class Task:
     description: str = ""
     source: str = ""
     base: BaseSpec | None = None  # the mobile base; None: fixed
+    velocity_limits: bool = False  # the planned joints' URDF velocity limits bound their speeds too
 
 
 _OPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
@@ -358,7 +359,11 @@ def parse_task(raw, source: str = "<task>") -> Task:
     from .base import parse_base
 
     base = parse_base(raw.get("base"), number)
-    return Task(base=base, payload_frame=raw["payload_frame"], time=T, knots=knots, planned=planned,
+    speeds = raw.get("velocity_limits", False)
+    if not isinstance(speeds, bool):
+        raise InputError(f"velocity_limits: expected true or false, found {speeds!r}. True bounds each planned "
+                         "joint's speed by its URDF velocity limit as well as by its torque-speed line.")
+    return Task(base=base, velocity_limits=speeds, payload_frame=raw["payload_frame"], time=T, knots=knots, planned=planned,
                 prescribed=prescribed, locked=locked, start=_endpoint(raw["start"], "start"),
                 goal=_endpoint(raw["goal"], "goal"), actuators=actuators, unbounded=unbounded, limits=limits,
                 xacro_args=xargs, tolerances=tol, end_weight=W, defect_weight=Wd, max_iterations=iters,

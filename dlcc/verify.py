@@ -339,6 +339,16 @@ def _bounds_check(problem: Problem, mass: float, s, q_p, Q, V, A) -> dict:
            "torque_violation_by_joint": {robot.label(n): float(max(x, 0.0))
                                          for n, x in zip(names, (excess / K1 * 100).max(axis=0))},
            "joint_limit_violation": {"max": 0.0, "joint": None, "time_s": None}}
+    if problem.task.velocity_limits:  # the speeds too, where the task bounds them by the URDF's limits
+        fast = [n for n in robot.planned if n in robot.speeds]
+        out["speed_violation"] = {"max": 0.0, "percent": 0.0, "joint": None, "time_s": None}
+        if fast:
+            top = np.array([robot.speeds[n] for n in fast])
+            over = np.abs(V[:, [robot.v_index(n) for n in fast]]) - top
+            k, i = np.unravel_index(np.argmax(over / top), over.shape)
+            if over[k, i] > 0:
+                out["speed_violation"] = {"max": float(over[k, i]), "percent": float(over[k, i] / top[i] * 100),
+                                          "joint": robot.label(fast[i]), "time_s": float(s[k])}
     worst = 0.0
     for i, n in enumerate(robot.planned):
         if n in robot.limits:
@@ -387,6 +397,10 @@ def failed_checks(v: dict) -> list[str]:
     if jl["max"] > LIMIT_TOLERANCE:
         failed.append(f"limits: the {jl['joint']} joint passes its limit by {jl['max']:.3g} at t = "
                       f"{jl['time_s']:.3f} s")
+    sv = v.get("speed_violation")
+    if sv and sv["percent"] > TORQUE_TOLERANCE:
+        failed.append(f"speed: the {sv['joint']} joint runs {sv['percent']:.3g}% faster than its velocity limit "
+                      f"at t = {sv['time_s']:.3f} s (tolerance {TORQUE_TOLERANCE:g}%)")
     for key, what in (("slip_velocity", "slips sideways"), ("rolling_error", "slides along its heading")):
         if key in v and v[key]["max_m_s"] > SLIP_TOLERANCE:
             failed.append(f"wheels: the {v[key]['wheel']} contact {what} at up to {v[key]['max_m_s']:.3g} m/s "
@@ -409,6 +423,7 @@ def excess(v: dict) -> float:
     """How far a verification is from passing: the largest of each check's figure over its
     tolerance (at most 1 when it passes)."""
     ratios = [v["torque_violation"]["percent_of_K1"] / TORQUE_TOLERANCE,
+              v.get("speed_violation", {}).get("percent", 0.0) / TORQUE_TOLERANCE,
               v["joint_limit_violation"]["max"] / LIMIT_TOLERANCE,
               v["interval_position_drift"] / DRIFT_TOLERANCE, v["interval_velocity_drift"] / DRIFT_RATE_TOLERANCE]
     ratios += [v[key]["max_m_s"] / SLIP_TOLERANCE for key in ("slip_velocity", "rolling_error") if key in v]
@@ -430,6 +445,10 @@ def summary(v: dict) -> str:
     torque = (f"largest torque-speed violation {tv['max']:.3g} ({tv['percent_of_K1']:.3g}% of K1) at the "
               f"{tv['joint']} joint, t = {tv['time_s']:.3f} s" if tv["max"] > 0 else
               "no torque-speed violation at or between the knots")
+    sv = v.get("speed_violation")
+    if sv is not None:  # the task bounds the speeds by the URDF's velocity limits
+        torque += (f"; velocity limits exceeded by {sv['percent']:.3g}% at the {sv['joint']} joint, t = "
+                   f"{sv['time_s']:.3f} s" if sv["max"] > 0 else "; velocity limits hold")
     limits = (f"joint limits exceeded by {jl['max']:.3g} at the {jl['joint']} joint" if jl["max"] > LIMIT_TOLERANCE
               else f"joint limits hold (the {jl['joint']} joint reaches its limit, {jl['max']:.1g} past it, within "
                    f"the tolerance of {LIMIT_TOLERANCE:g})" if jl["max"] > 0

@@ -46,3 +46,5 @@ initial_guess: joint_quintic    # or cartesian_line: the payload on a straight l
 # transcription: rk4           # default; trapezoidal, or euler (the paper's eq 13)
 # max_knots: 400               # default; a converged result that does not verify is solved again on
 #                              # twice the knots, from itself, up to this many
+# velocity_limits: false       # default; true also bounds each planned joint's speed by its URDF
+#                              # velocity limit (the paper bounds speeds through the lines only)

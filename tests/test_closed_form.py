@@ -174,3 +174,54 @@ def test_a_drive_on_its_line_meets_it_between_the_knots(tmp_path):
     assert knots_only["excess"] > 2.0                        # over 1% of K1 between the knots
     assert result.verified and result.verification["torque_violation"]["percent_of_K1"] < 0.1
     assert 0.94 * (total - M_cart) < result.payload_kg <= knots_only["payload_kg"] <= total - M_cart
+
+
+def test_a_velocity_limit_caps_the_cart_to_a_trapezoid(tmp_path):
+    """With velocity_limits, a cart of mass M moved d in T by |F| <= F at most v_max (the URDF's
+    velocity limit) speeds up at a = v_max / (T - d / v_max), cruises and brakes: it carries
+    F / a - M (8.75 kg where the bang-bang motion, 1 m/s at its peak, carries 10). The knots keep the
+    limit, the re-simulation finds it kept between them, and `dlcc verify` reads it back."""
+    from dlcc.verify import verify
+
+    M, force, d, T, top = 10.0, 20.0, 1.0, 2.0, 0.8
+    model = tmp_path / "cart.urdf"
+    model.write_text((MODELS / "cart.urdf").read_text().replace('velocity="10"', f'velocity="{top}"'))
+    task = {**cart_task(force, d, T, 100), "velocity_limits": True}
+    result = solve(model, write_task(tmp_path, task), log=None)
+    a = top / (T - d / top)
+    assert result.converged and result.verified, result.message
+    assert result.payload_kg == pytest.approx(force / a - M, rel=0.01)
+    assert np.abs(result.trajectory["qd_rail"]).max() <= top * (1 + 1e-6)
+    assert result.problem["velocity_limits"] == {"rail": top}
+    assert result.verification["speed_violation"]["percent"] < 0.5
+    assert "speed_violation" in verify(result)  # read back from result.json's problem
+    free = solve(model, write_task(tmp_path, cart_task(force, d, T, 100), "free.yaml"), log=None)
+    assert free.payload_kg == pytest.approx(force * T**2 / (4 * d) - M, rel=0.01)  # the line alone: 10 kg
+    assert np.abs(free.trajectory["qd_rail"]).max() > 1.2 * top
+
+
+def test_velocity_limits_must_be_a_boolean(tmp_path):
+    from dlcc.errors import InputError
+    from dlcc.task import parse_task
+
+    with pytest.raises(InputError, match="velocity_limits: expected true or false"):
+        parse_task({**cart_task(20.0, 1.0, 2.0, 10), "velocity_limits": "urdf"})
+
+
+def test_a_speed_that_keeps_its_limit_only_at_the_knots_is_caught_and_bounded_between_them(tmp_path):
+    """A pendulum swung 2 rad in 1.5 s at most 1.6 rad/s on 9 knots: its speed peaks between two knots
+    that keep the limit, the verification's speed check catches it, and the solves with the limit at
+    the RK4 substeps (then on more knots) return a motion that keeps it between the knots too."""
+    top = 1.6
+    model = tmp_path / "pendulum.urdf"
+    model.write_text((MODELS / "pendulum.urdf").read_text().replace('velocity="5"', f'velocity="{top}"'))
+    task = {"payload_frame": "tip", "time": 1.5, "knots": 9, "joints": {"planned": ["pivot"]},
+            "start": {"joints": {"pivot": -1.0}}, "goal": {"joints": {"pivot": 1.0}}, "velocity_limits": True,
+            "actuators": {"pivot": {"K1": 20.0, "K2": 0.0}}}
+    result = solve(model, write_task(tmp_path, task), log=None)
+    first = result.refinement[0]
+    assert not first["verified"] and first["failed_checks"][0].startswith("speed: the pivot joint runs")
+    assert any(h["lines_between_knots"] for h in result.refinement)
+    assert result.converged and result.verified, result.message
+    assert result.verification["speed_violation"]["percent"] <= 0.5
+    assert np.abs(result.trajectory["qd_pivot"]).max() <= top * (1 + 1e-6)

@@ -23,6 +23,10 @@ rides its speed limit the iteration stalled short of the goal.) A side gets a ro
 cannot cross a point that has no row. The merit prices how far the points leave their lines
 (:func:`between_excess`, at ten times the payload's scale per K1), so a step that pulls an iterate back within
 them is judged by what it repairs.
+
+Where the task bounds the speeds by the URDF's velocity limits (``velocity_limits: true``), the same points
+bound them too (:func:`between_speed_rows`, :func:`speed_excess`): a light wrist's speed between two knots
+that keep their limit ran 83% over it on example-robot-data's Z1 at 40 knots.
 """
 
 from __future__ import annotations
@@ -99,3 +103,36 @@ def between_knot_rows(layout, tau: np.ndarray, inside: InsideVelocities, K1: np.
     cols = offsets + j[:, None] * shift
     return [(np.repeat(np.arange(R), coef.shape[1]), cols.ravel(), (sign[:, None] * coef).ravel(),
              K1[i] - sign * current[j, k, slot])]
+
+
+def speed_excess(inside: InsideVelocities, limited: np.ndarray, top: np.ndarray) -> float:
+    """How far the speeds of the joints ``limited`` at the points inside the intervals pass their
+    velocity limits ``top``, summed in those limits."""
+    if not inside.theta.size or not len(limited):
+        return 0.0
+    return float(np.sum(np.maximum(np.abs(inside.velocity[:, :, limited]) - top, 0.0) / top))
+
+
+def between_speed_rows(layout, inside: InsideVelocities, limited: np.ndarray, top: np.ndarray, margin):
+    """Rows ``|qd(theta) + S(theta) [dX_j, dtau_j, dtau_{j+1}, dm]| <= top`` of the joints ``limited``
+    (indices into the planned joints) at the points inside the intervals, where a side is within
+    ``margin`` (per joint, in its limit) of its limit or past it: at most one ``(rows, cols, vals, rhs)``
+    block, as :func:`between_knot_rows`."""
+    if not len(inside.theta) or not len(limited):
+        return []
+    n, nx = layout.n, layout.nx
+    current = inside.velocity[:, :, limited]                                       # (m, p, nl)
+    near = np.broadcast_to(margin, top.shape) * top
+    side, j, k, slot = np.nonzero(np.stack([top - current < near, top + current < near]))
+    if not len(j):
+        return []
+    i = np.asarray(limited)[slot]
+    sign = np.where(side == 0, 1.0, -1.0)
+    coef = inside.sensitivity[j, k, i]                                             # (R, 4n+1)
+    offsets = np.r_[layout.X + np.arange(nx), layout.tau + np.arange(2 * n), layout.mass]
+    shift = np.r_[np.full(nx, nx), np.full(2 * n, n), 0]
+    cols = offsets + j[:, None] * shift
+    # a point past its limit asks a step for at most half what the step can bring (margin beyond MARGIN):
+    # asked for all of it at once, the program is infeasible, and the merit's price brings it the rest
+    ask = np.maximum(top[slot] - sign * current[j, k, slot], -0.5 * (near[slot] - MARGIN * top[slot]))
+    return [(np.repeat(np.arange(len(j)), coef.shape[1]), cols.ravel(), (sign[:, None] * coef).ravel(), ask)]

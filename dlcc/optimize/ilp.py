@@ -34,6 +34,11 @@ class ILP(Method):
             raise InputError(f"formulation condensed bounds only the planned joints, and the task bounds the "
                              f"prescribed joint(s) {names}; use the sparse formulation, or give them "
                              "'bounded: false' under actuators to leave their torque-speed lines unenforced.")
+        if formulation == "condensed" and problem.task.velocity_limits:
+            from ..errors import InputError
+
+            raise InputError("formulation condensed has no rows for the velocity limits (velocity_limits: true); "
+                             "use the sparse formulation (the default).")
         if formulation == "condensed" and problem.support is not None:
             from ..errors import InputError
 

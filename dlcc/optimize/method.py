@@ -31,7 +31,7 @@ from .. import interrupt
 from ..kinematics import joint_values
 from ..problem import Problem
 from ..trajectory import Trajectory
-from .between import between_excess
+from .between import between_excess, speed_excess
 from .lp import LPSolution, make_lp_solver
 from .prices import DefectPrices
 from .endpoints import EndConditions
@@ -204,6 +204,9 @@ class Method(ABC):
         self.limited = np.array(limited, dtype=int)
         self.lower = np.array([robot.limits[robot.planned[i]][0] for i in limited])
         self.upper = np.array([robot.limits[robot.planned[i]][1] for i in limited])
+        fast = [i for i, n in enumerate(robot.planned) if task.velocity_limits and n in robot.speeds]
+        self.speed_limited = np.array(fast, dtype=int)
+        self.top_speed = np.array([robot.speeds[robot.planned[i]] for i in fast])
         self.scale = self._scales()
         # The merit's price of a defect, raised when the iteration stalls on broken dynamics, and
         # each defect row's share of it (self.row_weight).
@@ -371,10 +374,11 @@ class Method(ABC):
         return phi
 
     def between_excess(self, traj: Trajectory) -> float:
-        """How far ``traj`` leaves the planned joints' lines inside the intervals, summed in K1
-        (:mod:`.between`)."""
-        return between_excess(traj.tau, self.transcription.inside_velocities(traj, sensitivities=False),
-                              self.K1, self.K2, self.robot.lined)
+        """How far ``traj`` leaves the planned joints' lines inside the intervals, summed in K1, and the
+        speed-limited joints' velocity limits there, summed in those limits (:mod:`.between`)."""
+        inside = self.transcription.inside_velocities(traj, sensitivities=False)
+        return (between_excess(traj.tau, inside, self.K1, self.K2, self.robot.lined)
+                + speed_excess(inside, self.speed_limited, self.top_speed))
 
     def feasible(self, traj: Trajectory, defects: np.ndarray) -> bool:
         """The trajectory meets the dynamics, the goal, the prescribed joints' lines and the ZMP's
@@ -394,6 +398,7 @@ class Method(ABC):
         inside = self.transcription.inside_velocities(traj) if self.lines_between_knots and not self.relax \
             else None
         return StepBounds(lined=self.robot.lined, rows=rows, inside=inside, K1=self.K1, K2=self.K2,
+                          speed_limited=self.speed_limited, top_speed=self.top_speed,
                           limited=self.limited, lower=self.lower, upper=self.upper, position=q,
                           velocity=traj.V[:, self.robot.vp],
                           end_error=end_error, end_jacobian=(G0, Gm) if free else None,

@@ -30,7 +30,7 @@ import scipy.sparse as sp
 
 from ..dynamics import Dynamics
 from ..kinematics import set_joint
-from .between import MARGIN, InsideVelocities, between_knot_rows
+from .between import MARGIN, InsideVelocities, between_knot_rows, between_speed_rows
 from .lp import LP, RowBlocks
 from .prescribed import PrescribedLinearization, prescribed_rows
 from .tipover import TipOverLinearization, tipover_rows
@@ -455,6 +455,8 @@ class StepBounds:
     rows: tuple = ((), ())    # further (eq, ineq) row blocks (rows, cols, vals, rhs), e.g. optimize.wheels
     tipover: TipOverLinearization | None = None  # the ZMP's rows in the support polygon
     inside: InsideVelocities | None = None  # the velocities inside the intervals: their lines as rows too
+    speed_limited: np.ndarray | None = None  # indices (into planned) of joints whose speed is bounded too
+    top_speed: np.ndarray | None = None      # their velocity limits [rad/s or m/s]
 
 
 def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: float) -> LP:
@@ -529,6 +531,11 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
         reach = MARGIN + radius * (1.0 + bounds.K2 * sv / bounds.K1)
         for block in between_knot_rows(layout, traj.tau, bounds.inside, bounds.K1, bounds.K2, lined, reach):
             ineq.add(*block)
+        if bounds.speed_limited is not None:
+            fast = bounds.speed_limited
+            reach = MARGIN + radius * sv[fast] / bounds.top_speed  # as far as a step can move a speed
+            for block in between_speed_rows(layout, bounds.inside, fast, bounds.top_speed, reach):
+                ineq.add(*block)
     extra_eq, extra_ineq = bounds.rows
     for block in extra_eq:
         eq.add(*block)
@@ -543,6 +550,14 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
         pos = bounds.position[first:]
         ineq.add_identity(qcol, 1.0, (bounds.upper - pos).ravel())
         ineq.add_identity(qcol, -1.0, (pos - bounds.lower).ravel())
+
+    # The planned joints' velocity limits where the task asks for them: |qd| <= top speed at knots 1..m.
+    if bounds.speed_limited is not None and len(bounds.speed_limited):
+        jj, ll = np.meshgrid(np.arange(1, m + 1), np.arange(len(bounds.speed_limited)), indexing="ij")
+        vcol = (layout.X + jj * nx + n + bounds.speed_limited[ll]).ravel()
+        v = bounds.velocity[1:, bounds.speed_limited]
+        ineq.add_identity(vcol, 1.0, (bounds.top_speed - v).ravel())
+        ineq.add_identity(vcol, -1.0, (v + bounds.top_speed).ravel())
 
     # The final constraint of section 4: 0 <= m_L <= static capacity at both end points.
     if np.isfinite(bounds.capacity):  # a joint that gravity does not load bounds nothing
