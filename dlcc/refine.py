@@ -225,7 +225,7 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
         if steps:
             say(f"verification failed at m = {m} ({'; '.join(result.failed_checks)}); the flow of "
                 f"{problem.substeps} RK4 steps per interval is too coarse along this motion: solving again at "
-                f"m = {m} with {steps} from the current solution")
+                f"m = {m} with {steps} RK4 steps per interval from the current solution")
             coarser, seed, problem = (result, problem), traj, replace(problem, substeps=steps)
             continue
         if m >= max_knots:

@@ -156,6 +156,25 @@ def read_table(path) -> dict:
     return {name: data[:, k] for k, name in enumerate(rows[0])}
 
 
+def _table(path: Path, rows: int | None) -> dict:
+    """A result folder's CSV (empty where there is none), checked: numbers, a time column, and ``rows``
+    rows of the motion where given (one per knot)."""
+    if not path.is_file():
+        return {}
+    try:
+        table = read_table(path)
+    except (ValueError, IndexError) as exc:
+        raise InputError(f'"{path}" is not a table dlcc wrote ({exc}); re-run "dlcc solve" to write it '
+                         "again.") from None
+    if table and "time" not in table:
+        raise InputError(f'"{path}" has no time column; re-run "dlcc solve" to write it again.')
+    if table and rows is not None and len(table["time"]) != rows:
+        raise InputError(f'"{path}" has {len(table["time"])} rows of the motion where the result\'s problem has '
+                         f"{rows - 1} knots ({rows} rows): it is truncated or from another solve; re-run "
+                         '"dlcc solve" to write it again.')
+    return table
+
+
 def load_result(out_dir) -> Result:
     """Read a folder written by :meth:`Result.save`."""
     out = Path(out_dir)
@@ -166,8 +185,16 @@ def load_result(out_dir) -> Result:
         data = json.loads(path.read_text())
     except json.JSONDecodeError as exc:
         raise InputError(f'"{path}" is not valid JSON ({exc}); re-run "dlcc solve" to write it again.') from None
-    traj = read_table(out / TRAJECTORY_FILE) if (out / TRAJECTORY_FILE).is_file() else {}
-    init = read_table(out / INITIAL_FILE) if (out / INITIAL_FILE).is_file() else {}
+    problem = data.get("problem") if isinstance(data, dict) else None
+    missing = [k for k in ("status", "payload_kg", "problem") if not isinstance(data, dict) or k not in data]
+    missing += [f"problem.{k}" for k in ("model", "knots", "planned", "actuators")
+                if isinstance(problem, dict) and k not in problem]
+    if missing or not isinstance(problem, dict):
+        raise InputError(f'"{path}" is not a result dlcc wrote: it has no {", ".join(missing) or "problem"}; '
+                         're-run "dlcc solve" to write it again.')
+    rows = problem["knots"] + 1 if isinstance(problem["knots"], int) else None
+    traj = _table(out / TRAJECTORY_FILE, rows)
+    init = _table(out / INITIAL_FILE, None)
     fields = {k: data.get(k) for k in Result.__dataclass_fields__ if k not in ("trajectory", "initial_trajectory")}
     fields["lp"] = fields["lp"] or {}
     fields["failed_checks"] = fields["failed_checks"] or []

@@ -17,7 +17,7 @@ from .problem import Problem, choose_ends, initial_guess, resolve
 from .refine import max_knots_for, refine, start_knots
 from .result import Result
 from .robot import load_robot
-from .task import Task, load_task
+from .task import Task, check_knots, load_task
 from .trajectory import Trajectory
 from .verify import record_verification, summary, verify
 
@@ -52,7 +52,9 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
     start = time.perf_counter()
     task = task if isinstance(task, Task) else load_task(task)
     if knots is not None:
-        task.knots = int(knots)
+        knots = int(knots) if isinstance(knots, np.integer) else knots
+        check_knots(knots, "knots")
+        task.knots = knots
     if transcription is not None:
         task.transcription = transcription
     robot = load_robot(model, task)

@@ -98,3 +98,37 @@ def test_too_many_knots_on_the_command_line(tmp_path, capsys):
     code = main(["solve", str(PUMA), str(TASKS / "puma_shoulder_origin.yaml"), "--knots", "100000000",
                  "--out", str(out), "--quiet"])
     assert code == 2 and "more than 10000" in capsys.readouterr().err and not out.exists()
+
+
+def test_the_python_api_checks_its_knots_as_the_command_line_does():
+    """dlcc.solve(knots=1) is refused as --knots 1 is, before any iteration (it ran 278 of them)."""
+    from dlcc import InputError, solve
+
+    with pytest.raises(InputError, match="knots: expected a whole number of at least 2, found 1"):
+        solve(str(PUMA), TASKS / "puma_dynamics.yaml", log=None, knots=1)
+
+
+def test_a_damaged_result_folder_is_refused_by_every_command(tmp_path, capsys):
+    """A result.json that is JSON but not a result, or a trajectory.csv cut short: verify, plot and show
+    exit 2 with one line naming the file, and write nothing."""
+    import shutil
+
+    out = tmp_path / "out"
+    assert main(["solve", str(PUMA), str(TASKS / "puma_shoulder_origin.yaml"), "--out", str(out), "--quiet",
+                 "--no-plots", "--no-html"]) == 0
+    partial, cut = tmp_path / "partial", tmp_path / "cut"
+    shutil.copytree(out, partial)
+    (partial / "result.json").write_text('{"payload_kg": 3}')
+    shutil.copytree(out, cut)
+    lines = (out / "trajectory.csv").read_text().splitlines()
+    (cut / "trajectory.csv").write_text("\n".join(lines[:20]) + "\n")
+    capsys.readouterr()
+    for folder, needle in ((partial, "is not a result dlcc wrote: it has no status, problem"),
+                           (cut, "has 19 rows of the motion where the result's problem has 50 knots")):
+        for command in (["verify", str(folder)], ["plot", str(folder)],
+                        ["show", str(folder), "--html", str(tmp_path / "page.html")]):
+            assert main(command) == 2, command
+            err = capsys.readouterr().err
+            assert needle in err and err.strip().count("\n") == 0 and "Traceback" not in err, err
+    assert not (tmp_path / "page.html").exists()
+    assert not any(p.suffix == ".png" for p in partial.iterdir()) and not any(p.suffix == ".png" for p in cut.iterdir())

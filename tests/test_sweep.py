@@ -39,6 +39,11 @@ def test_grid_varies_the_first_name_slowest():
     assert points[:4] == [{"a": 1.0, "b": 10.0}, {"a": 1.0, "b": 20.0}, {"a": 1.0, "b": 30.0}, {"a": 2.0, "b": 10.0}]
     with pytest.raises(InputError, match="twice"):
         grid([Vary("a", (1.0,)), Vary("a", (2.0,))])
+    with pytest.raises(InputError, match="time: the values repeat 2"):  # time=2:2:3 solves one point thrice
+        grid([parse_vary("time=2:2:3")])
+    with pytest.raises(InputError, match="the values repeat 1.5"):
+        grid([parse_vary("goal.position.x=1.5,1.0,1.5")])
+    assert grid([parse_vary("time=3:2:3")]) == [{"time": 3.0}, {"time": 2.5}, {"time": 2.0}]  # downward is a sweep
 
 
 def test_dotted_names_reach_mappings_and_lists():

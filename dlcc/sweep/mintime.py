@@ -52,9 +52,10 @@ def min_time(model, task, kg: float, tolerance: float = 0.005, knots: int | None
     from ..task import load_task_mapping, parse_task
 
     if not (math.isfinite(kg) and kg > 0):
-        raise InputError(f"--payload must be a positive number of kg, found {kg!r}.")
+        raise InputError(f"the payload (--payload, or min_time's kg) must be a positive number of kg, found {kg!r}.")
     if not 1e-4 <= tolerance < 0.5:
-        raise InputError(f"--tolerance is relative, from 1e-4 to 0.5; found {tolerance!r}.")
+        raise InputError(f"the tolerance (--tolerance, or min_time's tolerance) is relative, from 1e-4 to 0.5; found "
+                         f"{tolerance!r}.")
     raw = load_task_mapping(task)
     T0 = parse_task(raw, str(task)).time
     say = (lambda *a: print(*a, file=log, flush=True)) if log else (lambda *a: None)

@@ -108,6 +108,12 @@ def grid(varies: list[Vary]) -> list[dict]:
     names = [v.name for v in varies]
     if len(set(names)) != len(names):
         raise InputError(f"a field is varied twice ({', '.join(names)}); give each name once.")
+    for v in varies:  # the same point solved again is no new answer
+        repeated = sorted({x for x in v.values if v.values.count(x) > 1})
+        if repeated:
+            raise InputError(f"{v.name}: the values repeat {', '.join(f'{x:g}' for x in repeated)}, so the same "
+                             "points would be solved again; give distinct values (a range START:STOP:COUNT "
+                             "needs START and STOP apart when COUNT exceeds 1).")
     total = math.prod(len(v.values) for v in varies)
     if total > MAX_POINTS:
         raise InputError(f"the sweep has {total} points, more than {MAX_POINTS}; use fewer values.")
