@@ -103,10 +103,10 @@ def test_example_robot_data_ur10_solves(tmp_path, capsys):
      'joint "j3" has no <child'),
     ("joint type", [*ARM, '<joint name="j4" type="rotational"><parent link="tip"/><child link="x"/></joint>',
                     link("x")], "The <joint> tag misses a 'type' attribute or value is not part of allowed"),
-    ("no limit", [*ARM, '<joint name="j5" type="revolute"><parent link="tip"/><child link="x"/>'
-                  '<axis xyz="0 0 1"/></joint>', link("x")], 'revolute joint "j5" has no <limit>'),
-    ("no velocity", [*ARM, '<joint name="j6" type="prismatic"><parent link="tip"/><child link="x"/>'
-                     '<axis xyz="1 0 0"/><limit lower="0" upper="1" effort="10"/></joint>', link("x")],
+    ("no limit", [*ARM, ('<joint name="j5" type="revolute"><parent link="tip"/><child link="x"/>'
+                         '<axis xyz="0 0 1"/></joint>'), link("x")], 'revolute joint "j5" has no <limit>'),
+    ("no velocity", [*ARM, ('<joint name="j6" type="prismatic"><parent link="tip"/><child link="x"/>'
+                            '<axis xyz="1 0 0"/><limit lower="0" upper="1" effort="10"/></joint>'), link("x")],
      'the <limit> of joint "j6" has no velocity attribute'),
 ])
 def test_malformed_tree_names_the_fault(tmp_path, capsys, fault, parts, needle):
