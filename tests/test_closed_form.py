@@ -225,3 +225,21 @@ def test_a_speed_that_keeps_its_limit_only_at_the_knots_is_caught_and_bounded_be
     assert result.converged and result.verified, result.message
     assert result.verification["speed_violation"]["percent"] <= 0.5
     assert np.abs(result.trajectory["qd_pivot"]).max() <= top * (1 + 1e-6)
+
+
+def test_a_travel_beyond_the_velocity_limit_in_t_is_infeasible_at_once(tmp_path, capsys):
+    """1 m in 1 s at most 0.8 m/s cannot be done however strong the drive: exit 1 before any
+    iteration, naming the joint, the travel, the reach and the time that would do."""
+    from dlcc.cli import main
+
+    model = tmp_path / "cart.urdf"
+    model.write_text((MODELS / "cart.urdf").read_text().replace('velocity="10"', 'velocity="0.8"'))
+    task = {**cart_task(500.0, 1.0, 1.0, 20), "velocity_limits": True}
+    out = tmp_path / "out"
+    code = main(["solve", str(model), str(write_task(tmp_path, task)), "--out", str(out), "--quiet", "--no-plots",
+                 "--no-html"])
+    result = __import__("json").loads((out / "result.json").read_text())
+    assert code == 1 and result["status"] == "infeasible" and result["iterations"] == []
+    assert result["diagnosis"]["kind"] == "speed" and result["diagnosis"]["joint"] == "rail"
+    assert result["diagnosis"]["short_by"] == pytest.approx(0.2)
+    assert "a time longer than 1.25 s" in result["message"]

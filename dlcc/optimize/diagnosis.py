@@ -50,6 +50,30 @@ def static_infeasibility(problem: Problem):
     return message, diagnosis
 
 
+def speed_infeasibility(problem: Problem):
+    """(message, diagnosis) when a task that bounds the speeds (``velocity_limits``) asks a planned
+    joint between fixed ends to travel farther than its velocity limit covers in T, else None."""
+    robot, task = problem.robot, problem.task
+    if not task.velocity_limits or any(t is not None for t in problem.targets.values()):
+        return None
+    travel = np.abs(pin.difference(robot.model, problem.q_start, problem.q_goal)[robot.vp])
+    reach = {n: robot.speeds[n] * task.time for n in robot.planned if n in robot.speeds}
+    short = {n: travel[i] - reach[n] for i, n in enumerate(robot.planned) if n in reach and travel[i] >= reach[n]}
+    if not short:
+        return None
+    joint = max(short, key=lambda n: short[n] / reach[n])
+    i = robot.planned.index(joint)
+    unit = "m" if torque_unit(robot, joint) == "N" else "rad"
+    top = robot.speeds[joint]
+    message = (f"infeasible: the {joint} joint must travel {travel[i]:.4g} {unit} in T = {task.time:g} s, and at "
+               f"its velocity limit of {top:g} {unit}/s it covers at most {reach[joint]:.4g} {unit} in that time "
+               f"({short[joint]:.3g} {unit} short), however strong its drive. Give a time longer than "
+               f"{travel[i] / top:.4g} s (more, for speeding up and slowing down), or velocity_limits: false.")
+    diagnosis = {"kind": "speed", "joint": joint, "travel": float(travel[i]), "velocity_limit": top,
+                 "time_s": task.time, "short_by": float(short[joint])}
+    return message, diagnosis
+
+
 def shortfall(problem: Problem, method, traj: Trajectory) -> dict:
     """Where a trajectory falls short: its end-state error, and its dynamics defects as the torque
     [N*m or N] that would close them (velocity defect times M / h)."""
