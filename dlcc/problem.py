@@ -90,6 +90,13 @@ class Problem:
         return self.robot.planned + self.bounded_prescribed
 
     @property
+    def top_speeds(self) -> dict[str, float]:
+        """``name: velocity limit`` of the planned joints whose speed the task bounds (``velocity_limits``:
+        those whose URDF gives a limit), in planned order; empty otherwise."""
+        r = self.robot
+        return {n: r.speeds[n] for n in r.planned if n in r.speeds} if self.task.velocity_limits else {}
+
+    @property
     def payload_bound(self) -> float:
         """The final constraint of section 4: m_L at most the static capacity at both ends."""
         return min(c.kg for c in self.capacity.values())
@@ -117,8 +124,7 @@ class Problem:
             "actuators": {n: {"K1": a.K1, "K2": a.K2, **({"bounded": False} if n in task.unbounded else {})}
                           for n, a in r.actuators.items()},
             "limits": {n: list(v) for n, v in r.limits.items()},
-            **({"velocity_limits": {n: r.speeds[n] for n in r.planned if n in r.speeds}}
-               if task.velocity_limits else {}),
+            **({"velocity_limits": self.top_speeds} if task.velocity_limits else {}),
             "gravity": self.dynamics.gravity.tolist(),
             "tolerances": vars(task.tolerances),
             "weights": {"W": task.end_weight, "defect": task.defect_weight},

@@ -201,21 +201,15 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
             break
         if result.verified is not False:
             break
-        if not result.converged:  # a stopped run's best iterate misses its knots: only a finer flow tells its payload
-            steps = _finer_flow(result, problem, traj)
-            if not steps or interrupt.requested():
-                break
-            say(f"the best iterate at m = {m} does not verify ({'; '.join(result.failed_checks)}); the flow of "
-                f"{problem.substeps} RK4 steps per interval is too coarse along it: solving again at m = {m} "
-                f"with {steps} from it")
-            coarser, seed, problem = (result, problem), traj, replace(problem, substeps=steps)
-            continue
         if interrupt.requested():  # a stop request: no further solve
-            result.status = "interrupted"
-            result.message += f". Interrupted before refining beyond m = {m}"
-            say(f"interrupted: not refining beyond m = {m}")
+            if result.converged:
+                result.status = "interrupted"
+                result.message += f". Interrupted before refining beyond m = {m}"
+                say(f"interrupted: not refining beyond m = {m}")
             break
-        if between and not rows and _between_the_knots(result, problem):
+        # a stopped run's best iterate that does not verify is solved again only with a finer flow,
+        # which alone tells its payload; a converged one first with the rows between the knots
+        if result.converged and between and not rows and _between_the_knots(result, problem):
             say(f"verification failed at m = {m} ({'; '.join(result.failed_checks)}); solving again at "
                 f"m = {m} from the current solution with the torque-speed lines also between the knots")
             coarser, rows, seed = (result, problem), True, traj
@@ -223,12 +217,14 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
             continue
         steps = _finer_flow(result, problem, traj)
         if steps:
-            say(f"verification failed at m = {m} ({'; '.join(result.failed_checks)}); the flow of "
-                f"{problem.substeps} RK4 steps per interval is too coarse along this motion: solving again at "
-                f"m = {m} with {steps} RK4 steps per interval from the current solution")
+            what = f"verification failed at m = {m}" if result.converged else \
+                f"the best iterate at m = {m} does not verify"
+            say(f"{what} ({'; '.join(result.failed_checks)}); the flow of {problem.substeps} RK4 "
+                f"steps per interval is too coarse along this motion: solving again at m = {m} with {steps} RK4 "
+                "steps per interval from the current solution")
             coarser, seed, problem = (result, problem), traj, replace(problem, substeps=steps)
             continue
-        if m >= max_knots:
+        if not result.converged or m >= max_knots:
             break
         grids = [h for h in history if h["lines_between_knots"] == rows and not h["sequencing"]]
         if len(grids) > 1 and grids[-1]["excess"] > PROGRESS * grids[-2]["excess"]:

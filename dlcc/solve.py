@@ -9,8 +9,8 @@ import pinocchio as pin
 
 from .kinematics import joint_values
 from .optimize import make_method
-from .optimize.diagnosis import (describe_shortfall, least_widening_from, shortfall, speed_infeasibility,
-                                 static_infeasibility, torque_unit)
+from .optimize.diagnosis import (describe_shortfall, least_widening_from, position_unit, shortfall,
+                                 speed_infeasibility, static_infeasibility, torque_unit)
 from .optimize.method import record_dict
 from .optimize.transcription import GUESS_MARGIN, fastest_mode, rk4_substeps
 from .problem import Problem, choose_ends, initial_guess, resolve
@@ -87,21 +87,22 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
         v = guess.violation
         unit = torque_unit(robot, v["joint"])
         say(f"initial guess: {kind} carries no payload: the {v['joint']} joint needs {v['torque']:.2f} {unit} "
-            f"at t = {v['time_s']:.3f} s, where at {v['speed']:.3g} {'m/s' if unit == 'N' else 'rad/s'} its "
+            f"at t = {v['time_s']:.3f} s, where at {v['speed']:.3g} {position_unit(robot, v['joint'])}/s its "
             f"torque-speed line allows {'at most' if v['above'] else 'at least'} {v['bound']:.2f} {unit} (over by "
             f"{v['excess']:.2f}); the iteration starts from it and repairs it")
     else:
         say(f"initial guess: {kind} carries {guess.payload:.4f} kg")
-    fast = [n for n in robot.planned if task.velocity_limits and n in robot.speeds]
-    if fast:  # the speeds' own bound, where the task asks for it
+    top = problem.top_speeds  # the speeds' own bound, where the task asks for it
+    if top:
+        fast = list(top)
         V = guess.trajectory.V[:, [robot.v_index(n) for n in fast]]
-        over = np.abs(V) / np.array([robot.speeds[n] for n in fast])
+        over = np.abs(V) / np.array(list(top.values()))
         k, i = np.unravel_index(np.argmax(over), over.shape)
         if over[k, i] > 1.0:
-            unit = "m/s" if torque_unit(robot, fast[i]) == "N" else "rad/s"
+            unit = position_unit(robot, fast[i]) + "/s"
             say(f"initial guess: it breaks a velocity limit: the {fast[i]} joint runs at {abs(V[k, i]):.3g} {unit} "
-                f"at t = {problem.t[k]:.3f} s, over its limit of {robot.speeds[fast[i]]:.3g} {unit}; the "
-                "iteration repairs it")
+                f"at t = {problem.t[k]:.3f} s, over its limit of {top[fast[i]]:.3g} {unit}; the iteration "
+                "repairs it")
     say(f"static capacity: {capacity['start']:.4f} kg at the start, {capacity['goal']:.4f} kg at the goal")
     if task.transcription == "rk4" or robot.base_kind != "fixed":
         rate = fastest_mode(problem, guess.trajectory)

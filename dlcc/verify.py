@@ -340,10 +340,10 @@ def _bounds_check(problem: Problem, mass: float, s, q_p, Q, V, A) -> dict:
                                          for n, x in zip(names, (excess / K1 * 100).max(axis=0))},
            "joint_limit_violation": {"max": 0.0, "joint": None, "time_s": None}}
     if problem.task.velocity_limits:  # the speeds too, where the task bounds them by the URDF's limits
-        fast = [n for n in robot.planned if n in robot.speeds]
+        fast = list(problem.top_speeds)
         out["speed_violation"] = {"max": 0.0, "percent": 0.0, "joint": None, "time_s": None}
         if fast:
-            top = np.array([robot.speeds[n] for n in fast])
+            top = np.array(list(problem.top_speeds.values()))
             over = np.abs(V[:, [robot.v_index(n) for n in fast]]) - top
             k, i = np.unravel_index(np.argmax(over / top), over.shape)
             if over[k, i] > 0:

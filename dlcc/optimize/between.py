@@ -86,7 +86,7 @@ def between_knot_rows(layout, tau: np.ndarray, inside: InsideVelocities, K1: np.
     theta, lined = inside.theta, np.asarray(lined, dtype=int)
     if not len(theta) or not len(lined):
         return []
-    n, nx = layout.n, layout.nx
+    n = layout.n
     current = _lines(tau, inside, K2, lined)                                        # (m, p, nl)
     bound, near = K1[lined], np.broadcast_to(margin, K1.shape)[lined] * K1[lined]
     side, j, k, slot = np.nonzero(np.stack([bound - current < near, bound + current < near]))
@@ -98,11 +98,16 @@ def between_knot_rows(layout, tau: np.ndarray, inside: InsideVelocities, K1: np.
     coef = K2[i, None] * inside.sensitivity[j, k, i]                               # (R, 4n+1)
     coef[np.arange(R), 2 * n + i] += 1 - theta[k]
     coef[np.arange(R), 3 * n + i] += theta[k]
+    return [(np.repeat(np.arange(R), coef.shape[1]), _interval_columns(layout, j).ravel(),
+             (sign[:, None] * coef).ravel(), K1[i] - sign * current[j, k, slot])]
+
+
+def _interval_columns(layout, j: np.ndarray) -> np.ndarray:
+    """(R, 4n+1) LP columns of (X_j, tau_j, tau_{j+1}, m_L) for the intervals ``j``: a sensitivity's."""
+    n, nx = layout.n, layout.nx
     offsets = np.r_[layout.X + np.arange(nx), layout.tau + np.arange(2 * n), layout.mass]
     shift = np.r_[np.full(nx, nx), np.full(2 * n, n), 0]     # per interval: X_j by 2n, tau_j by n
-    cols = offsets + j[:, None] * shift
-    return [(np.repeat(np.arange(R), coef.shape[1]), cols.ravel(), (sign[:, None] * coef).ravel(),
-             K1[i] - sign * current[j, k, slot])]
+    return offsets + j[:, None] * shift
 
 
 def speed_excess(inside: InsideVelocities, limited: np.ndarray, top: np.ndarray) -> float:
@@ -120,7 +125,6 @@ def between_speed_rows(layout, inside: InsideVelocities, limited: np.ndarray, to
     block, as :func:`between_knot_rows`."""
     if not len(inside.theta) or not len(limited):
         return []
-    n, nx = layout.n, layout.nx
     current = inside.velocity[:, :, limited]                                       # (m, p, nl)
     near = np.broadcast_to(margin, top.shape) * top
     side, j, k, slot = np.nonzero(np.stack([top - current < near, top + current < near]))
@@ -129,10 +133,8 @@ def between_speed_rows(layout, inside: InsideVelocities, limited: np.ndarray, to
     i = np.asarray(limited)[slot]
     sign = np.where(side == 0, 1.0, -1.0)
     coef = inside.sensitivity[j, k, i]                                             # (R, 4n+1)
-    offsets = np.r_[layout.X + np.arange(nx), layout.tau + np.arange(2 * n), layout.mass]
-    shift = np.r_[np.full(nx, nx), np.full(2 * n, n), 0]
-    cols = offsets + j[:, None] * shift
     # a point past its limit asks a step for at most half what the step can bring (margin beyond MARGIN):
     # asked for all of it at once, the program is infeasible, and the merit's price brings it the rest
     ask = np.maximum(top[slot] - sign * current[j, k, slot], -0.5 * (near[slot] - MARGIN * top[slot]))
-    return [(np.repeat(np.arange(len(j)), coef.shape[1]), cols.ravel(), (sign[:, None] * coef).ravel(), ask)]
+    return [(np.repeat(np.arange(len(j)), coef.shape[1]), _interval_columns(layout, j).ravel(),
+             (sign[:, None] * coef).ravel(), ask)]

@@ -26,6 +26,11 @@ def torque_unit(robot, joint: str) -> str:
     return "N" if robot.model.joints[robot.joint_id(joint)].shortname().startswith("JointModelP") else "N*m"
 
 
+def position_unit(robot, joint: str) -> str:
+    """m for a prismatic joint, rad for a revolute one (speeds per second of it)."""
+    return "m" if torque_unit(robot, joint) == "N" else "rad"
+
+
 def static_infeasibility(problem: Problem):
     """(message, diagnosis) when an end point cannot be held at rest with no payload, else None."""
     robot = problem.robot
@@ -54,17 +59,16 @@ def speed_infeasibility(problem: Problem):
     """(message, diagnosis) when a task that bounds the speeds (``velocity_limits``) asks a planned
     joint between fixed ends to travel farther than its velocity limit covers in T, else None."""
     robot, task = problem.robot, problem.task
-    if not task.velocity_limits or any(t is not None for t in problem.targets.values()):
+    if not problem.top_speeds or any(t is not None for t in problem.targets.values()):
         return None
     travel = np.abs(pin.difference(robot.model, problem.q_start, problem.q_goal)[robot.vp])
-    reach = {n: robot.speeds[n] * task.time for n in robot.planned if n in robot.speeds}
+    reach = {n: top * task.time for n, top in problem.top_speeds.items()}
     short = {n: travel[i] - reach[n] for i, n in enumerate(robot.planned) if n in reach and travel[i] >= reach[n]}
     if not short:
         return None
     joint = max(short, key=lambda n: short[n] / reach[n])
     i = robot.planned.index(joint)
-    unit = "m" if torque_unit(robot, joint) == "N" else "rad"
-    top = robot.speeds[joint]
+    unit, top = position_unit(robot, joint), problem.top_speeds[joint]
     message = (f"infeasible: the {joint} joint must travel {travel[i]:.4g} {unit} in T = {task.time:g} s, and at "
                f"its velocity limit of {top:g} {unit}/s it covers at most {reach[joint]:.4g} {unit} in that time "
                f"({short[joint]:.3g} {unit} short), however strong its drive. Give a time longer than "
@@ -171,7 +175,7 @@ def describe_shortfall(robot, d: dict, eps1: float) -> str:
             parts.append(f"The closest motion found misses its {kind} by {d['end_error']:.3g} {unit} "
                          f"({name}).")
         else:
-            unit = ("m" if torque_unit(robot, name) == "N" else "rad") + ("/s" if kind == "velocity" else "")
+            unit = position_unit(robot, name) + ("/s" if kind == "velocity" else "")
             parts.append(f"The closest motion found ends with the {name} joint {d['end_error']:.3g} {unit} "
                          f"off its goal {kind}.")
     wheeled = robot.drive is not None and d["joint"] in ("base_x", "base_y")  # a slot the wheels drive

@@ -204,9 +204,9 @@ class Method(ABC):
         self.limited = np.array(limited, dtype=int)
         self.lower = np.array([robot.limits[robot.planned[i]][0] for i in limited])
         self.upper = np.array([robot.limits[robot.planned[i]][1] for i in limited])
-        fast = [i for i, n in enumerate(robot.planned) if task.velocity_limits and n in robot.speeds]
-        self.speed_limited = np.array(fast, dtype=int)
-        self.top_speed = np.array([robot.speeds[robot.planned[i]] for i in fast])
+        top = problem.top_speeds
+        self.speed_limited = np.array([robot.planned.index(n) for n in top], dtype=int)
+        self.top_speed = np.array(list(top.values()))
         self.scale = self._scales()
         # The merit's price of a defect, raised when the iteration stalls on broken dynamics, and
         # each defect row's share of it (self.row_weight).
