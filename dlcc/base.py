@@ -149,6 +149,8 @@ class DiffDrive:
         lateral: Each wheel's y in the root frame [m] (right negative).
         sense: Each wheel joint's axis along the root's y (+1 or -1): a positive spin drives forward.
         axle_x: The axle's x in the root frame [m] (where the no-slip constraint acts).
+        idle: The URDF's other continuous joints named like a wheel, held with the arm's unlisted joints
+            (a four-wheeled base named as a differential drive: :meth:`note`).
     """
 
     wheels: tuple[str, str]
@@ -156,6 +158,7 @@ class DiffDrive:
     lateral: np.ndarray
     sense: np.ndarray
     axle_x: float
+    idle: tuple[str, ...] = ()
 
     @property
     def track(self) -> float:
@@ -163,6 +166,15 @@ class DiffDrive:
 
     def describe(self) -> dict:
         return {"kind": "diff_drive", "wheels": list(self.wheels), "radius": self.radius, "track": self.track}
+
+    def note(self) -> str:
+        """One line on the wheels the drive leaves out, or ''."""
+        if not self.idle:
+            return ""
+        return (f"base: a differential drive on {self.wheels[0]} and {self.wheels[1]}; the URDF's other wheel "
+                f"joints ({', '.join(self.idle)}) are held and carry no torque. A base whose wheels all drive "
+                "(mecanum or omni wheels) moves sideways too: model it as kind: planar, with K1 and K2 for "
+                "base_x, base_y and base_yaw under actuators.")
 
     # -- kinematics, batched over knots: Q, V hold the virtual joints at their first three places --
 
@@ -239,6 +251,7 @@ def diff_drive_geometry(spec: BaseSpec, urdf: str, full_model, where: str) -> Di
                              "casters) is kind: planar, with K1 and K2 for base_x, base_y and base_yaw under "
                              "actuators.")
         wheels = tuple(found)
+    idle = tuple(w for w in _wheel_candidates(tree) if w not in wheels)
     kinds = {j.get("name"): j.get("type") for j in tree.findall("joint")}
     for w in wheels:
         if kinds.get(w) == "fixed":
@@ -287,7 +300,7 @@ def diff_drive_geometry(spec: BaseSpec, urdf: str, full_model, where: str) -> Di
                              f"{', '.join(links)}); give base.radius in the task.")
         radius = float(np.mean(radii))
     return DiffDrive(tuple(wheels), float(radius), np.asarray(lateral, float), np.asarray(sense, float),
-                     float(pos[:, 0].mean()))
+                     float(pos[:, 0].mean()), idle)
 
 
 def turn_drive_turn(t: np.ndarray, T: float, start, goal, track: float, least: float = 0.0):

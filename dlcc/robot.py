@@ -154,11 +154,14 @@ class Robot:
         return np.arange(3 if self.drive is not None else 0, self.n)
 
     def held(self) -> str:
-        """One line naming the locked joints and the values they are held at."""
-        if not self.locked:
+        """One line naming the locked joints and the values they are held at (a differential drive's
+        wheels, welded in the model, are its actuators, not held)."""
+        driving = self.drive.wheels if self.drive is not None else ()
+        held = {n: v for n, v in self.locked.items() if n not in driving}
+        if not held:
             return "held joints: none"
         tag = lambda n: " (default)" if n in self.defaulted else ""
-        return "held joints: " + ", ".join(f"{n} {v:.4g}{tag(n)}" for n, v in self.locked.items())
+        return "held joints: " + ", ".join(f"{n} {v:.4g}{tag(n)}" for n, v in held.items())
 
     def actuator(self, name: str) -> Actuator:
         """The torque-speed line of a torque slot: a joint's own, or on a differential drive the

@@ -61,6 +61,8 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
     problem = resolve(robot, task)
     say = (lambda *a: print(*a, file=log, flush=True)) if log else (lambda *a: None)
     say(robot.held())
+    if robot.drive is not None and robot.drive.note():
+        say(robot.drive.note())
     capacity = {k: c.kg for k, c in problem.capacity.items()}
     described = {**problem.describe(), "formulation": formulation, "method": method, "lp_solver": lp_solver}
 

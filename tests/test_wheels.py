@@ -68,6 +68,14 @@ def test_a_base_without_a_differential_drive_is_pointed_to_planar(tmp_path):
                                  + '  <link name="caster_link"'))
     with pytest.raises(InputError, match="4 continuous joints named like a wheel.*omnidirectional base"):
         load_robot(four, parse_task(cart_task((1, 0, 0))))
+    # two of the four named: a differential drive, with a note on the two it leaves out
+    named = load_robot(four, parse_task(cart_task((1, 0, 0), base={"kind": "diff_drive",
+                                                               "wheels": ["wheel_right_joint", "wheel_left_joint"]})))
+    assert named.drive.idle == ("wheel_rear_right_joint", "wheel_rear_left_joint")
+    assert "(wheel_rear_right_joint, wheel_rear_left_joint) are held" in named.drive.note()
+    assert "kind: planar" in named.drive.note()
+    assert "wheel_right_joint" not in named.held() and "wheel_rear_right_joint" in named.held()
+    assert load_robot(CART, parse_task(cart_task((1, 0, 0)))).drive.note() == ""
     with pytest.raises(InputError, match='"caster_joint" is a fixed joint.*kind: planar'):
         load_robot(CART, parse_task(cart_task((1, 0, 0), base={"kind": "diff_drive",
                                                                "wheels": ["wheel_right_joint", "caster_joint"]})))
