@@ -171,15 +171,15 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
                 result.status = "interrupted"
                 result.message += f". Interrupted before solving on the task's m = {finer.m} knots"
                 break
-            if result.status == "infeasible":  # no motion even without payload: more knots will not find one
-                result.message += (f" (found on m = {m} knots, the first run of grid sequencing; the task's "
-                                   f"m = {finer.m} was not run)")
-                say(f"infeasible on m = {m} knots: not solving on m = {finer.m}")
-                break
+            # A coarse grid that finds no motion even without payload does not answer for the task's: its
+            # torques switch, and its speeds settle, only at its own knots (a cart asked for 1 m in 1.27 s at
+            # most 0.8 m/s cannot on 50 knots and can on 100); the task's knots decide.
             seed = interpolate(traj, problem, finer) if result.converged else guess
             if result.verified:  # a motion the robot can do: kept if the run on the task's knots carries less
                 coarser = (result, problem)
             say(f"solving on m = {finer.m} knots from the answer on m = {m}" if result.converged else
+                f"infeasible on m = {m} knots; solving on m = {finer.m} from the initial guess"
+                if result.status == "infeasible" else
                 f"the run on m = {m} did not converge; solving on m = {finer.m} from the initial guess")
             problem = finer
             continue

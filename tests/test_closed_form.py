@@ -200,6 +200,20 @@ def test_a_velocity_limit_caps_the_cart_to_a_trapezoid(tmp_path):
     assert np.abs(free.trajectory["qd_rail"]).max() > 1.2 * top
 
 
+def test_a_speed_limited_task_infeasible_on_the_coarse_grid_is_solved_on_its_own_knots(tmp_path):
+    """1 m in T = 1.27 s at most 0.8 m/s by 500 N on 100 knots: on the 50 knots that grid sequencing
+    solves first, the speed ramps over intervals of 25 ms and cannot make it, while 100 knots can. The
+    answer is the task's knots': converged, verified, and below the trapezoid's F / a - M with
+    a = v_max / (T - d / v_max) (2.5 kg), which no discretized motion can beat."""
+    M, force, d, T, top = 10.0, 500.0, 1.0, 1.27, 0.8
+    model = tmp_path / "cart.urdf"
+    model.write_text((MODELS / "cart.urdf").read_text().replace('velocity="10"', f'velocity="{top}"'))
+    result = solve(model, write_task(tmp_path, {**cart_task(force, d, T, 100), "velocity_limits": True}), log=None)
+    assert [(h["knots"], h["status"]) for h in result.refinement[:2]] == [(50, "infeasible"), (100, "converged")]
+    assert result.converged and result.verified, result.message
+    assert 1.5 < result.payload_kg <= force / (top / (T - d / top)) - M
+
+
 def test_velocity_limits_must_be_a_boolean(tmp_path):
     from dlcc.errors import InputError
     from dlcc.task import parse_task

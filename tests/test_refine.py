@@ -298,23 +298,27 @@ def test_a_stop_request_during_the_first_run_of_a_sequence_ends_there(monkeypatc
     assert "Interrupted before solving on the task's m = 40 knots" in result.message
 
 
-def test_an_infeasible_first_run_of_a_sequence_is_the_answer():
-    """A task that no motion meets even without payload on the first, coarser knots is not solved
-    again on its own: the diagnosis stands, and the message says on which knots it was found."""
+def test_an_infeasible_first_run_of_a_sequence_leaves_the_answer_to_the_tasks_knots():
+    """A task that no motion meets even without payload on the first, coarser knots is solved again on
+    its own knots, from the initial guess: the coarse grid's diagnosis does not answer for them."""
     from dlcc.refine import refine
     from dlcc.result import Result
 
-    seen = []
+    seen, seeds = [], []
+    problem = pendulum(40)
+    initial = swing_on(problem)
 
     def run(p, seed, between=False):
         seen.append(p.m)
-        return Result(0.0, 0.0, None, {}, False, "infeasible", "the rail needs 5 N more", [], 0.0, {}), seed
+        seeds.append(seed)
+        if p.m == 10:
+            return Result(0.0, 0.0, None, {}, False, "infeasible", "the rail needs 5 N more", [], 0.0, {}), seed
+        return Result(1.5, 0.0, None, {}, True, "converged", "solved", [], 0.0, {}, verified=True), seed
 
-    problem = pendulum(40)
-    result = refine(problem, swing_on(problem), run, 400, start=10)
-    assert seen == [10] and result.status == "infeasible" and result.exit_code == 1
-    assert "found on m = 10 knots, the first run of grid sequencing; the task's m = 40 was not run" \
-        in result.message
+    result = refine(problem, initial, run, 400, start=10)
+    assert seen == [10, 40] and seeds[1] is initial
+    assert result.status == "converged" and result.payload_kg == 1.5
+    assert [h["status"] for h in result.refinement] == ["infeasible", "converged"]
 
 
 @pytest.mark.parametrize("drift, expected", [(0.0, [(10, False), (10, True)]),
