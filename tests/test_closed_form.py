@@ -257,3 +257,16 @@ def test_a_travel_beyond_the_velocity_limit_in_t_is_infeasible_at_once(tmp_path,
     assert result["diagnosis"]["kind"] == "speed" and result["diagnosis"]["joint"] == "rail"
     assert result["diagnosis"]["short_by"] == pytest.approx(0.2)
     assert "a time longer than 1.25 s" in result["message"]
+
+
+def test_a_travel_near_the_velocity_limit_names_the_limit_in_its_diagnosis(tmp_path):
+    """1 m in 1.28 s at most 0.8 m/s on 20 knots (intervals of 67 ms, too long to speed up in): no
+    motion is found, and the diagnosis names the speed the joint must average (97.7% of its limit),
+    which a stronger drive does not change."""
+    model = tmp_path / "cart.urdf"
+    model.write_text((MODELS / "cart.urdf").read_text().replace('velocity="10"', 'velocity="0.8"'))
+    result = solve(model, write_task(tmp_path, {**cart_task(500.0, 1.0, 1.28, 20), "velocity_limits": True}),
+                   log=None)
+    assert result.exit_code == 1 and not result.verified
+    assert result.diagnosis["speed_share"] == {"rail": pytest.approx(1.0 / (0.8 * 1.28))}
+    assert "the rail joint must average 97.7% of its velocity limit over T" in result.message

@@ -18,6 +18,8 @@ import pinocchio as pin
 from ..problem import Problem
 from ..trajectory import Trajectory
 
+SPEED_SHARE = 0.9  # a speed-limited joint averaging this share of its limit over T is named in a diagnosis
+
 
 def torque_unit(robot, joint: str) -> str:
     """N for a prismatic joint, N*m for a revolute one (a differential drive's wheel too)."""
@@ -94,7 +96,20 @@ def shortfall(problem: Problem, method, traj: Trajectory) -> dict:
     name, kind = method.ends.labels()[e]
     return {"kind": "dynamics", "joint": robot.planned[i], "time_s": float(problem.t[k]),
             "short_by": float(abs(torque[k, i])), "max_defect": float(np.abs(d).max()),
-            "end_error": float(abs(end[e])), "end_joint": name, "end_error_kind": kind}
+            "end_error": float(abs(end[e])), "end_joint": name, "end_error_kind": kind,
+            **({"speed_share": shares} if (shares := speed_shares(problem)) else {})}
+
+
+def speed_shares(problem: Problem, least: float = SPEED_SHARE) -> dict:
+    """{joint: its travel between fixed ends over its velocity limit times T} for the speed-limited
+    joints (``velocity_limits``) that must average at least ``least`` of their limit."""
+    if not problem.top_speeds or any(t is not None for t in problem.targets.values()):
+        return {}
+    robot = problem.robot
+    travel = np.abs(pin.difference(robot.model, problem.q_start, problem.q_goal)[robot.vp])
+    shares = {n: float(travel[robot.planned.index(n)] / (top * problem.task.time))
+              for n, top in problem.top_speeds.items()}
+    return {n: x for n, x in shares.items() if x >= least}
 
 
 class Widening(NamedTuple):
@@ -158,6 +173,22 @@ def least_widening_from(problem: Problem, formulation: str, starts: dict, log=No
 
 def describe_shortfall(robot, d: dict, eps1: float) -> str:
     """One or two sentences on a :func:`shortfall` for the user."""
+    return " ".join(filter(None, [_describe_torques(robot, d, eps1), _describe_speeds(robot, d)]))
+
+
+def _describe_speeds(robot, d: dict) -> str:
+    """A sentence on the speed-limited joints that must run near their limits all the way, or ''."""
+    shares = d.get("speed_share") or {}
+    if not shares:
+        return ""
+    (first, share), *others = sorted(shares.items(), key=lambda item: -item[1])
+    also = f" (and {', '.join(f'the {n} joint {100 * x:.1f}%' for n, x in others)})" if others else ""
+    return (f"With velocity_limits, the {first} joint must average {100 * share:.1f}% of its velocity limit over "
+            f"T{also}: that leaves little time to speed up and slow down, which a stronger drive does not give "
+            "back; a longer time, or more knots (the speeds settle only at them), may.")
+
+
+def _describe_torques(robot, d: dict, eps1: float) -> str:
     if d.get("torque_needed"):
         most = d.get("torque_needed_at_s", {})
         short = " and ".join(f"the {n} joint gets {x:.3g} {torque_unit(robot, n)} more than its torque-speed "
