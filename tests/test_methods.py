@@ -135,6 +135,22 @@ def test_eq_49_ends_a_run_whose_payload_stalls_on_the_dynamics():
     assert _payload_stalled(flat[:-1] + [39.0], 1e-3)          # a loss is no gain
 
 
+def test_a_payload_settled_near_the_dynamics_is_read_over_two_windows():
+    """The payload has settled near the dynamics over PAYLOAD_WINDOW iterations within NEAR_DEFECT defect
+    tolerances, or over STALL_WINDOW within HOVER_DEFECT (free ends at their static capacity hover at 10
+    to 50 tolerances for dozens of iterations); not where it still climbs, nor farther off."""
+    from dlcc.optimize.method import HOVER_DEFECT, NEAR_DEFECT, PAYLOAD_WINDOW, STALL_WINDOW, _settled_near
+
+    near = [(16.619, 0.5 * NEAR_DEFECT)] * (PAYLOAD_WINDOW + 1)
+    assert _settled_near(near, 1e-3)
+    hovering = [(16.619 + 1e-5 * (k % 2), 0.5 * HOVER_DEFECT) for k in range(STALL_WINDOW + 1)]
+    assert _settled_near(hovering, 1e-3)
+    assert not _settled_near(hovering[1:], 1e-3)                                   # shorter than its window
+    assert not _settled_near(hovering[:-1] + [(16.619, 2 * HOVER_DEFECT)], 1e-3)  # one too far off
+    climbing = [(16.5 + 3e-3 * k, 0.5 * HOVER_DEFECT) for k in range(STALL_WINDOW + 1)]
+    assert not _settled_near(climbing, 1e-3)
+
+
 def test_unknown_method_is_refused():
     """A method name that does not exist is an input error naming the ones that do."""
 

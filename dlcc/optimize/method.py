@@ -56,6 +56,9 @@ PAYLOAD_WINDOW = 5
 # is held while Newton steps meet them (a TIAGo Pro's free ends hovered at 3 tolerances for 20 iterations at
 # the same payload). Within 100, on the study's puma_07 a dip and its recovery passed for settled, 1.5e-4 short.
 NEAR_DEFECT = 10.0
+# ... or within this many over STALL_WINDOW iterations: free ends that hold the payload at their static capacity
+# trade the torques' smoothness for defects of 10 to 50 tolerances for dozens of iterations (a UR3 on a rail).
+HOVER_DEFECT = 100.0
 DEFECT_WEIGHT_MAX = 1e5
 PRICING_DEFECT = 100.0  # the largest defect, in tolerances, from which the multipliers price the rows
 # Second-order corrections of one step, each from the last: at most SOC_MAX, a further one while the
@@ -545,7 +548,7 @@ class Method(ABC):
         radius = task.initial_radius
         history = []  # merit after each iteration
         carried = []  # the payload after each iteration where it meets the dynamics, else nan
-        nearly = []   # ... where its defects are within NEAR_DEFECT tolerances, else nan
+        nearly = []   # (payload, largest defect in tolerances) after each iteration (_settled_near)
         out = Outcome(traj, False, "iteration cap reached")
         best = traj if self.feasible(traj, lin[0]) else None
         unsettled = np.inf  # how far the last iterate that failed to settle at the capacity missed
@@ -654,8 +657,8 @@ class Method(ABC):
                 lin = self.transcription.linearize(traj)
                 t_lin = time.perf_counter() - t2
                 capacity = self.at_capacity(traj)
-                if not feasible and not self.relax and (capacity or _payload_stalled(
-                        nearly + [self._near_mass(traj, lin[0])], tol.eps3)):
+                if not feasible and not self.relax and (capacity or _settled_near(
+                        nearly + [self._nearness(traj, lin[0])], tol.eps3)):
                     missed = max(np.abs(lin[0]).max(), float(np.abs(self.end_error(traj)).max()))
                     if missed <= SETTLE_AGAIN * unsettled:  # after a failure, only ten times nearer
                         settled = self.settled(traj, lin, radius, record, at_capacity=capacity)
@@ -673,7 +676,7 @@ class Method(ABC):
                 break
             history.append(phi)
             carried.append(traj.mass if self.feasible(traj, lin[0]) else np.nan)
-            nearly.append(self._near_mass(traj, lin[0]))
+            nearly.append(self._nearness(traj, lin[0]))
             penalty = phi + traj.mass - self.regularization(traj.tau)  # what the end error and defects cost
             merit_stalled = (len(history) > STALL_WINDOW
                              and history[-STALL_WINDOW - 1] - phi < tol.eps3 + 1e-3 * penalty)
@@ -755,10 +758,9 @@ class Method(ABC):
         dq, dv, *_ = self.layout.unpack(x)
         return float(max(np.abs(dq).max(initial=0), np.abs(dv).max(initial=0)))
 
-    def _near_mass(self, traj: Trajectory, defects: np.ndarray) -> float:
-        """The payload of an iterate whose defects are within NEAR_DEFECT tolerances, else nan."""
-        near = np.abs(defects).max() <= NEAR_DEFECT * self.task.tolerances.defect
-        return traj.mass if near else np.nan
+    def _nearness(self, traj: Trajectory, defects: np.ndarray) -> tuple[float, float]:
+        """An iterate's payload and its largest defect in defect tolerances (:func:`_settled_near`)."""
+        return traj.mass, float(np.abs(defects).max()) / self.task.tolerances.defect
 
     def settled(self, traj: Trajectory, lin, radius: float, record, at_capacity: bool = True) -> Trajectory | None:
         """``traj`` at the static capacity (or, not ``at_capacity``, at a payload that has settled near the
@@ -821,13 +823,20 @@ class Method(ABC):
         return ""
 
 
-def _payload_stalled(carried: list[float], eps3: float) -> bool:
-    """Eq 49 on the payload itself: every iterate of the last PAYLOAD_WINDOW met the dynamics, and none
+def _payload_stalled(carried: list[float], eps3: float, length: int = PAYLOAD_WINDOW) -> bool:
+    """Eq 49 on the payload itself: every iterate of the last ``length`` met the dynamics, and none
     carries eps3 more than the one before them. The merit alone goes on falling while a step trades
     nothing but the torques' smoothness (free ends sliding along their redundancy)."""
-    window = np.asarray(carried[-PAYLOAD_WINDOW - 1:])
-    return (len(window) > PAYLOAD_WINDOW and bool(np.all(np.isfinite(window)))
-            and window[1:].max() - window[0] < eps3)
+    window = np.asarray(carried[-length - 1:])
+    return len(window) > length and bool(np.all(np.isfinite(window))) and window[1:].max() - window[0] < eps3
+
+
+def _settled_near(nearly: list[tuple[float, float]], eps3: float) -> bool:
+    """Whether the payload has stalled (:func:`_payload_stalled`) near the dynamics: over PAYLOAD_WINDOW
+    iterations within NEAR_DEFECT defect tolerances, or over STALL_WINDOW within HOVER_DEFECT."""
+    return any(_payload_stalled([m if misses <= within else np.nan for m, misses in nearly[-length - 1:]],
+                                eps3, length)
+               for length, within in ((PAYLOAD_WINDOW, NEAR_DEFECT), (STALL_WINDOW, HOVER_DEFECT)))
 
 
 def _payload_held(program, mass_column: int):
