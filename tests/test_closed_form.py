@@ -127,7 +127,25 @@ def test_a_run_that_meets_no_motion_for_long_asks_whether_one_exists(tmp_path, m
 def test_a_motion_found_with_no_payload_is_where_the_run_goes_on(tmp_path, monkeypatch):
     """Where the check finds that a motion with no payload meets every line, that motion is the answer
     so far (and the iterate, where the merit prefers it), and the run still reaches the cart's
-    bang-bang payload F T^2 / (4 d) - M."""
+    bang-bang payload F T^2 / (4 d) - M. (The iterate's own Newton steps onto the dynamics, tried
+    first, are made to fail here.)"""
+    from dlcc.optimize import method
+
+    monkeypatch.setattr(method, "FEASIBILITY_PATIENCE", 1)
+    monkeypatch.setattr(method.Method, "restored", lambda self, traj, lin, radius, on_step=None: None)
+    force, distance, T, M = 20.0, 1.0, 2.0, 10.0
+    log = io.StringIO()
+    result = solve(MODELS / "cart.urdf", write_task(tmp_path, cart_task(force, distance, T, 40)), log=log)
+    out = log.getvalue()
+    assert "it can" in out and "going on from" in out
+    assert result.converged and result.verified
+    assert result.payload_kg == pytest.approx(force * T**2 / (4 * distance) - M, rel=0.01)
+
+
+def test_an_iterate_just_off_the_dynamics_is_moved_onto_them_before_any_diagnosis(tmp_path, monkeypatch):
+    """A run that has met the dynamics at no iterate for FEASIBILITY_PATIENCE iterations first moves its
+    last iterate onto them by Newton steps at no more payload; where that meets them, no diagnosis
+    runs, the motion found is the answer so far, and the run goes on to the bang-bang payload."""
     from dlcc.optimize import method
 
     monkeypatch.setattr(method, "FEASIBILITY_PATIENCE", 1)
@@ -135,7 +153,7 @@ def test_a_motion_found_with_no_payload_is_where_the_run_goes_on(tmp_path, monke
     log = io.StringIO()
     result = solve(MODELS / "cart.urdf", write_task(tmp_path, cart_task(force, distance, T, 40)), log=log)
     out = log.getvalue()
-    assert "it can" in out and "going on from" in out
+    assert "its defects removed at" in out and "asking whether" not in out
     assert result.converged and result.verified
     assert result.payload_kg == pytest.approx(force * T**2 / (4 * distance) - M, rel=0.01)
 

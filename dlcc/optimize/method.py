@@ -568,6 +568,13 @@ class Method(ABC):
                 out.reason, out.interrupted = "interrupted", True
                 break
             if it == FEASIBILITY_PATIENCE + 1 and best is None and not self.relax:
+                # an iterate just off the dynamics answers it in a few Newton steps, a diagnosis in dozens
+                best = self.restored(traj, lin, radius)
+                if best is not None and log:
+                    print(f"      no iterate has met the dynamics and the goal in {FEASIBILITY_PATIENCE} iterations; "
+                          f"the last one, its defects removed at {best.mass:.5f} kg, does: going on", file=log,
+                          flush=True)
+            if it == FEASIBILITY_PATIENCE + 1 and best is None and not self.relax:
                 found = self.possible(traj, initial, log)
                 if found is not None and found.needed:
                     out.reason, out.widening = ("no motion with no payload meets the torque-speed lines "
