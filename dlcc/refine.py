@@ -99,17 +99,17 @@ PROGRESS = 0.8  # a refinement must take the failed checks' excess below this sh
 SEQUENCE_KNOTS = 50  # a task on at least twice this many knots is solved first on about this many
 
 
-def start_knots(m: int) -> int | None:
+def start_knots(m: int, least: int = 0) -> int | None:
     """The knots of a grid-sequenced solve's first run for a task on ``m`` knots: ``m`` halved while
-    it stays at least SEQUENCE_KNOTS; None when ``m`` is below twice that.
+    it stays at least SEQUENCE_KNOTS and ``least``; None when ``m`` is below twice that.
 
     Most of an iteration's steps find which torque-speed bounds end up active (on
     ``tasks/puma_dynamics.yaml``, about 14 of the 19 it takes to come within 1e-4 of its answer),
     at about any knot count, while each step costs about in proportion to the knots. Solved first on
     50 knots, the task on 200 knots takes 7 steps there instead of 29.
     """
-    c = m
-    while c // 2 >= SEQUENCE_KNOTS:
+    c, floor = m, max(SEQUENCE_KNOTS, least)
+    while c // 2 >= floor:
         c //= 2
     return c if c < m else None
 

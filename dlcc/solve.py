@@ -106,10 +106,10 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
                 f"at t = {problem.t[k]:.3f} s, over its limit of {top[fast[i]]:.3g} {unit}; the iteration "
                 "repairs it")
     say(f"static capacity: {capacity['start']:.4f} kg at the start, {capacity['goal']:.4f} kg at the goal")
+    rate = None
     if task.transcription == "rk4" or robot.base_kind != "fixed":
         rate = fastest_mode(problem, guess.trajectory)
-        if robot.base_kind != "fixed":
-            check_interval(problem, rate)
+        check_interval(problem, rate)
     if task.transcription == "rk4":
         substeps, _ = rk4_substeps(problem, guess.trajectory, rate=rate)
         problem.substeps = substeps
@@ -129,30 +129,46 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
                        initial, start, check, say, seed, log), outcome.trajectory
 
     sequenced = seed is None and method == "qp" and formulation == "sparse" and robot.base_kind == "fixed"
+    # the first, coarser grid's intervals follow the fastest mode too
+    least = int(np.ceil(task.time * rate / mode_interval(robot))) if rate is not None else 0
     return refine(problem, guess.trajectory, run, cap, say,
                   between=task.transcription == "rk4" and formulation == "sparse",
-                  start=start_knots(task.knots) if sequenced else None)
+                  start=start_knots(task.knots, least) if sequenced else None)
 
 
-MODE_INTERVAL = 2.5  # largest knot interval times the fastest mode's rate that a moving base's iteration follows
+# The largest knot interval times the fastest mode's rate that the iteration follows: on a moving base, and on
+# a fixed one (a Kinova arm on a rail, its wrist's mode at 73 1/s, ran 300 iterations at h*rate = 10.9 without
+# meeting the dynamics and crawled at 7.3; it converges in 31 iterations at 5.8 and 25 at 4.4; the study's tasks
+# and the shipped ones are at 1.1 at most).
+MODE_INTERVAL = {"moving": 2.5, "fixed": 5.0}
+
+
+def mode_interval(robot) -> float:
+    """MODE_INTERVAL for the robot's base."""
+    return MODE_INTERVAL["fixed" if robot.base_kind == "fixed" else "moving"]
 
 
 def check_interval(problem: Problem, rate: float) -> None:
-    """Refuse knot intervals too long for the fastest mode of a moving base's dynamics.
+    """Refuse knot intervals too long for the fastest mode of the dynamics.
 
-    On a moving base each joint's defect rows are priced by its inertia, so a light wrist's, whose
-    flow the linearized shooting over one long interval cannot follow, cost next to nothing: the
-    steps break its dynamics and the iteration diverges (TIAGo at 20 knots in 6 s, h*rate = 5).
+    Over an interval of h the linearized shooting follows a mode of rate r as e^(h r): far beyond it,
+    the steps' model is wrong except in tiny trust regions. On a moving base each joint's defect rows
+    are priced by its inertia, so a light wrist's cost next to nothing: the steps break its dynamics
+    and the iteration diverges (TIAGo at 20 knots in 6 s, h*rate = 5). On a fixed base the iteration
+    crawls without meeting the dynamics.
     """
     from .errors import InputError
 
-    h, T = problem.h, problem.task.time
-    if h * rate > MODE_INTERVAL:
-        need = int(np.ceil(1.2 * T * rate / MODE_INTERVAL))  # a margin: the rate moves with the guess
+    h, T, limit = problem.h, problem.task.time, mode_interval(problem.robot)
+    if h * rate > limit:
+        need = int(np.ceil(1.2 * T * rate / limit))  # a margin: the rate moves with the guess
+        what = ("on a moving base the linearized steps cannot follow it, and the iteration diverges"
+                if problem.robot.base_kind != "fixed" else
+                "the linearized steps cannot follow it, and the iteration crawls without meeting the dynamics")
         raise InputError(
             f"knots: {problem.m} intervals of {h:.3g} s are too long for the fastest mode of the dynamics along "
-            f"the initial guess ({rate:.3g} 1/s; h*rate = {h * rate:.2f} > {MODE_INTERVAL}): on a moving base the "
-            f"linearized steps cannot follow it, and the iteration diverges. Use knots: {need} or more.")
+            f"the initial guess ({rate:.3g} 1/s; h*rate = {h * rate:.2f} > {limit:g}): {what}. "
+            f"Use knots: {need} or more.")
 
 
 def _result(problem, optimizer, outcome, guess, capacity, described, initial, start, check, say,

@@ -70,3 +70,24 @@ def test_a_slow_arm_gets_one_step_per_interval():
 def test_a_light_pendulum_verifies(tmp_path):
     result = solve(light_pendulum(tmp_path), write_task(tmp_path, TASK), log=None, max_knots=10)
     assert result.verified and result.verification["interval_position_error"] < 1e-6
+
+
+def test_intervals_too_long_for_the_fastest_mode_are_refused_on_a_fixed_base_too(tmp_path):
+    """The light pendulum (its upright mode about 30 1/s, closed form above) on 4 knots in 1 s: h*rate
+    about 7.5, beyond what the linearized shooting follows on a fixed base (5), so the solve refuses it
+    up front and names the knots that do (1.2 T rate / 5); on those it solves. Grid sequencing's
+    first, coarser grid keeps to them too."""
+    from dlcc.errors import InputError
+    from dlcc.refine import start_knots
+    from dlcc.solve import MODE_INTERVAL
+
+    model = light_pendulum(tmp_path)
+    task = parse_task({**TASK, "knots": 4})
+    problem = resolve(load_robot(model, task), task)
+    _, rate = rk4_substeps(problem, initial_guess(problem).trajectory)
+    assert problem.h * rate > MODE_INTERVAL["fixed"]
+    need = int(np.ceil(1.2 * 1.0 * rate / MODE_INTERVAL["fixed"]))
+    with pytest.raises(InputError, match=rf"knots: 4 intervals of 0.25 s .* Use knots: {need} or more"):
+        solve(model, write_task(tmp_path, {**TASK, "knots": 4}), log=None)
+    assert solve(model, write_task(tmp_path, {**TASK, "knots": need}), log=None).converged
+    assert start_knots(200) == 50 and start_knots(200, 60) == 100 and start_knots(200, 120) is None
