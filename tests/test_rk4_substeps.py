@@ -91,3 +91,20 @@ def test_intervals_too_long_for_the_fastest_mode_are_refused_on_a_fixed_base_too
         solve(model, write_task(tmp_path, {**TASK, "knots": 4}), log=None)
     assert solve(model, write_task(tmp_path, {**TASK, "knots": need}), log=None).converged
     assert start_knots(200) == 50 and start_knots(200, 60) == 100 and start_knots(200, 120) is None
+
+
+def test_a_run_whose_flow_is_too_coarse_along_its_iterates_goes_on_with_finer_steps(tmp_path, monkeypatch):
+    """The light pendulum with one RK4 step per interval (the guess's choice made too coarse): along its
+    iterates the flow misses the true one by far more than the verification allows, so the run goes on
+    with the steps chosen along them, and its answer verifies without a second solve."""
+    import io
+    import sys
+
+    solve_module = sys.modules["dlcc.solve"]
+    model = light_pendulum(tmp_path)
+    monkeypatch.setattr(solve_module, "rk4_substeps", lambda problem, traj, rate=None: (1, rate))
+    log = io.StringIO()
+    result = solve(model, write_task(tmp_path, TASK), log=log)
+    assert "the flow of 1 RK4 steps per interval misses the true one along this iterate" in log.getvalue()
+    assert len(result.refinement) == 1 and result.refinement[0]["substeps"] > 1
+    assert result.converged and result.verified, result.message

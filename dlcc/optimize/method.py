@@ -38,7 +38,7 @@ from .endpoints import EndConditions
 from .prescribed import PrescribedTorques
 from .tipover import TipOver
 from .wheels import wheel_rows
-from .transcription import Layout, StepBounds, linear_defects, make_transcription
+from .transcription import Layout, StepBounds, flow_error, linear_defects, make_transcription, rk4_substeps
 
 if TYPE_CHECKING:  # diagnosis imports the methods
     from .diagnosis import Widening
@@ -75,6 +75,11 @@ BETWEEN_PRICE = 10.0  # merit per K1 of torque-speed excess inside an interval, 
 # with no payload can (the lines relaxed, .diagnosis.least_widening): on the 22 study tasks and the shipped
 # ones the first such iterate comes by iteration 40 at most.
 FEASIBILITY_PATIENCE = 50
+# The RK4 steps per interval are chosen along the initial guess; along an iterate that meets the dynamics the
+# flow's error is estimated every FLOW_CHECK_EVERY iterations, and where it is FLOW_CHECK times the verification's
+# tolerances (the answer could not verify) the run goes on with the steps chosen along that iterate, to
+# 1/FLOW_MARGIN of them (a Z1 on a derated rail met the dynamics at 2 steps per interval with a flow 660 times off).
+FLOW_CHECK, FLOW_CHECK_EVERY, FLOW_MARGIN = 3.0, 5, 10.0
 KEPT_DEFECT = 0.5    # steering: a step keeps the defects when its virtual controls hold this share of them
 REACHABLE = 0.1      # ... while a step that minds only the dynamics would leave at most this share of that
 
@@ -552,8 +557,20 @@ class Method(ABC):
         out = Outcome(traj, False, "iteration cap reached")
         best = traj if self.feasible(traj, lin[0]) else None
         unsettled = np.inf  # how far the last iterate that failed to settle at the capacity missed
+        flow_checked = -FLOW_CHECK_EVERY  # the iteration of the last check of the flow's accuracy
         if log:
             print(RELAX_HEADER if self.relax else HEADER, file=log, flush=True)
+
+        def coarse(at: Trajectory) -> bool:
+            """Whether the RK4 flow is too coarse along ``at``, an iterate about to count as meeting the
+            dynamics (:meth:`finer_flow`); if so the run goes on from it with finer steps, as from a start."""
+            nonlocal traj, lin, phi, history, carried, nearly, best, unsettled, flow_checked
+            flow_checked = it
+            if not self.finer_flow(at, log):
+                return False
+            traj, lin = at, self.transcription.linearize(at)
+            phi, history, carried, nearly, best, unsettled = self.merit(traj, lin[0]), [], [], [], None, np.inf
+            return True
 
         def record(rec, at: Trajectory | None = None):
             """Keep ``rec`` and print it; ``at``: the iterate it ends on (a diagnosis shows its widening)."""
@@ -651,12 +668,16 @@ class Method(ABC):
             if accepted:
                 traj, phi = step.candidate, step.merit
                 feasible = self.feasible(traj, step.defects)
+                if it - flow_checked >= FLOW_CHECK_EVERY and coarse(traj):
+                    continue
                 if feasible and (best is None or traj.mass >= best.mass):
                     best = traj
                 reason = self.converged(traj, feasible, change, dm, at_boundary)
                 if not reason and feasible and self.stationary(sol, predicted, at_boundary):
                     reason = (f"stationary: a step inside the trust region whose model promises less than "
                               f"{tol.eps3:g} kg, and the dynamics are met")
+                if reason and coarse(traj):
+                    continue
                 if reason:
                     out.converged, out.reason = True, reason
                     break
@@ -669,6 +690,8 @@ class Method(ABC):
                     missed = max(np.abs(lin[0]).max(), float(np.abs(self.end_error(traj)).max()))
                     if missed <= SETTLE_AGAIN * unsettled:  # after a failure, only ten times nearer
                         settled = self.settled(traj, lin, radius, record, at_capacity=capacity)
+                        if settled is not None and coarse(settled):
+                            continue
                         if settled is not None:
                             traj = settled
                             if best is None or traj.mass >= best.mass:
@@ -677,6 +700,8 @@ class Method(ABC):
                             break
                         unsettled = missed
             elif predicted <= 1e-3 * tol.eps3 and self.feasible(traj, lin[0]):
+                if coarse(traj):
+                    continue
                 out.converged = True
                 out.reason = (f"stationary: no step within the trust region improves the payload by more "
                               f"than {1e-3 * tol.eps3:g} kg, and the dynamics are met")
@@ -698,6 +723,8 @@ class Method(ABC):
                 if log:
                     print(f"      defect weight raised to {self.defect_weight:g}", file=log, flush=True)
                 continue
+            if stalled and self.feasible(traj, lin[0]) and coarse(traj):
+                continue
             if stalled:
                 out.converged = self.feasible(traj, lin[0])
                 window = STALL_WINDOW if merit_stalled else PAYLOAD_WINDOW
@@ -706,6 +733,8 @@ class Method(ABC):
                               f"stalled: the merit improved by less than {tol.eps3:g} over the last "
                               f"{STALL_WINDOW} iterations while the goal or the dynamics are still missed")
                 break
+            if radius < RADIUS_MIN and self.feasible(traj, lin[0]) and coarse(traj):
+                continue
             if radius < RADIUS_MIN:
                 out.converged = self.feasible(traj, lin[0])
                 out.reason = ("the trust region shrank below 1e-6 of the variable scales: no step improves "
@@ -729,6 +758,29 @@ class Method(ABC):
         else:
             out.trajectory, out.feasible = best, True
         return out
+
+    def finer_flow(self, traj: Trajectory, log=None) -> bool:
+        """Whether the RK4 flow along ``traj`` misses the true one by FLOW_CHECK times the verification's
+        tolerances; if so, the transcription takes the steps per interval that resolve it along ``traj``
+        (:func:`.transcription.rk4_substeps`, to 1/FLOW_MARGIN of the tolerances)."""
+        from ..verify import DRIFT_RATE_TOLERANCE, DRIFT_TOLERANCE
+
+        problem = self.problem
+        if problem.task.transcription != "rk4" or self.relax:
+            return False
+        position, velocity = flow_error(problem, traj, problem.substeps)
+        excess = max(position / DRIFT_TOLERANCE, velocity / DRIFT_RATE_TOLERANCE)
+        if not excess > FLOW_CHECK:
+            return False
+        steps, _ = rk4_substeps(problem, traj, margin=FLOW_MARGIN)
+        if steps <= problem.substeps:
+            return False
+        if log:
+            print(f"      the flow of {problem.substeps} RK4 steps per interval misses the true one along this iterate "
+                  f"by {excess:.3g} times the verification's tolerances: going on with {steps}", file=log, flush=True)
+        problem.substeps = steps
+        self.transcription = make_transcription(problem)
+        return True
 
     def carries_more(self, best: Trajectory, traj: Trajectory) -> bool:
         """Whether ``best`` carries more payload than ``traj`` and keeps the lines between the knots as
