@@ -108,3 +108,25 @@ def test_a_run_whose_flow_is_too_coarse_along_its_iterates_goes_on_with_finer_st
     assert "the flow of 1 RK4 steps per interval misses the true one along this iterate" in log.getvalue()
     assert len(result.refinement) == 1 and result.refinement[0]["substeps"] > 1
     assert result.converged and result.verified, result.message
+
+
+def test_the_lines_between_the_knots_are_read_at_most_at_every_few_substeps(tmp_path, monkeypatch):
+    """The points inside an interval where the lines between the knots become rows: every substep end
+    up to BETWEEN_POINTS substeps, every few beyond (40 substeps: every third, 13 points), and the
+    velocities and sensitivities there are the flow's own at those substep ends."""
+    from dlcc.optimize import transcription
+
+    model = light_pendulum(tmp_path)
+    task = parse_task(TASK)
+    problem = resolve(load_robot(model, task), task)
+    traj = initial_guess(problem).trajectory
+    every = Shooting(problem, 4).inside_velocities(traj, sensitivities=False)
+    assert np.allclose(every.theta, [0.25, 0.5, 0.75])
+    some = Shooting(problem, 40).inside_velocities(traj, sensitivities=True)
+    assert transcription.BETWEEN_POINTS == 16 and np.allclose(some.theta, np.arange(3, 40, 3) / 40)
+    assert some.velocity.shape[1] == some.sensitivity.shape[1] == 13
+    monkeypatch.setattr(transcription, "BETWEEN_POINTS", 64)
+    full = Shooting(problem, 40).inside_velocities(traj, sensitivities=True)
+    assert len(full.theta) == 39
+    assert np.array_equal(full.velocity[:, 2::3], some.velocity)
+    assert np.array_equal(full.sensitivity[:, 2::3], some.sensitivity)

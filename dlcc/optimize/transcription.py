@@ -278,6 +278,7 @@ class Shooting:
         S = np.zeros((m, 2 * n, P))
         S[:, :, : 2 * n] = np.eye(2 * n)
         inside = []  # the velocities and their sensitivities at the substep ends inside the interval
+        stride = -(-self.s // BETWEEN_POINTS)  # every stride-th of them (.between's points)
         for k in range(self.s):
             xk, Sk = x.copy(), S.copy()
             K = np.zeros_like(x)
@@ -305,12 +306,12 @@ class Shooting:
                     f = self.dyn.accelerations(Q, V, us, ar, traj.mass)
                 K = np.hstack([xs[:, n:], f])
                 x = x + dt * RK4_WEIGHTS[i] * K
-            if k < self.s - 1:
+            if k < self.s - 1 and (k + 1) % stride == 0:
                 inside.append((x[:, n:], S[:, n:]))
         velocity = np.stack([v for v, _ in inside], 1) if inside else np.zeros((m, 0, n))
         sensitivity = (np.stack([d for _, d in inside], 1) if inside else np.zeros((m, 0, n, P))) \
             if sensitivities else None
-        theta = np.arange(1, self.s) / self.s
+        theta = np.arange(stride, self.s, stride) / self.s
         self.inside[sensitivities] = (traj, InsideVelocities(theta, velocity, sensitivity))
         if self.robot.drive is not None:  # back onto the rolling constraint (optimize.wheels)
             from .wheels import velocity_projection
@@ -358,6 +359,10 @@ class Shooting:
 
 RK4_SUBSTEPS = 4       # RK4 steps per interval where the lines are rows between the knots: three points inside
 RK4_SUBSTEPS_MAX = 64
+# The points inside an interval where the lines between the knots are rows: every substep end, or every few
+# where the substeps are many. A Kinova arm's wrist (its mode at 71 1/s) took 40 substeps per interval, and
+# rows at all 39 points made each QP take 0.42 s; its period spans 26 points at 13 per interval.
+BETWEEN_POINTS = 16
 RK4_RESOLUTION = 0.3   # |lambda| * dt per RK4 step at most: the flow's local error ~ (|lambda| dt)^5 / 120
 # The guess's flow error is held this far below the verification's drift tolerances. Along the answer
 # it differs: on the shipped tasks and the study from 0.03 (Kinova on a rail) to 70 times the guess's
