@@ -247,10 +247,11 @@ def _solve_free_endpoint(robot: Robot, q: np.ndarray, end: Endpoint, where: str)
                                        < np.linalg.norm(pin.difference(robot.model, guess, q))):
                 q, miss = other, other_miss
     if miss > 1e-8:
+        unit = "(m and rad)" if end.orientation else "m"
         raise InputError(
-            f"the {where} pose (position {end.position} m{', with its orientation' if end.orientation else ''}) "
+            f"the {where} pose (position {_point(end.position)} m{', with its orientation' if end.orientation else ''}) "
             f"is not reachable within the joint limits{held_note(end)}: the closest the payload frame came is "
-            f"{miss:.3g} (m and rad) away. Move the point, change the orientation, "
+            f"{miss:.3g} {unit} away. Move the point, {'change the orientation, ' if end.orientation else ''}"
             f"{'change the held joints, ' if end.joints else ''}or give a 'guess' near the intended configuration.")
     _, G = target.residual_and_jacobian(robot, q)
     s = np.linalg.svd(G[:, robot.vp], compute_uv=False)
@@ -302,9 +303,10 @@ def solve_endpoint(robot: Robot, end: Endpoint, prescribed: dict[str, float], wh
     target = np.array([end.position[a] for a in axes])
     q, miss = newton_ik(robot, q, axes, target, held=end.joints)
     if miss > 1e-9:
+        at = ", ".join(f"{n} at {v:.4g}" for n, v in prescribed.items())
         raise InputError(
-            f"the {where} position {target.tolist()} m is not reachable"
-            f"{f' with the prescribed joints at {prescribed}' if prescribed else ''}{held_note(end)}: the closest "
+            f"the {where} position ({_point(end.position)} m) is not reachable"
+            f"{f' with the prescribed joints {at}' if prescribed else ''}{held_note(end)}: the closest "
             f"the payload frame came is {miss:.3g} m away. Move the point, or give a 'guess' near the intended "
             "branch.")
     for n, (lo, hi) in robot.limits.items():
@@ -315,6 +317,11 @@ def solve_endpoint(robot: Robot, end: Endpoint, prescribed: dict[str, float], wh
                 f"[{lo:.4f}, {hi:.4f}]. Give a 'guess' for another branch, move the point, or widen the limit.")
     check_singularity(robot, q, axes, where, held=end.joints)
     return q
+
+
+def _point(position: dict | None) -> str:
+    """"x = 1.3, y = 0.9" for messages about an end's constrained axes."""
+    return ", ".join(f"{axis} = {value:g}" for axis, value in (position or {}).items())
 
 
 def held_note(end: Endpoint) -> str:

@@ -248,8 +248,9 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
     if len(runs) > 1 and not failed:
         done = [f"m = {h['knots']}{' with the lines between the knots' if h['lines_between_knots'] else ''} "
                 + ("verified" if h["verified"] else "not verified") for h in runs]
-        result.message += (f" (solved at m = {problem.m} after refining from m = {runs[0]['knots']}: "
-                           f"{', '.join(done)}; {len(iterations)} iterations in all)")
+        how = (f"solved at m = {problem.m} after refining from m = {runs[0]['knots']}"
+               if problem.m != runs[0]["knots"] else f"solved {len(runs)} times at m = {problem.m}")
+        result.message += f" ({how}: {', '.join(done)}; {len(iterations)} iterations in all)"
     if result.status == "not_verified" and problem.m >= max_knots:
         result.message += (f". The knots reached the cap max_knots = {max_knots}; a larger max_knots "
                            "(task key or --max-knots) may verify")

@@ -86,5 +86,7 @@ def test_singular_endpoint_is_refused(tmp_path, feasible_task):
 def test_unreachable_endpoint_is_refused(tmp_path, feasible_task):
     """A goal farther from the shoulder than the folded arm reaches is refused with the distance."""
     feasible_task["goal"]["position"] = [1.3, 0.9, 0.3]
-    with pytest.raises(InputError, match="not reachable"):
+    with pytest.raises(InputError, match=r"goal position \(x = 1.3, y = 0.9, z = 0.3 m\) is not reachable with "
+                                         r"the prescribed joints elbow at -1.885: the closest the payload frame "
+                                         r"came is [0-9.]+ m away\. Move the point, or give"):
         solve(PUMA, write_task(tmp_path, feasible_task), log=None)

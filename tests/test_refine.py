@@ -347,8 +347,11 @@ def test_a_flow_that_misses_its_knots_is_refined_not_given_rows(drift, expected)
             r.status = "not_verified"
         return r, swing_on(p)
 
-    refine(problem, swing_on(problem), run, 400, between=True)
+    result = refine(problem, swing_on(problem), run, 400, between=True)
     assert seen == expected
+    # the message says how the result came about: solved again on its knots, or refined
+    how = "solved 2 times at m = 10" if expected[-1][0] == 10 else "solved at m = 20 after refining from m = 10"
+    assert f"({how}: m = 10 not verified, m = " in result.message
 
 
 def test_a_flow_too_coarse_along_the_answer_gets_more_steps_not_more_knots():
