@@ -98,3 +98,37 @@ def test_next_knot_block_matches_finite_differences(setup):
         plus = tr.defects(traj.retract(model, vp, zero, zero, dtau, 0.0))[2]
         minus = tr.defects(traj.retract(model, vp, zero, zero, -dtau, 0.0))[2]
         assert np.allclose((plus - minus) / (2 * eps), Cu1[2][:, i], atol=1e-6)
+
+
+def test_accelerations_of_a_fully_planned_arm_invert_its_rnea():
+    """The Panda on its rail with every joint planned:
+    the RNEA of the accelerations found gives back the torques, with a payload aboard, and their
+    Jacobians from the RNEA derivatives match central differences of them."""
+    from conftest import ROOT
+
+    task = load_task(ROOT / "tests" / "tasks" / "panda_rail_joints.yaml")
+    problem = resolve(load_robot(ROOT / "models" / "panda_rail.urdf", task), task)
+    dyn, vp = problem.dynamics, problem.robot.vp
+    assert len(vp) == dyn.model.nv and not len(problem.robot.vr)
+    rng = np.random.default_rng(5)
+    Q = np.array([problem.q_start + rng.normal(scale=0.2, size=dyn.model.nq) for _ in range(4)])
+    V, tau = rng.normal(size=(4, len(vp))), rng.normal(scale=5.0, size=(4, len(vp)))
+    none = np.zeros((4, 0))
+    A = dyn.accelerations(Q, V, tau, none, 2.5)
+    for q, v, a, u in zip(Q, V, A, tau):
+        full_v, full_a = np.zeros(dyn.model.nv), np.zeros(dyn.model.nv)
+        full_v[vp], full_a[vp] = v, a
+        assert np.allclose(pin.rnea(dyn.model, dyn.data, q, full_v, full_a)[vp], u, atol=1e-9)
+    f, fq, fv, ftau, fm = dyn.linearize(Q, V, tau, none, 2.5)
+    eps = 1e-6
+    for k in range(len(vp)):
+        e = np.zeros(len(vp))
+        e[k] = eps
+        dq = np.zeros(dyn.model.nv)
+        dq[vp[k]] = eps
+        plus, minus = dyn.accelerations(Q + dq, V, tau, none, 2.5), dyn.accelerations(Q - dq, V, tau, none, 2.5)
+        assert np.allclose((plus - minus) / (2 * eps), fq[:, :, k], atol=1e-4)
+        plus, minus = dyn.accelerations(Q, V, tau + e, none, 2.5), dyn.accelerations(Q, V, tau - e, none, 2.5)
+        assert np.allclose((plus - minus) / (2 * eps), ftau[:, :, k], atol=1e-4)
+    fd = (dyn.accelerations(Q, V, tau, none, 2.5 + eps) - dyn.accelerations(Q, V, tau, none, 2.5 - eps)) / (2 * eps)
+    assert np.allclose(fd, fm, atol=1e-5)
