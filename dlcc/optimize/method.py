@@ -75,10 +75,11 @@ BETWEEN_PRICE = 10.0  # merit per K1 of torque-speed excess inside an interval, 
 # with no payload can (the lines relaxed, .diagnosis.least_widening): on the 22 study tasks and the shipped
 # ones the first such iterate comes by iteration 40 at most.
 FEASIBILITY_PATIENCE = 50
-# The RK4 steps per interval are chosen along the initial guess; along an iterate that meets the dynamics the
-# flow's error is estimated every FLOW_CHECK_EVERY iterations, and where it is FLOW_CHECK times the verification's
-# tolerances (the answer could not verify) the run goes on with the steps chosen along that iterate, to
-# 1/FLOW_MARGIN of them (a Z1 on a derated rail met the dynamics at 2 steps per interval with a flow 660 times off).
+# The RK4 steps per interval are chosen along the initial guess; the flow's error along the iterate is estimated
+# every FLOW_CHECK_EVERY iterations and before the run ends on it, and where it is FLOW_CHECK times the
+# verification's tolerances (the answer could not verify) the run goes on with the steps chosen along that
+# iterate, to 1/FLOW_MARGIN of them (a Z1 on a derated rail reached its static capacity at 2 steps per interval
+# with a flow 44 times off).
 FLOW_CHECK, FLOW_CHECK_EVERY, FLOW_MARGIN = 3.0, 5, 10.0
 KEPT_DEFECT = 0.5    # steering: a step keeps the defects when its virtual controls hold this share of them
 REACHABLE = 0.1      # ... while a step that minds only the dynamics would leave at most this share of that
@@ -562,8 +563,8 @@ class Method(ABC):
             print(RELAX_HEADER if self.relax else HEADER, file=log, flush=True)
 
         def coarse(at: Trajectory) -> bool:
-            """Whether the RK4 flow is too coarse along ``at``, an iterate about to count as meeting the
-            dynamics (:meth:`finer_flow`); if so the run goes on from it with finer steps, as from a start."""
+            """Whether the RK4 flow is too coarse along ``at`` (:meth:`finer_flow`), the iterate or one the
+            run would end on; if so the run goes on from it with finer steps, as from a start."""
             nonlocal traj, lin, phi, history, carried, nearly, best, unsettled, flow_checked
             flow_checked = it
             if not self.finer_flow(at, log):
@@ -591,8 +592,7 @@ class Method(ABC):
                     print(f"      no iterate has met the dynamics and the goal in {FEASIBILITY_PATIENCE} iterations; "
                           f"the last one, its defects removed at {best.mass:.5f} kg, does: going on", file=log,
                           flush=True)
-            if it == FEASIBILITY_PATIENCE + 1 and best is None and not self.relax:
-                found = self.possible(traj, initial, log)
+                found = self.possible(traj, initial, log) if best is None else None
                 if found is not None and found.needed:
                     out.reason, out.widening = ("no motion with no payload meets the torque-speed lines "
                                                 f"(checked after {FEASIBILITY_PATIENCE} iterations without one "
