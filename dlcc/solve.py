@@ -10,7 +10,8 @@ import pinocchio as pin
 from .kinematics import joint_values
 from .optimize import make_method
 from .optimize.diagnosis import (describe_shortfall, least_widening_from, position_unit, shortfall,
-                                 speed_infeasibility, static_infeasibility, torque_unit)
+                                 line_speed_infeasibility, speed_infeasibility, static_infeasibility,
+                                 torque_unit)
 from .optimize.method import record_dict
 from .optimize.transcription import GUESS_MARGIN, fastest_mode, rk4_substeps
 from .problem import Problem, choose_ends, initial_guess, resolve
@@ -66,7 +67,7 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
     capacity = {k: c.kg for k, c in problem.capacity.items()}
     described = {**problem.describe(), "formulation": formulation, "method": method, "lp_solver": lp_solver}
 
-    static = static_infeasibility(problem) or speed_infeasibility(problem)
+    static = static_infeasibility(problem) or speed_infeasibility(problem) or line_speed_infeasibility(problem)
     if static:
         message, diagnosis = static
         say(message)

@@ -288,3 +288,31 @@ def test_a_travel_near_the_velocity_limit_names_the_limit_in_its_diagnosis(tmp_p
     assert result.exit_code == 1 and not result.verified
     assert result.diagnosis["speed_share"] == {"rail": pytest.approx(1.0 / (0.8 * 1.28))}
     assert "the rail joint must average 97.7% of its velocity limit over T" in result.message
+
+
+def test_a_rail_beyond_its_no_load_speed_on_average_is_infeasible_at_once(tmp_path):
+    """From rest to rest a rail's force has zero impulse, so |F + K2 v| <= K1 gives K2 d <= K1 T: the cart
+    (K1/K2 = 1 m/s) asked for 0.8 m in 0.75 s is infeasible before any iteration, whatever it carries. The
+    bound is the closed-form limit of the back-EMF bang-bang as the mass vanishes: at T = 0.85 s a
+    positive mass can make it, and the task is not refused."""
+    from dlcc.cli import main
+    from dlcc.optimize.diagnosis import line_speed_infeasibility
+    from dlcc.problem import resolve
+    from dlcc.robot import load_robot
+    from dlcc.task import load_task
+
+    K1 = K2 = 30.0
+    task = cart_task(K1, 0.8, 0.75, 20)
+    task["actuators"]["rail"]["K2"] = K2
+    out = tmp_path / "out"
+    code = main(["solve", str(MODELS / "cart.urdf"), str(write_task(tmp_path, task)), "--out", str(out), "--quiet",
+                 "--no-plots", "--no-html"])
+    result = __import__("json").loads((out / "result.json").read_text())
+    assert code == 1 and result["status"] == "infeasible" and result["iterations"] == []
+    assert result["diagnosis"]["kind"] == "no_load_speed" and result["diagnosis"]["joint"] == "rail"
+    assert result["diagnosis"]["short_by"] == pytest.approx(0.05)
+    assert "a time longer than 0.8 s" in result["message"]
+    total, _ = _cart_with_back_emf(K1, K2, 0.8, 0.85)
+    assert 0 < total < 10.0
+    slower = load_task(write_task(tmp_path, {**task, "time": 0.85}, "slower.yaml"))
+    assert line_speed_infeasibility(resolve(load_robot(MODELS / "cart.urdf", slower), slower)) is None

@@ -18,6 +18,7 @@ import pinocchio as pin
 from ..problem import Problem
 from ..trajectory import Trajectory
 
+PRISMATIC = ("JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned")
 SPEED_SHARE = 0.9  # a speed-limited joint averaging this share of its limit over T is named in a diagnosis
 
 
@@ -76,6 +77,68 @@ def speed_infeasibility(problem: Problem):
                f"({short[joint]:.3g} {unit} short), however strong its drive. Give a time longer than "
                f"{travel[i] / top:.4g} s (more, for speeding up and slowing down), or velocity_limits: false.")
     diagnosis = {"kind": "speed", "joint": joint, "travel": float(travel[i]), "velocity_limit": top,
+                 "time_s": task.time, "short_by": float(short[joint])}
+    return message, diagnosis
+
+
+def translating_joints(robot) -> list[str]:
+    """The planned joints that translate the whole robot along a horizontal direction fixed in the world:
+    prismatic, with only prismatic joints between them and the world (a rail, a planar base's x and y;
+    not a differential drive's, whose wheels carry the lines). The robot's Lagrangian does not depend
+    on their position, so the impulse of their force over a motion from rest to rest is zero."""
+    if robot.drive is not None:
+        return []
+    model = robot.model
+    data = model.createData()
+    q0 = pin.neutral(model)
+    pin.computeJointJacobians(model, data, q0)
+    gravity = model.gravity.linear
+    found = []
+    for name in robot.planned:
+        j = model.getJointId(name)
+        chain, k = [], j
+        while k > 0:
+            chain.append(k)
+            k = model.parents[k]
+        if not all(model.joints[c].shortname() in PRISMATIC for c in chain):
+            continue
+        jacobian = np.reshape(pin.getJointJacobian(model, data, j, pin.ReferenceFrame.WORLD), (6, model.nv))
+        column = jacobian[:, model.joints[j].idx_v]
+        axis = column[:3] / np.linalg.norm(column[:3])
+        if abs(axis @ gravity) <= 1e-9 * np.linalg.norm(gravity):
+            found.append(name)
+    return found
+
+
+def line_speed_infeasibility(problem: Problem):
+    """(message, diagnosis) when a translating joint (:func:`translating_joints`) between fixed ends must
+    travel d in T beyond what its torque-speed line allows on average, else None.
+
+    From rest to rest the robot's momentum along the joint starts and ends at zero and only the joint's
+    force F changes it, so the integral of F over T vanishes; integrating F <= K1 - K2 v then gives
+    K2 d <= K1 T, whatever the rest of the robot does (eq 36-37 over the whole motion)."""
+    robot, task = problem.robot, problem.task
+    if any(t is not None for t in problem.targets.values()):
+        return None
+    travel = np.abs(pin.difference(robot.model, problem.q_start, problem.q_goal)[robot.vp])
+    short = {}
+    for name in translating_joints(robot):
+        a = robot.actuators[name]
+        i = robot.planned.index(name)
+        if a.K2 > 0 and travel[i] >= a.K1 / a.K2 * task.time:
+            short[name] = travel[i] - a.K1 / a.K2 * task.time
+    if not short:
+        return None
+    joint = max(short, key=short.get)
+    i, a = robot.planned.index(joint), robot.actuators[joint]
+    top = a.K1 / a.K2
+    message = (f"infeasible: the {joint} joint must travel {travel[i]:.4g} m in T = {task.time:g} s, and its "
+               f"torque-speed line lets it average at most its no-load speed K1/K2 = {top:.4g} m/s: from rest to "
+               "rest the impulse of its force is zero (the robot's momentum along it starts and ends at zero, and "
+               "only that force changes it), so |F + K2 v| <= K1 gives K2 * travel <= K1 * T whatever the rest of "
+               f"the robot does ({short[joint]:.3g} m short). Give a time longer than {travel[i] / top:.4g} s "
+               "(more, for speeding up and slowing down), a shorter travel, or a drive with a higher no-load speed.")
+    diagnosis = {"kind": "no_load_speed", "joint": joint, "travel": float(travel[i]), "no_load_speed": top,
                  "time_s": task.time, "short_by": float(short[joint])}
     return message, diagnosis
 
