@@ -130,3 +130,20 @@ def test_the_lines_between_the_knots_are_read_at_most_at_every_few_substeps(tmp_
     assert len(full.theta) == 39
     assert np.array_equal(full.velocity[:, 2::3], some.velocity)
     assert np.array_equal(full.sensitivity[:, 2::3], some.sensitivity)
+
+
+def test_a_point_far_past_its_line_asks_a_step_for_half_its_reach():
+    """A point between the knots whose torque plus K2 times its speed is far past K1 gets a row that asks
+    a step to bring it back by at most half of what the step can reach beyond MARGIN (the merit prices
+    the rest): asked for all of it, the program is infeasible in any trust region a step keeps to. A
+    point near its line is asked for exactly what it lacks."""
+    from dlcc.optimize.between import MARGIN, InsideVelocities, between_knot_rows
+    from dlcc.optimize.transcription import Layout
+
+    layout = Layout(1, 1, 2, 0, 0, 0, 0)
+    K1, K2 = np.array([10.0]), np.array([0.0])
+    tau = np.array([[12.0], [9.95]])                       # the chord runs from far past K1 to just inside it
+    inside = InsideVelocities(np.array([0.0, 1.0]), np.zeros((1, 2, 1)), np.zeros((1, 2, 1, 5)))
+    reach = np.array([MARGIN + 0.3])
+    (rows, cols, vals, rhs), = between_knot_rows(layout, tau, inside, K1, K2, np.array([0]), reach)
+    assert rhs == pytest.approx([-0.5 * 0.3 * 10.0, 10.0 - 9.95])

@@ -98,8 +98,10 @@ def between_knot_rows(layout, tau: np.ndarray, inside: InsideVelocities, K1: np.
     coef = K2[i, None] * inside.sensitivity[j, k, i]                               # (R, 4n+1)
     coef[np.arange(R), 2 * n + i] += 1 - theta[k]
     coef[np.arange(R), 3 * n + i] += theta[k]
+    # a point past its line asks a step for at most half what the step can bring (as a speed's does)
+    ask = np.maximum(K1[i] - sign * current[j, k, slot], -0.5 * (near[slot] - MARGIN * bound[slot]))
     return [(np.repeat(np.arange(R), coef.shape[1]), _interval_columns(layout, j).ravel(),
-             (sign[:, None] * coef).ravel(), K1[i] - sign * current[j, k, slot])]
+             (sign[:, None] * coef).ravel(), ask)]
 
 
 def _interval_columns(layout, j: np.ndarray) -> np.ndarray:
