@@ -119,7 +119,7 @@ def test_accelerations_of_a_fully_planned_arm_invert_its_rnea():
         full_v, full_a = np.zeros(dyn.model.nv), np.zeros(dyn.model.nv)
         full_v[vp], full_a[vp] = v, a
         assert np.allclose(pin.rnea(dyn.model, dyn.data, q, full_v, full_a)[vp], u, atol=1e-9)
-    f, fq, fv, ftau, fm = dyn.linearize(Q, V, tau, none, 2.5)
+    _, fq, _, ftau, fm = dyn.linearize(Q, V, tau, none, 2.5)
     eps = 1e-6
     for k in range(len(vp)):
         e = np.zeros(len(vp))

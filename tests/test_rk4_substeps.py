@@ -145,5 +145,5 @@ def test_a_point_far_past_its_line_asks_a_step_for_half_its_reach():
     tau = np.array([[12.0], [9.95]])                       # the chord runs from far past K1 to just inside it
     inside = InsideVelocities(np.array([0.0, 1.0]), np.zeros((1, 2, 1)), np.zeros((1, 2, 1, 5)))
     reach = np.array([MARGIN + 0.3])
-    (rows, cols, vals, rhs), = between_knot_rows(layout, tau, inside, K1, K2, np.array([0]), reach)
+    (*_, rhs), = between_knot_rows(layout, tau, inside, K1, K2, np.array([0]), reach)
     assert rhs == pytest.approx([-0.5 * 0.3 * 10.0, 10.0 - 9.95])
