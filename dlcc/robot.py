@@ -293,6 +293,15 @@ def load_robot(model_path, task) -> Robot:
                 continue  # the floor is unlimited unless the task bounds it
             if np.isfinite(lo) and np.isfinite(hi) and hi > lo:
                 limits[n] = (float(lo), float(hi))
+    unknown = [n for n in task.actuators if n not in names]
+    if unknown:
+        raise InputError(f"actuators: {', '.join(repr(u) for u in unknown)} {'is not a moving joint' if len(unknown) == 1 else 'are not moving joints'} "
+                         f"of the model, so {'its' if len(unknown) == 1 else 'their'} constants would be ignored; "
+                         f"moving joints: {', '.join(names)}.")
+    if drive is not None and any(n in VIRTUAL for n in task.actuators):
+        raise InputError(f"actuators: a diff_drive base is driven by its wheels ({', '.join(drive.wheels)}), so "
+                         "constants for base_x, base_y or base_yaw would be ignored; give the wheels' K1 and K2 "
+                         "instead.")
     return Robot(model=model, planned=planned, prescribed=prescribed, locked=locked,
                  payload_frame=task.payload_frame, actuators=actuators, limits=limits,
                  urdf=urdf, model_path=str(model_path), defaulted=[n for n in held if n not in task.locked],

@@ -79,6 +79,14 @@ def test_a_base_without_a_differential_drive_is_pointed_to_planar(tmp_path):
     with pytest.raises(InputError, match='"caster_joint" is a fixed joint.*kind: planar'):
         load_robot(CART, parse_task(cart_task((1, 0, 0), base={"kind": "diff_drive",
                                                                "wheels": ["wheel_right_joint", "caster_joint"]})))
+    typo = cart_task((1, 0, 0))
+    typo["actuators"] = {**typo.get("actuators", {}), "wheel_rigth_joint": {"K1": 3.0, "K2": 0.2}}
+    with pytest.raises(InputError, match="actuators: 'wheel_rigth_joint' is not a moving joint of the model"):
+        load_robot(CART, parse_task(typo))
+    base = cart_task((1, 0, 0))
+    base["actuators"] = {**base.get("actuators", {}), "base_x": {"K1": 100.0, "K2": 10.0}}
+    with pytest.raises(InputError, match="diff_drive base is driven by its wheels .* would be ignored"):
+        load_robot(CART, parse_task(base))
     with pytest.raises(InputError, match='planar base.s joint "base_x" has no actuator constants.*base_yaw'):
         load_robot(CART, parse_task({**cart_task((1, 0, 0)), "base": {"kind": "planar"}, "actuators": {}}))
 
