@@ -98,10 +98,15 @@ def between_knot_rows(layout, tau: np.ndarray, inside: InsideVelocities, K1: np.
     coef = K2[i, None] * inside.sensitivity[j, k, i]                               # (R, 4n+1)
     coef[np.arange(R), 2 * n + i] += 1 - theta[k]
     coef[np.arange(R), 3 * n + i] += theta[k]
-    # a point past its line asks a step for at most half what the step can bring (as a speed's does)
-    ask = np.maximum(K1[i] - sign * current[j, k, slot], -0.5 * (near[slot] - MARGIN * bound[slot]))
     return [(np.repeat(np.arange(R), coef.shape[1]), _interval_columns(layout, j).ravel(),
-             (sign[:, None] * coef).ravel(), ask)]
+             (sign[:, None] * coef).ravel(), _asked(K1[i] - sign * current[j, k, slot], near[slot], bound[slot]))]
+
+
+def _asked(room: np.ndarray, near: np.ndarray, bound: np.ndarray) -> np.ndarray:
+    """Each row's right-hand side: the room left to its bound, or, at a point past it, at most half what a
+    step can bring (``near`` beyond MARGIN of ``bound``): asked for all of it at once, the program is
+    infeasible, and the merit's price brings it the rest."""
+    return np.maximum(room, -0.5 * (near - MARGIN * bound))
 
 
 def _interval_columns(layout, j: np.ndarray) -> np.ndarray:
@@ -135,8 +140,5 @@ def between_speed_rows(layout, inside: InsideVelocities, limited: np.ndarray, to
     i = np.asarray(limited)[slot]
     sign = np.where(side == 0, 1.0, -1.0)
     coef = inside.sensitivity[j, k, i]                                             # (R, 4n+1)
-    # a point past its limit asks a step for at most half what the step can bring (margin beyond MARGIN):
-    # asked for all of it at once, the program is infeasible, and the merit's price brings it the rest
-    ask = np.maximum(top[slot] - sign * current[j, k, slot], -0.5 * (near[slot] - MARGIN * top[slot]))
     return [(np.repeat(np.arange(len(j)), coef.shape[1]), _interval_columns(layout, j).ravel(),
-             (sign[:, None] * coef).ravel(), ask)]
+             (sign[:, None] * coef).ravel(), _asked(top[slot] - sign * current[j, k, slot], near[slot], top[slot]))]

@@ -58,13 +58,22 @@ def static_infeasibility(problem: Problem):
     return message, diagnosis
 
 
+def fixed_travel(problem: Problem) -> np.ndarray | None:
+    """Each planned joint's travel between the ends, (n,) [m or rad]; None where an end is free (the
+    optimizer then chooses it)."""
+    if any(t is not None for t in problem.targets.values()):
+        return None
+    robot = problem.robot
+    return np.abs(pin.difference(robot.model, problem.q_start, problem.q_goal)[robot.vp])
+
+
 def speed_infeasibility(problem: Problem):
     """(message, diagnosis) when a task that bounds the speeds (``velocity_limits``) asks a planned
     joint between fixed ends to travel farther than its velocity limit covers in T, else None."""
     robot, task = problem.robot, problem.task
-    if not problem.top_speeds or any(t is not None for t in problem.targets.values()):
+    travel = fixed_travel(problem)
+    if not problem.top_speeds or travel is None:
         return None
-    travel = np.abs(pin.difference(robot.model, problem.q_start, problem.q_goal)[robot.vp])
     reach = {n: top * task.time for n, top in problem.top_speeds.items()}
     short = {n: travel[i] - reach[n] for i, n in enumerate(robot.planned) if n in reach and travel[i] >= reach[n]}
     if not short:
@@ -118,9 +127,9 @@ def line_speed_infeasibility(problem: Problem):
     force F changes it, so the integral of F over T vanishes; integrating F <= K1 - K2 v then gives
     K2 d <= K1 T, whatever the rest of the robot does (eq 36-37 over the whole motion)."""
     robot, task = problem.robot, problem.task
-    if any(t is not None for t in problem.targets.values()):
+    travel = fixed_travel(problem)
+    if travel is None:
         return None
-    travel = np.abs(pin.difference(robot.model, problem.q_start, problem.q_goal)[robot.vp])
     short = {}
     for name in translating_joints(robot):
         a = robot.actuators[name]
@@ -166,10 +175,9 @@ def shortfall(problem: Problem, method, traj: Trajectory) -> dict:
 def speed_shares(problem: Problem, least: float = SPEED_SHARE) -> dict:
     """{joint: its travel between fixed ends over its velocity limit times T} for the speed-limited
     joints (``velocity_limits``) that must average at least ``least`` of their limit."""
-    if not problem.top_speeds or any(t is not None for t in problem.targets.values()):
+    travel, robot = fixed_travel(problem), problem.robot
+    if not problem.top_speeds or travel is None:
         return {}
-    robot = problem.robot
-    travel = np.abs(pin.difference(robot.model, problem.q_start, problem.q_goal)[robot.vp])
     shares = {n: float(travel[robot.planned.index(n)] / (top * problem.task.time))
               for n, top in problem.top_speeds.items()}
     return {n: x for n, x in shares.items() if x >= least}
