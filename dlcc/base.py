@@ -18,6 +18,8 @@ sin(yaw) yd`` and yaw rate ``w``: ``phid_k = s_k (v - y_k w) / r`` (``y_k`` the 
 position, ``s_k = +-1`` the sense of its joint axis along the root's y). The wheels are the
 base's actuators: by virtual work their torques ``u_k`` act on the virtual joints as
 ``tau_base = sum_k u_k s_k / r (cos yaw, sin yaw, -y_k)``; the virtual joints have no motor.
+The wheels are welded in the model; their spin inertia (``DiffDrive.spin_inertia``) enters the
+dynamics through the rolling constraint (:mod:`dlcc.wheeled`).
 
 The dynamics (:class:`WheeledDynamics`) hold the constraint at the acceleration level: the
 Lagrange multiplier ``lambda`` (the floor's lateral force on the axle) solves
@@ -29,7 +31,7 @@ virtual joints carry the right wheel's torque, the left wheel's, and an unused z
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -151,6 +153,7 @@ class DiffDrive:
         axle_x: The axle's x in the root frame [m] (where the no-slip constraint acts).
         idle: The URDF's other continuous joints named like a wheel, held with the arm's unlisted joints
             (a four-wheeled base named as a differential drive: :meth:`note`).
+        spin_inertia: Each wheel's moment of inertia about its axle [kg*m^2], with what turns with it.
     """
 
     wheels: tuple[str, str]
@@ -159,6 +162,7 @@ class DiffDrive:
     sense: np.ndarray
     axle_x: float
     idle: tuple[str, ...] = ()
+    spin_inertia: np.ndarray = field(default_factory=lambda: np.zeros(2))
 
     @property
     def track(self) -> float:
@@ -201,6 +205,13 @@ class DiffDrive:
         out = np.concatenate([np.broadcast_to(row, row.shape[:-2] + (2, 3)),
                               np.broadcast_to(-self.lateral[:, None], row.shape[:-2] + (2, 1))], -1)
         return out * g
+
+    def spin_rate_change(self, Q, V):
+        """d/dt of the wheels' spins at zero base acceleration [rad/s^2], shape (..., 2): the heading
+        turns under the lateral velocity, ``s_k / r * yawd * (-sin yaw xd + cos yaw yd)``."""
+        yaw = Q[..., 2]
+        lat = -np.sin(yaw) * V[..., 0] + np.cos(yaw) * V[..., 1]
+        return self.sense / self.radius * (V[..., 2] * lat)[..., None]
 
     def input_map(self, yaw):
         """Generalized forces on (x, y, yaw) per unit torque of each wheel, shape (..., 3, 2)."""
@@ -299,8 +310,10 @@ def diff_drive_geometry(spec: BaseSpec, urdf: str, full_model, where: str) -> Di
             raise InputError(f"base: the wheel radius is not in the URDF (no cylinder on the links of "
                              f"{', '.join(links)}); give base.radius in the task.")
         radius = float(np.mean(radii))
+    M = pin.crba(full_model, data, q)  # a wheel's diagonal: its subtree's inertia about the axle
+    spin = np.array([M[i, i] for i in (full_model.joints[full_model.getJointId(w)].idx_v for w in wheels)])
     return DiffDrive(tuple(wheels), float(radius), np.asarray(lateral, float), np.asarray(sense, float),
-                     float(pos[:, 0].mean()), idle)
+                     float(pos[:, 0].mean()), idle, spin)
 
 
 def turn_drive_turn(t: np.ndarray, T: float, start, goal, track: float, least: float = 0.0):

@@ -16,7 +16,8 @@ collision spheres and cylinders of the links named like a wheel or a caster (or 
 ``a_k . p <= b_k - margin`` for every edge: the smallest ``b_k - a_k . p`` is the ZMP margin [m]
 (negative outside).
 
-The spin inertia of the wheels (locked joints in the planned model) is left out.
+The wheels' spin angular momentum is left out of the ZMP: its rate, ``I phidd`` per wheel, shifts
+the ZMP by ``2 I phidd / (M g)``, 0.25 mm on TIAGo braking at 1 m/s^2.
 """
 
 from __future__ import annotations

@@ -12,6 +12,13 @@ yawd (cos yaw xd + sin yaw yd)``; prescribed joints are arm joints, so J_c has n
 theirs). Its Jacobians follow by differentiating both rows, with Pinocchio's analytic RNEA
 derivatives at the constrained accelerations; the constraint's own terms depend only on yaw and
 the base rates.
+
+The wheels are welded in the model, which carries their mass; their spin is not a coordinate.
+A wheel of spin inertia ``I_k`` needs ``I_k phidd_k`` of its torque to spin up, so the base
+feels ``B (u - I phidd)``, with ``phidd = B^T a_b + phidd_0`` (the spin is ``B^T qd_b``, ``B``
+the input map; ``phidd_0`` :meth:`DiffDrive.spin_rate_change`). Moved to the left, the base's
+mass matrix gains ``B I B^T`` (``I_k / r^2`` of forward mass and ``I_k (y_k / r)^2`` of yaw
+inertia) and its bias ``B I phidd_0``.
 """
 
 from __future__ import annotations
@@ -54,14 +61,24 @@ class WheeledDynamics(Dynamics):
         return F
 
     def _kkt(self, Q, J):
-        """The KKT matrices (N, n+1, n+1) on the planned joints, J the planned columns of J_c."""
+        """The KKT matrices (N, n+1, n+1) on the planned joints, J the planned columns of J_c; the
+        base's block holds the wheels' spin inertia ``B I B^T``."""
         ix = np.ix_(self.vp, self.vp)
         M = np.array([pin.crba(self.model, self.data, q) for q in Q])
         M = (np.triu(M) + np.swapaxes(np.triu(M, 1), 1, 2))[:, ix[0], ix[1]]
+        B = self.drive.input_map(Q[:, 2])
+        M[:, :3, :3] += np.einsum("naw,w,nbw->nab", B, self.drive.spin_inertia, B)
         N, n = J.shape
         K = np.zeros((N, n + 1, n + 1))
         K[:, :n, :n], K[:, :n, n], K[:, n, :n] = M, -J, J
         return K
+
+    def _spin_torques(self, Q, V, A_b):
+        """Generalized forces on (x, y, yaw) that spin the wheels at the base accelerations ``A_b``
+        (N, 3): ``B I phidd``, shape (N, 3)."""
+        B = self.drive.input_map(Q[:, 2])
+        phidd = np.einsum("naw,na->nw", B, A_b) + self.drive.spin_rate_change(Q, V)
+        return np.einsum("naw,nw->na", B, self.drive.spin_inertia * phidd)
 
     def _prescribed(self, Q, A_r):
         """The prescribed accelerations (N, r); None for none."""
@@ -75,6 +92,7 @@ class WheeledDynamics(Dynamics):
         A0 = self._full_accelerations(np.zeros((len(Q), len(self.vp))), self._prescribed(Q, A_r))
         bias = np.array([pin.rnea(self.model, self.data, q, v, a) for q, v, a in zip(Q, V, A0)])[:, self.vp]
         K = self._kkt(Q, J)
+        bias[:, :3] += self._spin_torques(Q, V, np.zeros((len(Q), 3)))
         rhs = np.hstack([self.generalized_forces(Q, tau_p) - bias, gamma[:, None]])
         x = np.linalg.solve(K, rhs[..., None])[..., 0]
         return x[:, :-1], x[:, -1], K, J
@@ -111,6 +129,15 @@ class WheeledDynamics(Dynamics):
         # u
         rhs[:, :3, 2 * n: 2 * n + 2] = B
         rhs[:, 3:n, 2 * n + 3: 3 * n] = np.eye(n - 3)
+        # the wheels' spin: B I (B^T a_b + phidd_0), B and phidd_0 turning with the yaw, phidd_0 linear in v
+        I, g = self.drive.spin_inertia, self.drive.sense / self.drive.radius
+        phidd = np.einsum("naw,na->nw", B, a[:, :3]) + self.drive.spin_rate_change(Q, V)
+        dB = np.stack([-s[:, None] * g, c[:, None] * g, np.zeros((N, 2))], 1)      # dB/dyaw
+        lat = -s * xd + c * yd
+        dphidd_yaw = np.einsum("naw,na->nw", dB, a[:, :3]) + g * (wd * (-c * xd - s * yd))[:, None]
+        rhs[:, :3, 2] -= np.einsum("naw,nw->na", dB, I * phidd) + np.einsum("naw,nw->na", B, I * dphidd_yaw)
+        dphidd_v = g[None, :, None] * np.stack([-s * wd, c * wd, lat], -1)[:, None, :]   # (N, 2, 3)
+        rhs[:, :3, n: n + 3] -= np.einsum("naw,nwb->nab", B, I[:, None] * dphidd_v)
         # m
         rhs[:, :n, -1] = -load[:, :n]
         X = np.linalg.solve(K, rhs)[:, :n]
@@ -132,6 +159,7 @@ class WheeledDynamics(Dynamics):
         constraint, and the lateral force (N,): the base rows of ``rnea = B u + J_c^T lambda`` solved
         for (u_right, u_left, lambda); the arm's slots, prescribed joints' too, their inverse dynamics."""
         tau = self.inverse_dynamics(Q, V, A, m)
+        tau[:, :3] += self._spin_torques(Q, V, A[:, :3])
         J, _ = self._constraint(Q, V)
         G = np.concatenate([self.drive.input_map(Q[:, 2]), J[:, :3, None]], axis=2)  # (N, 3, 3)
         x = np.linalg.solve(G, tau[:, :3, None])[..., 0]

@@ -5,6 +5,7 @@ import json
 import numpy as np
 import pinocchio as pin
 import pytest
+import yaml
 
 from conftest import MODELS, ROOT, write_task
 
@@ -16,6 +17,7 @@ from dlcc.robot import load_robot
 from dlcc.task import parse_task
 
 CART = MODELS / "diff_cart.urdf"
+SOLID = MODELS / "diff_cart_solid_wheels.urdf"  # the cart on wheels of spin inertia 0.0025 kg*m^2
 TIAGO = "example-robot-data/robots/tiago_description/robots/tiago_no_hand.urdf"
 K1, R, MASS = 5.0, 0.1, 20.0  # the cart's wheel torque [N*m], wheel radius [m], mass [kg]
 
@@ -91,9 +93,10 @@ def test_a_base_without_a_differential_drive_is_pointed_to_planar(tmp_path):
         load_robot(CART, parse_task({**cart_task((1, 0, 0)), "base": {"kind": "planar"}, "actuators": {}}))
 
 
-def test_constrained_dynamics_jacobians_match_finite_differences():
+@pytest.mark.parametrize("model", [CART, SOLID], ids=["light_wheels", "solid_wheels"])
+def test_constrained_dynamics_jacobians_match_finite_differences(model):
     """The KKT accelerations' Jacobians (state, wheel torques, payload) match central differences."""
-    problem = resolve(load_robot(CART, parse_task(cart_task((1, 0, 0)))), parse_task(cart_task((1, 0, 0))))
+    problem = resolve(load_robot(model, parse_task(cart_task((1, 0, 0)))), parse_task(cart_task((1, 0, 0))))
     dyn = problem.dynamics
     rng = np.random.default_rng(3)
     Q = rng.normal(size=(2, 3))
@@ -109,6 +112,72 @@ def test_constrained_dynamics_jacobians_match_finite_differences():
         assert np.allclose((num(Q, V + e, U) - num(Q, V - e, U)) / (2 * eps), fv[:, :, k], atol=1e-6)
         assert np.allclose((num(Q, V, U + e) - num(Q, V, U - e)) / (2 * eps), fu[:, :, k], atol=1e-6)
     assert np.allclose((num(Q, V, U, 2.0 + eps) - num(Q, V, U, 2.0 - eps)) / (2 * eps), fm, atol=1e-6)
+
+
+def free_wheel_accelerations(robot, Q, V, U):
+    """Accelerations of the reduced model's joints from the URDF's model with its wheels free: the
+    wheels spin at their rolling rates, the lateral and both rolling constraints are rows of the KKT
+    system, the wheel torques act on the wheel joints, the held joints stay still (payload 0)."""
+    from dlcc.urdf import build_model
+
+    model, drive = robot.model, robot.drive
+    full = build_model(robot.urdf, robot.model_path)
+    data = full.createData()
+    wheels = [full.joints[full.getJointId(w)].idx_v for w in drive.wheels]
+    held = [full.joints[full.getJointId(n)].idx_v for n in robot.locked
+            if n not in drive.wheels and full.joints[full.getJointId(n)].nv == 1]
+    pairs = [(model.joints[j].idx_v, full.joints[full.getJointId(model.names[j])].idx_v)
+             for j in range(1, model.njoints)]
+    out = np.zeros((len(Q), model.nv))
+    for k in range(len(Q)):
+        q, v, tau = pin.neutral(full), np.zeros(full.nv), np.zeros(full.nv)
+        for n, value in robot.locked.items():
+            if full.joints[full.getJointId(n)].nq == 1:
+                q[full.joints[full.getJointId(n)].idx_q] = value
+        for (ir, i), j in zip(pairs, range(1, model.njoints)):  # all scalar joints here: idx_q == idx_v
+            q[full.joints[full.getJointId(model.names[j])].idx_q] = Q[k, model.joints[j].idx_q]
+            v[i] = V[k, ir]
+            tau[i] = U[k, ir] if ir >= 3 else 0.0
+        B = drive.input_map(np.array(Q[k, 2]))
+        yaw, (xd, yd, wd) = Q[k, 2], V[k, :3]
+        A = np.zeros((3 + len(held), full.nv))
+        gamma = np.zeros(len(A))
+        A[0, :3], gamma[0] = [-np.sin(yaw), np.cos(yaw), drive.axle_x], wd * (np.cos(yaw) * xd + np.sin(yaw) * yd)
+        for w, i in enumerate(wheels):
+            v[i], tau[i] = B[:, w] @ V[k, :3], U[k, w]
+            A[1 + w, i], A[1 + w, :3] = 1.0, -B[:, w]
+            gamma[1 + w] = drive.sense[w] / drive.radius * wd * (-np.sin(yaw) * xd + np.cos(yaw) * yd)
+        for h, i in enumerate(held):
+            A[3 + h, i] = 1.0
+        M = pin.crba(full, data, q)
+        M = np.triu(M) + np.triu(M, 1).T
+        K = np.block([[M, -A.T], [A, np.zeros((len(A), len(A)))]])
+        x = np.linalg.solve(K, np.r_[tau - pin.nle(full, data, q, v), gamma])
+        out[k] = [x[i] for _, i in pairs]
+    return out
+
+
+@pytest.mark.parametrize("model", [SOLID, TIAGO], ids=["solid_wheels", "tiago"])
+def test_the_wheels_spin_inertia_acts_as_in_the_model_with_its_wheels_free(model):
+    """The welded model with the wheels' spin inertia projected through the rolling constraints has
+    the accelerations of the URDF's own model whose wheels turn, held by the constraints as rows; and
+    ``inputs`` gives back the wheel torques of those accelerations."""
+    task = parse_task(cart_task((1, 0, 0)) if model == SOLID else yaml.safe_load(
+        (ROOT / "tasks" / "tiago_table_shelf.yaml").read_text()))
+    robot = load_robot(model, task)
+    dyn = resolve(robot, task).dynamics
+    assert robot.drive.spin_inertia == pytest.approx([0.0025, 0.0025] if model == SOLID else [0.0083924] * 2)
+    rng = np.random.default_rng(5)
+    Q, V = 0.3 * rng.normal(size=(3, robot.model.nq)), rng.normal(size=(3, robot.model.nv))
+    slip = robot.drive.slip(Q, V)
+    V[:, 0] += np.sin(Q[:, 2]) * slip
+    V[:, 1] -= np.cos(Q[:, 2]) * slip
+    U = 3 * rng.normal(size=(3, robot.model.nv))
+    U[:, 2] = 0.0
+    A = dyn.accelerations(Q, V, U, None, 0.0)
+    free = free_wheel_accelerations(robot, Q, V, U)
+    assert np.abs(A - free).max() < 1e-9 * max(1.0, np.abs(free).max())
+    assert dyn.inputs(Q, V, A, 0.0)[0][:, :2] == pytest.approx(U[:, :2], abs=1e-7)
 
 
 def test_rolling_check_sees_slip():
@@ -139,6 +208,17 @@ def test_straight_run_closed_form(tmp_path):
     changes = result.torque_changes()
     assert sorted(changes) == ["wheel_left_joint", "wheel_right_joint"]
     assert all(v == pytest.approx(2.0, rel=1e-3) for v in changes.values())
+
+
+def test_straight_run_on_solid_wheels_spends_torque_on_their_spin(tmp_path):
+    """On wheels of spin inertia I the forward mass is M + 2 I / r^2: the bang-bang carries
+    2*K1/r * T^2/(4d) - M - 2 I / r^2 = 4.5 kg, half a kilogram less than on light wheels."""
+    d, T, spin = 1.0, 1.0, 0.0025
+    exact = 2 * K1 / R * T**2 / (4 * d) - MASS - 2 * spin / R**2
+    result = solve(str(SOLID), write_task(tmp_path, cart_task((d, 0.0, 0.0), time=T, knots=40)), log=None)
+    assert result.converged and result.verified
+    assert result.payload_kg == pytest.approx(exact, rel=0.01)
+    assert np.abs(result.trajectory["tau_wheel_right_joint"]).max() == pytest.approx(K1, rel=1e-6)
 
 
 def test_a_drive_too_weak_is_diagnosed_on_its_wheels(tmp_path):
