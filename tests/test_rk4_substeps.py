@@ -5,7 +5,7 @@ then meets the true one within the verification's tolerances."""
 import numpy as np
 import pytest
 
-from conftest import MODELS, write_task
+from conftest import MODELS, ROOT, write_task
 from dlcc.optimize.transcription import GUESS_MARGIN, RK4_RESOLUTION, Shooting, rk4_substeps
 from dlcc.problem import initial_guess, resolve
 from dlcc.robot import load_robot
@@ -145,5 +145,31 @@ def test_a_point_far_past_its_line_asks_a_step_for_half_its_reach():
     tau = np.array([[12.0], [9.95]])                       # the chord runs from far past K1 to just inside it
     inside = InsideVelocities(np.array([0.0, 1.0]), np.zeros((1, 2, 1)), np.zeros((1, 2, 1, 5)))
     reach = np.array([MARGIN + 0.3])
-    (*_, rhs), = between_knot_rows(layout, tau, inside, K1, K2, np.array([0]), reach)
+    (*_, rhs, _), = between_knot_rows(layout, tau, inside, K1, K2, np.array([0]), reach)
     assert rhs == pytest.approx([-0.5 * 0.3 * 10.0, 10.0 - 9.95])
+
+
+def test_the_lines_between_the_knots_taken_where_a_solution_breaks_them_give_the_program_with_all():
+    """A subproblem takes its rows between the knots lazily: those near their bound first, then those its
+    solution breaks. On the PUMA's dynamics-limited task the first rows alone leave some broken, and
+    the loop ends on the solution of the program with every row, which breaks none."""
+    from dlcc.optimize import make_method
+    from dlcc.task import load_task
+
+    task = load_task(ROOT / "tasks" / "puma_dynamics.yaml")
+    problem = resolve(load_robot(ROOT / "models" / "puma_track.urdf.xacro", task), task)
+    traj = initial_guess(problem).trajectory
+    problem.substeps = 4
+    method = make_method(problem)
+    method.lines_between_knots, method.strict = True, False
+    program, _ = method.subproblem(traj, method.transcription.linearize(traj), method.bounds(traj), 0.25)
+    lazy = program.lazy
+    assert 0 < lazy.first.sum() < len(lazy.first)
+    first = method.solve(program.taking(lazy.first))
+    assert lazy.broken(first.x).any()
+    taken, every = method.solve(program), method.solve(program.taking(np.ones_like(lazy.first)))
+    assert taken.ok and every.ok and not lazy.broken(taken.x).any()
+    mass = method.layout.mass
+    assert taken.x[mass] == pytest.approx(every.x[mass], abs=1e-6)
+    assert np.abs(taken.x - every.x).max() < 1e-4 * np.abs(every.x).max()
+    assert len(taken.duals) == program.A.shape[0]

@@ -20,7 +20,10 @@ before it refines the grid. (Rows that keep only the knots' chord and hold the b
 value have four nonzeros, but their feasible set is wrong to first order, and on a UR10 whose rail
 rides its speed limit the iteration stalled short of the goal.) A side gets a row only within
 ``MARGIN`` of K1 of its bound, or as near as a step within the trust region can bring it, so a step
-cannot cross a point that has no row. The merit prices how far the points leave their lines
+cannot cross a point that has no row. Of these rows a subproblem takes at first those within
+``MARGIN`` of their bound, and then those its solution breaks, solved again until it breaks none
+(:class:`~dlcc.optimize.lp.LazyRows`): most points in reach of a step are never reached, and dense
+rows at every one made a QP on TIAGo take seconds. The merit prices how far the points leave their lines
 (:func:`between_excess`, at ten times the payload's scale per K1), so a step that pulls an iterate back within
 them is judged by what it repairs.
 
@@ -81,7 +84,8 @@ def between_knot_rows(layout, tau: np.ndarray, inside: InsideVelocities, K1: np.
             passes ``MARGIN`` plus as far as a step within its trust region can move the line.
 
     Returns:
-        A list of at most one ``(rows, cols, vals, rhs)`` block of inequality rows (local indices).
+        A list of at most one ``(rows, cols, vals, rhs, bound)`` block of inequality rows (local
+        indices), ``bound`` each row's K1.
     """
     theta, lined = inside.theta, np.asarray(lined, dtype=int)
     if not len(theta) or not len(lined):
@@ -99,7 +103,8 @@ def between_knot_rows(layout, tau: np.ndarray, inside: InsideVelocities, K1: np.
     coef[np.arange(R), 2 * n + i] += 1 - theta[k]
     coef[np.arange(R), 3 * n + i] += theta[k]
     return [(np.repeat(np.arange(R), coef.shape[1]), _interval_columns(layout, j).ravel(),
-             (sign[:, None] * coef).ravel(), _asked(K1[i] - sign * current[j, k, slot], near[slot], bound[slot]))]
+             (sign[:, None] * coef).ravel(), _asked(K1[i] - sign * current[j, k, slot], near[slot], bound[slot]),
+             bound[slot])]
 
 
 def _asked(room: np.ndarray, near: np.ndarray, bound: np.ndarray) -> np.ndarray:
@@ -128,8 +133,8 @@ def speed_excess(inside: InsideVelocities, limited: np.ndarray, top: np.ndarray)
 def between_speed_rows(layout, inside: InsideVelocities, limited: np.ndarray, top: np.ndarray, margin):
     """Rows ``|qd(theta) + S(theta) [dX_j, dtau_j, dtau_{j+1}, dm]| <= top`` of the joints ``limited``
     (indices into the planned joints) at the points inside the intervals, where a side is within
-    ``margin`` (per joint, in its limit) of its limit or past it: at most one ``(rows, cols, vals, rhs)``
-    block, as :func:`between_knot_rows`."""
+    ``margin`` (per joint, in its limit) of its limit or past it: at most one ``(rows, cols, vals, rhs,
+    bound)`` block, as :func:`between_knot_rows` (``bound`` each row's limit)."""
     if not len(inside.theta) or not len(limited):
         return []
     current = inside.velocity[:, :, limited]                                       # (m, p, nl)
@@ -141,4 +146,5 @@ def between_speed_rows(layout, inside: InsideVelocities, limited: np.ndarray, to
     sign = np.where(side == 0, 1.0, -1.0)
     coef = inside.sensitivity[j, k, i]                                             # (R, 4n+1)
     return [(np.repeat(np.arange(len(j)), coef.shape[1]), _interval_columns(layout, j).ravel(),
-             (sign[:, None] * coef).ravel(), _asked(top[slot] - sign * current[j, k, slot], near[slot], top[slot]))]
+             (sign[:, None] * coef).ravel(), _asked(top[slot] - sign * current[j, k, slot], near[slot], top[slot]),
+             top[slot])]

@@ -67,6 +67,49 @@ def knot_rows(layout, j, k, dX, dtau, dm, slack0: int):
     return rows, cols, slope
 
 
+LAZY_TOL = 1e-7    # a lazy row is broken when its solution passes its bound by this share of it
+LAZY_ROUNDS = 8    # solves that take the rows broken so far; then every row at once
+
+
+@dataclass
+class LazyRows:
+    """Inequality rows ``A x <= b`` that a program takes only where its solution would break them.
+
+    A cutting-plane loop (:meth:`LP.taking`, ``Method.solve``): the program is solved with the rows
+    in ``first`` (those near their bound at the iterate), then again with every row its solution
+    broke, until it breaks none. Its last solution then meets all of them, and being optimal for
+    fewer rows it is optimal for all: the program's own solution, at the cost of a few smaller solves.
+
+    Attributes:
+        A: (r, size) CSR rows.
+        b: (r,) right-hand sides.
+        bound: (r,) each row's scale (the K1 or speed limit it bounds): ``LAZY_TOL`` is relative to it.
+        first: (r,) bool, the rows taken from the start.
+    """
+
+    A: sp.csr_matrix
+    b: np.ndarray
+    bound: np.ndarray
+    first: np.ndarray
+
+    @classmethod
+    def of(cls, blocks, size: int, margin: float) -> "LazyRows | None":
+        """The rows of ``(rows, cols, vals, rhs, bound)`` blocks; those whose right-hand side is within
+        ``margin`` of their bound come first. None for no rows."""
+        rows = RowBlocks()
+        for block in blocks:
+            rows.add(*block[:4])
+        if not rows.count:
+            return None
+        r, c, v, b = rows.arrays()
+        bound = np.concatenate([np.asarray(block[4], float) for block in blocks])
+        return cls(sp.csr_matrix((v, (r, c)), shape=(rows.count, size)), b, bound, b < margin * bound)
+
+    def broken(self, x: np.ndarray) -> np.ndarray:
+        """(r,) bool: the rows ``x`` breaks."""
+        return self.A @ x[: self.A.shape[1]] - self.b > LAZY_TOL * self.bound
+
+
 @dataclass
 class LP:
     """A built LP: objective ``c``, constraint matrix ``A`` (CSC), ``b``, cone sizes; with ``P``
@@ -80,6 +123,7 @@ class LP:
     P: sp.csc_matrix | None = None
     defect_rows: slice | None = None  # the dynamics' rows among the equalities (their multipliers price them)
     equilibrate: bool = False  # Ruiz equilibration of a QP's KKT matrix too (an LP's always)
+    lazy: LazyRows | None = None  # inequality rows taken only where a solution breaks them
 
     @classmethod
     def assemble(cls, c, eq: RowBlocks, ineq: RowBlocks) -> "LP":
@@ -89,6 +133,15 @@ class LP:
                                                        np.concatenate([c1, c2]))),
                           shape=(eq.count + ineq.count, len(c)))
         return cls(np.asarray(c, float), A, np.concatenate([b1, b2]), eq.count, ineq.count)
+
+    def taking(self, take: np.ndarray) -> "LP":
+        """This program with its lazy rows ``take`` (bool mask) as inequalities after its own, and no
+        lazy rows: its solution indexes like this one's, its multipliers after this one's rows too."""
+        lazy, ncols = self.lazy, self.A.shape[1]
+        rows = lazy.A[take]  # on the layout's columns; a program may have more after them
+        rows = sp.csr_matrix((rows.data, rows.indices, rows.indptr), shape=(rows.shape[0], ncols))
+        return replace(self, A=sp.vstack([self.A, rows], format="csc"), b=np.r_[self.b, lazy.b[take]],
+                       n_ineq=self.n_ineq + int(take.sum()), lazy=None)
 
     def without(self, columns: slice):
         """This program with the variables ``columns`` held at zero, and the map of its solution back.

@@ -32,7 +32,7 @@ from ..kinematics import joint_values
 from ..problem import Problem
 from ..trajectory import Trajectory
 from .between import between_excess, speed_excess
-from .lp import LPSolution, make_lp_solver
+from .lp import LAZY_ROUNDS, LPSolution, make_lp_solver
 from .prices import DefectPrices
 from .endpoints import EndConditions
 from .prescribed import PrescribedTorques
@@ -302,7 +302,7 @@ class Method(ABC):
             return False
         c = np.zeros(len(program.c))  # the same rows, minding only the virtual controls
         c[virtual] = 1.0
-        least = self.lp_solver.solve(replace(program, c=c, P=None))
+        least = self.solve(replace(program, c=c, P=None), strict=False)
         solution.solve_time += least.solve_time
         if not least.ok or float(least.x[virtual].sum()) > REACHABLE * kept:
             return False
@@ -311,6 +311,27 @@ class Method(ABC):
         return True
 
     def solve(self, program, solver=None, strict: bool | None = None) -> LPSolution:
+        """The subproblem's solution (:meth:`_solve_taken`), its lazy rows taken where a solution
+        breaks them (:class:`~.lp.LazyRows`); the multipliers of its own rows."""
+        lazy = program.lazy
+        if lazy is None:
+            return self._solve_taken(program, solver, strict)
+        take, spent = lazy.first.copy(), 0.0
+        for round_ in range(LAZY_ROUNDS + 1):
+            sol = self._solve_taken(program.taking(take), solver, strict)
+            spent += sol.solve_time
+            if not sol.ok or take.all():
+                break
+            broken = lazy.broken(sol.x) & ~take
+            if not broken.any():
+                break
+            take = take | broken if round_ < LAZY_ROUNDS - 1 else np.ones_like(take)
+        sol.solve_time = spent
+        if sol.duals is not None:
+            sol.duals = sol.duals[: program.A.shape[0]]
+        return sol
+
+    def _solve_taken(self, program, solver=None, strict: bool | None = None) -> LPSolution:
         """The subproblem's solution. Once an iterate nearly meets the dynamics (``self.strict``, set
         each iteration) and the method asks for it, first without the virtual controls: the
         linearized dynamics met exactly, as the elastic program meets them wherever its penalty is

@@ -31,7 +31,7 @@ import scipy.sparse as sp
 from ..dynamics import Dynamics
 from ..kinematics import set_joint
 from .between import MARGIN, InsideVelocities, between_knot_rows, between_speed_rows
-from .lp import LP, RowBlocks
+from .lp import LP, LazyRows, RowBlocks
 from .prescribed import PrescribedLinearization, prescribed_rows
 from .tipover import TipOverLinearization, tipover_rows
 from ..trajectory import Trajectory
@@ -531,16 +531,16 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
     else:
         ineq.add(np.r_[rr, rr], np.r_[tcol, vcol], np.r_[np.ones(K * nl), K2], K1 - current)
         ineq.add(np.r_[rr, rr], np.r_[tcol, vcol], np.r_[-np.ones(K * nl), -K2], K1 + current)
+    lazy = None
     if bounds.inside is not None:  # the same lines between the knots, where a step may reach them
         sv = bounds.scale[n: nx]
         reach = MARGIN + radius * (1.0 + bounds.K2 * sv / bounds.K1)
-        for block in between_knot_rows(layout, traj.tau, bounds.inside, bounds.K1, bounds.K2, lined, reach):
-            ineq.add(*block)
+        blocks = between_knot_rows(layout, traj.tau, bounds.inside, bounds.K1, bounds.K2, lined, reach)
         if bounds.speed_limited is not None:
             fast = bounds.speed_limited
             reach = MARGIN + radius * sv[fast] / bounds.top_speed  # as far as a step can move a speed
-            for block in between_speed_rows(layout, bounds.inside, fast, bounds.top_speed, reach):
-                ineq.add(*block)
+            blocks += between_speed_rows(layout, bounds.inside, fast, bounds.top_speed, reach)
+        lazy = LazyRows.of(blocks, layout.size, MARGIN)
     extra_eq, extra_ineq = bounds.rows
     for block in extra_eq:
         eq.add(*block)
@@ -600,6 +600,7 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
         c[cols] = cost
     lp = LP.assemble(c, eq, ineq)
     lp.defect_rows = defect_rows
+    lp.lazy = lazy
     return lp
 
 
