@@ -283,12 +283,13 @@ def _finer_flow(result, problem: Problem, traj: Trajectory) -> int | None:
 
 def _between_the_knots(result, problem: Problem) -> bool:
     """Whether ``result`` fails the torque check between the knots on a joint whose line the LP
-    bounds (a planned joint's own, not a wheel's or a prescribed joint's), or the speed check of a
-    velocity limit, and not the flow's: where the flow also misses the knots, the transcription is too
-    coarse, and rows do not make it finer."""
+    bounds (a planned joint's own or a differential drive's wheel, not a prescribed joint's), or the
+    speed check of a velocity limit, and not the flow's: where the flow also misses the knots, the
+    transcription is too coarse, and rows do not make it finer."""
     v, robot = result.verification, problem.robot
     checks = result.failed_checks
+    wheels = set(robot.drive.wheels) if robot.drive is not None else set()
     lined = v and any(c.startswith("torque:") for c in checks) \
-        and v["torque_violation"]["joint"] in {robot.planned[i] for i in robot.lined}
+        and v["torque_violation"]["joint"] in {robot.planned[i] for i in robot.lined} | wheels
     fast = v and any(c.startswith("speed:") for c in checks)  # a planned joint's velocity limit between them
     return bool(lined or fast) and not any(c.startswith("dynamics:") for c in checks)

@@ -180,6 +180,46 @@ def test_the_wheels_spin_inertia_acts_as_in_the_model_with_its_wheels_free(model
     assert dyn.inputs(Q, V, A, 0.0)[0][:, :2] == pytest.approx(U[:, :2], abs=1e-7)
 
 
+def test_the_wheels_spins_between_the_knots_and_their_sensitivities_match_finite_differences():
+    """At the points inside the intervals the flow gives each wheel's spin, from the base's yaw and
+    rates there, with its Jacobian on (X_j, tau_j, tau_j+1, m_L) (the rows of the wheels' lines
+    between the knots): central differences of the flow agree, as they do for the velocities."""
+    from dataclasses import replace
+
+    from dlcc.optimize.transcription import Shooting
+    from dlcc.problem import initial_guess
+
+    task = parse_task(cart_task((0.6, 0.4, 1.0), time=2.0, knots=8))
+    problem = resolve(load_robot(SOLID, task), task)
+    traj = initial_guess(problem).trajectory
+    traj = replace(traj, tau=traj.tau + np.random.default_rng(2).normal(size=traj.tau.shape))
+    inside = Shooting(problem, 4).inside_velocities(traj)
+    yaw_flow = Shooting(problem, 4)
+    j, n, eps = 3, 3, 1e-6
+
+    def flown(dX=np.zeros(6), du0=np.zeros(3), du1=np.zeros(3), dm=0.0):
+        Q, V, tau = traj.Q.copy(), traj.V.copy(), traj.tau.copy()
+        Q[j] += dX[:n]
+        V[j] += dX[n:]
+        tau[j] += du0
+        tau[j + 1] += du1
+        points = yaw_flow.inside_velocities(replace(traj, Q=Q, V=V, tau=tau, mass=traj.mass + dm),
+                                            sensitivities=False)
+        return np.concatenate([points.spin[j], points.velocity[j]], -1)    # (p, 2 + n)
+
+    numeric = []
+    for c in range(4 * n + 1):
+        e = np.zeros(4 * n + 1)
+        e[c] = eps
+        parts = lambda z: dict(dX=z[:2 * n], du0=z[2 * n: 3 * n], du1=z[3 * n: 4 * n], dm=z[-1])
+        numeric.append((flown(**parts(e)) - flown(**parts(-e))) / (2 * eps))
+    numeric = np.stack(numeric, -1)                                           # (p, 2 + n, 4n+1)
+    analytic = np.concatenate([inside.spin_sensitivity[j], inside.sensitivity[j]], 1)
+    assert np.abs(inside.spin).max() > 1.0 and np.abs(numeric).max() > 1.0
+    assert np.allclose(numeric, analytic, atol=1e-6 * np.abs(analytic).max())
+    assert inside.spin[j] == pytest.approx(flown()[:, :2], rel=1e-12)
+
+
 def test_rolling_check_sees_slip():
     """The contact check, from the URDF's own kinematics, is zero on the constraint and sees a skid."""
     robot = load_robot(CART, parse_task(cart_task((1, 0, 0))))
@@ -219,6 +259,26 @@ def test_straight_run_on_solid_wheels_spends_torque_on_their_spin(tmp_path):
     assert result.converged and result.verified
     assert result.payload_kg == pytest.approx(exact, rel=0.01)
     assert np.abs(result.trajectory["tau_wheel_right_joint"]).max() == pytest.approx(K1, rel=1e-6)
+
+
+def test_wheels_riding_their_lines_meet_them_between_the_knots(tmp_path):
+    """Driven straight, both wheels ride |u + K2 phid| <= K1: a cart pushed by 2 K1 / r with the
+    back-EMF 2 K2 / r^2 of its speed. At 10 knots the knots' solution breaks the wheels' lines between
+    them; solved again on the same knots with the wheels' lines at the RK4 substeps (their spins from
+    the base's yaw and rates there), it verifies, below the closed-form bang-bang optimum."""
+    from test_closed_form import _cart_with_back_emf
+
+    d, T, K2, spin = 1.0, 1.0, 0.2, 0.0025
+    total, _ = _cart_with_back_emf(2 * K1 / R, 2 * K2 / R**2, d, T)
+    task = cart_task((d, 0.0, 0.0), time=T, knots=10)
+    task["actuators"] = {w: {"K1": K1, "K2": K2} for w in ("wheel_right_joint", "wheel_left_joint")}
+    result = solve(str(SOLID), write_task(tmp_path, task), log=None)
+    knots_only, between = result.refinement
+    assert (knots_only["knots"], knots_only["verified"]) == (10, False)
+    assert knots_only["excess"] > 0.5 and "wheel" in knots_only["failed_checks"][0]
+    assert (between["knots"], between["lines_between_knots"], between["verified"]) == (10, True, True)
+    assert result.verified and result.verification["torque_violation"]["percent_of_K1"] < 0.5
+    assert 0.6 * (total - MASS - 2 * spin / R**2) < result.payload_kg <= total - MASS - 2 * spin / R**2
 
 
 def test_a_drive_too_weak_is_diagnosed_on_its_wheels(tmp_path):

@@ -49,27 +49,47 @@ class InsideVelocities:
         theta: (p,) the points' fractions of the interval.
         velocity: (m, p, n) the velocities there.
         sensitivity: (m, p, n, 4n+1) their Jacobians on (X_j, tau_j, tau_{j+1}, m_L), or None.
+        spin: (m, p, 2) on a differential drive, the (right, left) wheels' spins there (the speeds of
+            the lines of the torque slots of base_x and base_y), else None.
+        spin_sensitivity: (m, p, 2, 4n+1) their Jacobians, or None.
     """
 
     theta: np.ndarray
     velocity: np.ndarray
     sensitivity: np.ndarray | None = None
+    spin: np.ndarray | None = None
+    spin_sensitivity: np.ndarray | None = None
 
 
-def _lines(tau: np.ndarray, inside: InsideVelocities, K2: np.ndarray, lined: np.ndarray) -> np.ndarray:
-    """``tau + K2 qd`` at the points inside the intervals, (m, p, len(lined)), torques linear."""
+WHEEL_SLOTS = np.array([0, 1])  # a differential drive's wheels' torques: the slots of base_x and base_y
+
+
+def _lines(tau: np.ndarray, inside: InsideVelocities, K2: np.ndarray, lined: np.ndarray,
+           speeds: np.ndarray | None = None) -> np.ndarray:
+    """``tau + K2 qd`` at the points inside the intervals, (m, p, len(lined)), torques linear;
+    ``speeds`` (m, p, len(lined)) in place of the slots' own velocities (a wheel's spin)."""
     theta = inside.theta[None, :, None]
     torque = (1 - theta) * tau[:-1, None, lined] + theta * tau[1:, None, lined]
-    return torque + K2[lined] * inside.velocity[:, :, lined]
+    return torque + K2[lined] * (inside.velocity[:, :, lined] if speeds is None else speeds)
+
+
+def _line_sets(inside: InsideVelocities, lined: np.ndarray):
+    """The lines at the points: ``(slots, speeds or None, sensitivity, index)`` for the joints
+    ``lined`` and, on a differential drive, for its wheels (their spins and theirs)."""
+    out = [(lined, None, inside.sensitivity, lined)] if len(lined) else []
+    if inside.spin is not None:
+        out.append((WHEEL_SLOTS, inside.spin, inside.spin_sensitivity, np.arange(2)))
+    return out
 
 
 def between_excess(tau: np.ndarray, inside: InsideVelocities, K1: np.ndarray, K2: np.ndarray,
                    lined: np.ndarray) -> float:
-    """How far the points inside the intervals leave the lines of the joints ``lined``, summed in K1."""
-    lined = np.asarray(lined, dtype=int)
-    if not inside.theta.size or not lined.size:
+    """How far the points inside the intervals leave the lines of the joints ``lined`` (and a
+    differential drive's wheels'), summed in K1."""
+    if not inside.theta.size:
         return 0.0
-    return float(np.sum(np.maximum(np.abs(_lines(tau, inside, K2, lined)) - K1[lined], 0.0) / K1[lined]))
+    return float(sum(np.sum(np.maximum(np.abs(_lines(tau, inside, K2, slots, speeds)) - K1[slots], 0.0)
+                            / K1[slots]) for slots, speeds, _, _ in _line_sets(inside, np.asarray(lined, int))))
 
 
 def between_knot_rows(layout, tau: np.ndarray, inside: InsideVelocities, K1: np.ndarray, K2: np.ndarray,
@@ -84,27 +104,30 @@ def between_knot_rows(layout, tau: np.ndarray, inside: InsideVelocities, K1: np.
             passes ``MARGIN`` plus as far as a step within its trust region can move the line.
 
     Returns:
-        A list of at most one ``(rows, cols, vals, rhs, bound)`` block of inequality rows (local
-        indices), ``bound`` each row's K1.
+        A list of ``(rows, cols, vals, rhs, bound)`` blocks of inequality rows (local indices),
+        ``bound`` each row's K1: the joints', and on a differential drive its wheels' (their
+        torques in the slots of base_x and base_y, their spins for the speeds).
     """
-    theta, lined = inside.theta, np.asarray(lined, dtype=int)
-    if not len(theta) or not len(lined):
+    theta = inside.theta
+    if not len(theta):
         return []
-    n = layout.n
-    current = _lines(tau, inside, K2, lined)                                        # (m, p, nl)
-    bound, near = K1[lined], np.broadcast_to(margin, K1.shape)[lined] * K1[lined]
-    side, j, k, slot = np.nonzero(np.stack([bound - current < near, bound + current < near]))
-    if not len(j):
-        return []
-    i = lined[slot]
-    R = len(j)
-    sign = np.where(side == 0, 1.0, -1.0)
-    coef = K2[i, None] * inside.sensitivity[j, k, i]                               # (R, 4n+1)
-    coef[np.arange(R), 2 * n + i] += 1 - theta[k]
-    coef[np.arange(R), 3 * n + i] += theta[k]
-    return [(np.repeat(np.arange(R), coef.shape[1]), _interval_columns(layout, j).ravel(),
-             (sign[:, None] * coef).ravel(), _asked(K1[i] - sign * current[j, k, slot], near[slot], bound[slot]),
-             bound[slot])]
+    n, out = layout.n, []
+    for lined, speeds, sensitivity, index in _line_sets(inside, np.asarray(lined, dtype=int)):
+        current = _lines(tau, inside, K2, lined, speeds)                           # (m, p, nl)
+        bound, near = K1[lined], np.broadcast_to(margin, K1.shape)[lined] * K1[lined]
+        side, j, k, slot = np.nonzero(np.stack([bound - current < near, bound + current < near]))
+        if not len(j):
+            continue
+        i = lined[slot]
+        R = len(j)
+        sign = np.where(side == 0, 1.0, -1.0)
+        coef = K2[i, None] * sensitivity[j, k, index[slot]]                        # (R, 4n+1)
+        coef[np.arange(R), 2 * n + i] += 1 - theta[k]
+        coef[np.arange(R), 3 * n + i] += theta[k]
+        out.append((np.repeat(np.arange(R), coef.shape[1]), _interval_columns(layout, j).ravel(),
+                    (sign[:, None] * coef).ravel(),
+                    _asked(K1[i] - sign * current[j, k, slot], near[slot], bound[slot]), bound[slot]))
+    return out
 
 
 def _asked(room: np.ndarray, near: np.ndarray, bound: np.ndarray) -> np.ndarray:

@@ -307,12 +307,16 @@ class Shooting:
                 K = np.hstack([xs[:, n:], f])
                 x = x + dt * RK4_WEIGHTS[i] * K
             if k < self.s - 1 and (k + 1) % stride == 0:
-                inside.append((x[:, n:], S[:, n:]))
-        velocity = np.stack([v for v, _ in inside], 1) if inside else np.zeros((m, 0, n))
-        sensitivity = (np.stack([d for _, d in inside], 1) if inside else np.zeros((m, 0, n, P))) \
+                yaw = (Q0[:, 2] + x[:, 2], S[:, 2]) if self.robot.drive is not None else (None, None)
+                inside.append((x[:, n:], S[:, n:]) + yaw)
+        velocity = np.stack([v for v, *_ in inside], 1) if inside else np.zeros((m, 0, n))
+        sensitivity = (np.stack([d for _, d, *_ in inside], 1) if inside else np.zeros((m, 0, n, P))) \
             if sensitivities else None
         theta = np.arange(stride, self.s, stride) / self.s
-        self.inside[sensitivities] = (traj, InsideVelocities(theta, velocity, sensitivity))
+        points = InsideVelocities(theta, velocity, sensitivity)
+        if self.robot.drive is not None:  # the wheels' spins there, and theirs through the base's yaw and rates
+            points.spin, points.spin_sensitivity = self._spins(inside, velocity, sensitivity, P)
+        self.inside[sensitivities] = (traj, points)
         if self.robot.drive is not None:  # back onto the rolling constraint (optimize.wheels)
             from .wheels import velocity_projection
 
@@ -322,6 +326,24 @@ class Shooting:
                 S = np.concatenate([S[:, :n], np.einsum("kab,kbp->kap", Pv, S[:, n:])
                                     + Py[:, :, None] * S[:, 2:3, :]], axis=1)
         return x, (S if sensitivities else None)
+
+    def _spins(self, inside: list, velocity: np.ndarray, sensitivity: np.ndarray | None, P: int):
+        """The wheels' spins (m, p, 2) at the points inside the intervals and, with the velocities'
+        ``sensitivity``, theirs (m, p, 2, P) through the yaw and the base rates (``inside``: per point,
+        the velocities, their sensitivities, the yaw and its sensitivity)."""
+        m, p = velocity.shape[:2]
+        if not p:
+            return np.zeros((m, 0, 2)), (None if sensitivity is None else np.zeros((m, 0, 2, P)))
+        Q = np.zeros((m, p, 3))
+        Q[..., 2] = np.stack([yaw for *_, yaw, _ in inside], 1)
+        drive = self.robot.drive
+        spin = drive.wheel_speeds(Q, velocity)
+        if sensitivity is None:
+            return spin, None
+        D = drive.wheel_speed_jacobian(Q, velocity)                      # (m, p, 2, 4): yaw, xd, yd, yawd
+        dyaw = np.stack([d for *_, d in inside], 1)                      # (m, p, P)
+        return spin, D[..., :1] * dyaw[:, :, None, :] + np.einsum("mpwa,mpaq->mpwq", D[..., 1:],
+                                                                   sensitivity[:, :, :3])
 
     def inside_velocities(self, traj: Trajectory, sensitivities: bool = True) -> InsideVelocities:
         """The planned velocities at the substep ends inside every interval of ``traj`` and, if
