@@ -16,13 +16,11 @@ import argparse
 import contextlib
 import os
 import sys
-import tempfile
 from pathlib import Path
 
 from . import interrupt
 from .errors import DlccError
-from .optimize import LP_SOLVERS, METHODS
-from .task import TRANSCRIPTIONS, check_knots
+from .optimize import LP_SOLVERS, METHODS, TRANSCRIPTIONS, check_knots  # not dlcc.task: --help stays light
 
 EXIT_OK, EXIT_INFEASIBLE, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -227,6 +225,8 @@ def _writable_folder(out: Path) -> Path | None:
     """Check before solving that ``out`` is a folder dlcc can write; returns it if it was created."""
     if out.exists() and not out.is_dir():
         raise _usage(f'output path "{out}" exists and is not a folder; pass a folder for --out.')
+    import tempfile  # here: --help and argument errors do not need it
+
     created = None if out.exists() else out
     try:
         out.mkdir(parents=True, exist_ok=True)

@@ -15,17 +15,16 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from .errors import InputError, read_user_text
+from .optimize import MAX_KNOTS, TRANSCRIPTIONS, check_knots  # noqa: F401  (the command line's, re-exported)
 
 if TYPE_CHECKING:
     from .base import BaseSpec
 
 AXES = ("x", "y", "z")
 PROFILES = ("quintic", "cubic")
-TRANSCRIPTIONS = ("rk4", "trapezoidal", "euler")
 MAX_MAGNITUDE = 1e9   # no time, torque, weight or position of a task comes near it
 MIN_TIME = 1e-3       # s: shorter is no motion a drive makes
 MIN_STALL = 1e-6      # N*m or N: a smaller stall torque is no motor
-MAX_KNOTS = 10000     # 800 knots resolve the dynamics-limited payload to 0.01%
 TOP_KEYS = {"description", "xacro_args", "payload_frame", "time", "knots", "joints", "start", "goal",
             "actuators", "limits", "tolerances", "weights", "max_iterations", "trust_region",
             "initial_guess", "transcription", "max_knots", "base", "velocity_limits"}
@@ -115,15 +114,6 @@ class Task:
 
 _OPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
         ast.Div: operator.truediv, ast.Pow: operator.pow, ast.USub: operator.neg, ast.UAdd: operator.pos}
-
-
-def check_knots(knots, where: str) -> None:
-    """A knot count m: a whole number from 2 to MAX_KNOTS."""
-    if isinstance(knots, bool) or not isinstance(knots, int) or knots < 2:
-        raise InputError(f"{where}: expected a whole number of at least 2, found {knots!r}.")
-    if knots > MAX_KNOTS:
-        raise InputError(f"{where}: {knots} knots is more than {MAX_KNOTS}; the LP and its linearization grow "
-                         f"with the knots, and 800 already resolve the payload to 0.01%. Use fewer knots.")
 
 
 def number(value, where: str) -> float:

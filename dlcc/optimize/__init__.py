@@ -3,6 +3,9 @@
 A method is one file beside its siblings: :mod:`.ilp` (the paper's LP per iteration) and
 :mod:`.qp` (the same rows with a torque-rate price and a proximal term), both driven by the
 trust-region iteration of :mod:`.method`.
+
+The choices the command line offers (methods, subproblem solvers, transcriptions) and the knot
+count's check live here, in a module that imports nothing heavy: ``dlcc --help`` reads them.
 """
 
 from __future__ import annotations
@@ -11,6 +14,17 @@ from ..errors import InputError
 
 METHODS = ("qp", "ilp")
 LP_SOLVERS = ("clarabel", "highs", "piqp")
+TRANSCRIPTIONS = ("rk4", "trapezoidal", "euler")
+MAX_KNOTS = 10000     # 800 knots resolve the dynamics-limited payload to 0.01%
+
+
+def check_knots(knots, where: str) -> None:
+    """A knot count m: a whole number from 2 to MAX_KNOTS."""
+    if isinstance(knots, bool) or not isinstance(knots, int) or knots < 2:
+        raise InputError(f"{where}: expected a whole number of at least 2, found {knots!r}.")
+    if knots > MAX_KNOTS:
+        raise InputError(f"{where}: {knots} knots is more than {MAX_KNOTS}; the LP and its linearization grow "
+                         f"with the knots, and 800 already resolve the payload to 0.01%. Use fewer knots.")
 
 
 def make_method(problem, method: str = "qp", formulation: str = "sparse", lp_solver: str = "clarabel"):

@@ -36,7 +36,7 @@ from .prescribed import PrescribedLinearization, prescribed_rows
 from .tipover import TipOverLinearization, tipover_rows
 from ..trajectory import Trajectory
 
-from ..task import TRANSCRIPTIONS  # noqa: F401  (re-exported: the transcriptions built here)
+from . import TRANSCRIPTIONS  # noqa: F401  (re-exported: the transcriptions built here)
 
 
 @dataclass
