@@ -311,14 +311,24 @@ def load_robot(model_path, task) -> Robot:
 def set_value(model: pin.Model, q: np.ndarray, name: str, value) -> None:
     """Write one joint's value (distance, or angle also for a continuous joint's cos/sin) into
     configurations ``q`` (..., nq), in place."""
+    value_writer(model, name)(q, value)
+
+
+def value_writer(model: pin.Model, name: str):
+    """``write(q, value)``, which does what :func:`set_value` does for this joint, the joint looked up
+    once (the re-simulation writes the prescribed joints at every evaluation)."""
     j = model.joints[model.getJointId(name)]
+    i = j.idx_q
     if j.nq == 1:
-        q[..., j.idx_q] = value
+        def write(q, value):
+            q[..., i] = value
     elif j.nq == 2 and j.nv == 1:  # continuous: (cos, sin) of the angle
-        q[..., j.idx_q], q[..., j.idx_q + 1] = np.cos(value), np.sin(value)
+        def write(q, value):
+            q[..., i], q[..., i + 1] = np.cos(value), np.sin(value)
     else:
         raise InputError(f'joint "{name}" has {j.nq} configuration coordinates and cannot be held at '
                          "a single value; make it planned instead.")
+    return write
 
 
 def joint_limits(model: pin.Model, name: str, task) -> tuple[float, float]:

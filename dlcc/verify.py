@@ -17,13 +17,15 @@ Checks that do not trust the transcription the LP used:
 
 from __future__ import annotations
 
+from bisect import bisect_right
+
 import numpy as np
 import pinocchio as pin
 
-from .kinematics import payload_position, set_joint
+from .kinematics import payload_position
 from .problem import Problem, resolve, task_from_description
 from .result import Result
-from .robot import load_robot
+from .robot import load_robot, value_writer
 
 SAMPLES = 8          # evaluation points per interval for the torque check
 RTOL = ATOL = 1e-10  # re-simulation tolerances
@@ -53,6 +55,7 @@ class _Motion:
         self.p = problem
         self.robot = problem.robot
         self.prescribed = problem.prescribed_motion
+        self._writers = [value_writer(self.robot.model, n) for n in self.robot.prescribed]
 
     def configuration(self, delta_p, qr):
         """Full configuration: planned joints moved by ``delta_p`` from the start, prescribed at ``qr``."""
@@ -60,8 +63,8 @@ class _Motion:
         step = np.zeros(model.nv)
         step[robot.vp] = delta_p
         q = pin.integrate(model, self.p.q_start, step)
-        for k, n in enumerate(robot.prescribed):
-            set_joint(robot, q, n, qr[k])
+        for write, value in zip(self._writers, qr):
+            write(q, value)
         return q
 
     def sampled(self, s, q_p, v_p, a_p):
@@ -92,13 +95,16 @@ def _torque_function(result: Result, problem: Problem):
     if _held(result):
         return lambda s: tau[np.minimum(np.searchsorted(t, s, side="right") - 1, last)]
     slope = (tau[1:] - tau[:-1]) / (t[1:] - t[:-1])[:, None]
+    knots, first, end = t.tolist(), float(t[0]), float(t[-1])  # the one-time path's, as Python floats
 
     def linear(s):  # np.interp of each column, to the bit, for all columns at once
+        if isinstance(s, float):  # one time (a Python or NumPy float): the integrator's every evaluation
+            if s >= end or s < first:
+                return tau[-1] if s >= end else tau[0]
+            j = bisect_right(knots, s) - 1  # np.searchsorted(t, s, side="right") - 1, without its overhead
+            return slope[j] * (s - knots[j]) + tau[j]
         if np.ndim(s) == 0:
-            if s >= t[-1] or s < t[0]:
-                return tau[-1] if s >= t[-1] else tau[0]
-            j = int(np.searchsorted(t, s, side="right")) - 1
-            return slope[j] * (s - t[j]) + tau[j]
+            return linear(float(s))
         j = np.clip(np.searchsorted(t, s, side="right") - 1, 0, last)
         value = slope[j] * (s - t[j])[:, None] + tau[j]
         value[s >= t[-1]], value[s < t[0]] = tau[-1], tau[0]
