@@ -1,7 +1,8 @@
 """What start-up leaves out, and the faster paths that must equal the ones they replace.
 
-No timing is asserted: the tests check which modules load, and that the page written without a
-Meshcat server and the verification's right-hand side are the same as before, to the bit.
+No timing is asserted: the tests check which modules load (for ``import dlcc``, --help, the solver's
+import and the paper's task from the command line), and that the page written without a Meshcat
+server and the verification's right-hand side are the same as before, to the bit.
 """
 
 import json
@@ -18,11 +19,27 @@ from conftest import ROOT
 HEAVY = ("numpy", "yaml", "pinocchio", "scipy", "clarabel", "xacro", "matplotlib", "meshcat")
 
 
+# What the paper's task from the command line, without figures or page, has no use for; the SciPy
+# subpackages only its verification needs (solve_ivp imports scipy.optimize), loaded when it runs.
+NOT_FOR_A_SOLVE = ("matplotlib", "meshcat", "yourdfpy", "trimesh", "tqdm", "distributed", "highspy", "piqp")
+VERIFICATION_ONLY = ("scipy.integrate", "scipy.optimize", "scipy.interpolate", "scipy.spatial", "scipy.special")
+
+
+def modules_after(code: str) -> set[str]:
+    """Every module a fresh interpreter holds after running ``code``."""
+    probe = f"{code}\nimport json, sys\nprint(json.dumps(sorted(sys.modules)))"
+    out = subprocess.run([sys.executable, "-c", probe], cwd=ROOT, capture_output=True, text=True, check=True)
+    return set(json.loads(out.stdout.splitlines()[-1]))
+
+
 def loaded_after(code: str) -> list[str]:
     """The heavy modules a fresh interpreter holds after running ``code``."""
-    probe = f"{code}\nimport json, sys\nprint(json.dumps(sorted({{m.split('.')[0] for m in sys.modules}})))"
-    out = subprocess.run([sys.executable, "-c", probe], cwd=ROOT, capture_output=True, text=True, check=True)
-    return [m for m in json.loads(out.stdout.splitlines()[-1]) if m in HEAVY]
+    return sorted({m.split(".")[0] for m in modules_after(code)} & set(HEAVY))
+
+
+def holds(modules: set[str], names) -> list[str]:
+    """The packages among ``names`` of which ``modules`` holds the package or a submodule."""
+    return [n for n in names if any(m == n or m.startswith(n + ".") for m in modules)]
 
 
 def test_import_dlcc_is_light():
@@ -34,6 +51,36 @@ def test_command_line_help_is_light(argv):
     code = f"import contextlib, io, dlcc.cli\nwith contextlib.redirect_stdout(io.StringIO()):\n" \
            f"    try:\n        dlcc.cli.main({argv!r})\n    except SystemExit:\n        pass"
     assert loaded_after(code) == []
+
+
+def test_help_does_not_read_the_task_module():
+    """--help's choices and the knot check come from dlcc.optimize, not from the task parser."""
+    code = "import contextlib, io, dlcc.cli\nwith contextlib.redirect_stdout(io.StringIO()):\n" \
+           "    try:\n        dlcc.cli.main(['solve', '--help'])\n    except SystemExit:\n        pass"
+    loaded = modules_after(code)
+    assert "dlcc.task" not in loaded and "tempfile" not in loaded
+
+
+def test_solve_module_leaves_the_verification_and_the_viewers_out():
+    """Importing the solver loads Pinocchio and scipy.sparse (the LPs), not what only the verification,
+    the task's parser, a xacro model or the figures use."""
+    loaded = modules_after("import dlcc.cli, importlib\nimportlib.import_module('dlcc.solve')")
+    assert holds(loaded, ("pinocchio", "scipy.sparse", "clarabel")) == ["pinocchio", "scipy.sparse", "clarabel"]
+    assert holds(loaded, NOT_FOR_A_SOLVE + VERIFICATION_ONLY + ("yaml", "xacro")) == []
+
+
+def test_paper_task_from_the_command_line_loads_no_viewer(tmp_path):
+    """The paper's task as `dlcc solve ... --no-plots --no-html` runs: solved, verified, and neither
+    matplotlib, Meshcat, yourdfpy nor the sweep's or the other solvers' packages loaded."""
+    out = tmp_path / "out"
+    code = ("import sys, dlcc.cli\n"
+            f"code = dlcc.cli.main(['solve', 'models/puma_track.urdf.xacro', 'tasks/puma_shoulder_origin.yaml', "
+            f"'--out', {str(out)!r}, '--no-plots', '--no-html', '--quiet'])\n"
+            "assert code == 0, code")
+    loaded = modules_after(code)
+    assert json.loads((out / "result.json").read_text())["verified"]
+    assert holds(loaded, NOT_FOR_A_SOLVE) == []
+    assert "scipy.integrate" in loaded  # the verification ran
 
 
 def test_argument_parsing_is_light():
@@ -119,3 +166,4 @@ def test_verification_rates_equal_the_dynamics(solved):
         assert np.array_equal(rates(s, y), rows[-1])
     assert np.array_equal(rates.many(times, states), np.array(rows))
     assert np.array_equal(torque(times), np.array([torque(s) for s in times]))
+
