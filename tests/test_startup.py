@@ -2,7 +2,8 @@
 
 No timing is asserted: the tests check which modules load (for ``import dlcc``, --help, the solver's
 import and the paper's task from the command line), and that the page written without a Meshcat
-server and the verification's right-hand side are the same as before, to the bit.
+server, the verification's right-hand side and the task files read by libyaml are the same as
+before, to the bit.
 """
 
 import json
@@ -167,3 +168,22 @@ def test_verification_rates_equal_the_dynamics(solved):
     assert np.array_equal(rates.many(times, states), np.array(rows))
     assert np.array_equal(torque(times), np.array([torque(s) for s in times]))
 
+
+def test_task_yaml_parsed_by_libyaml_equals_pyyaml():
+    """Every shipped and test task reads to the same mapping by libyaml's parser as by PyYAML's, and a
+    text either refuses is reported with PyYAML's message."""
+    import yaml
+
+    from dlcc.task import _safe_load
+
+    files = sorted(ROOT.glob("tasks/**/*.yaml")) + sorted(ROOT.glob("tests/**/*.yaml"))
+    assert len(files) > 10
+    for path in files:
+        text = path.read_text()
+        assert _safe_load(text) == yaml.safe_load(text), path
+    for bad in ("time: 2.4\nknots: [50\n", "a:\n\t- 1\n", "a: b: c\n"):
+        with pytest.raises(yaml.YAMLError) as theirs:
+            yaml.safe_load(bad)
+        with pytest.raises(yaml.YAMLError) as ours:
+            _safe_load(bad)
+        assert str(ours.value) == str(theirs.value)
