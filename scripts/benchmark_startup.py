@@ -4,6 +4,10 @@ Commands, each run as a child process (``python -m dlcc.cli`` from the tree's fo
 tree's own package is imported):
 
 - ``python``: ``python -c pass``, the interpreter alone, for reference;
+- ``deps``: ``python -c "import numpy, pinocchio, scipy.sparse, clarabel, scipy.integrate,
+  scipy.interpolate, yaml, xacro"``, the packages the paper's task's process imports (the LPs, the
+  verification's solve_ivp and splines, the task file, the xacro model): the least a whole process can
+  take whatever dlcc does;
 - ``import``: ``python -c "import dlcc"``;
 - ``help``: ``dlcc --help``; ``solve_help``: ``dlcc solve --help``;
 - ``solve``: ``dlcc solve models/puma_track.urdf.xacro tasks/puma_shoulder_origin.yaml --out DIR
@@ -11,13 +15,18 @@ tree's own package is imported):
 - ``solve_figures``: the same with the PNG figures and the Meshcat page.
 
 Reports the median, least and largest wall time over --runs runs, and the median CPU time of the
-child (user + system; less disturbed than the wall time when other jobs share the machine). With
-several --tree folders (e.g. a checkout of an older commit, then this one) the runs interleave
-command by command, so a busy machine slows every tree alike, and ``ratios`` gives each tree's
-median wall time over the first tree's. One JSON object goes to stdout, progress to stderr.
+child (user + system; less disturbed than the wall time when other jobs share the machine);
+``medians_s`` repeats each tree's median wall times in one place. With several --tree folders
+(e.g. an export of an older commit, then this one) the runs interleave command by command, so a busy
+machine slows every tree alike, and ``ratios`` gives each tree's median wall time over the first
+tree's. One JSON object goes to stdout, progress to stderr.
+
+With PYTHONDONTWRITEBYTECODE set, no process writes dlcc's bytecode, so each compiles dlcc's modules
+again (about 0.1 s of the paper's task); --compile writes each tree's bytecode first (``python -m
+compileall``, into its ``__pycache__`` folders), as an ordinary install has it.
 
 Usage:
-    python scripts/benchmark_startup.py [--runs 5] [--warmup 1] [--tree DIR ...] [--only NAME ...]
+    python scripts/benchmark_startup.py [--runs 5] [--warmup 1] [--tree DIR ...] [--only NAME ...] [--compile]
 """
 
 from __future__ import annotations
@@ -38,6 +47,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 MODEL, TASK = "models/puma_track.urdf.xacro", "tasks/puma_shoulder_origin.yaml"
 EXPECTED = re.compile(r"payload 2\.8635 kg after \d+ iterations")
+DEPENDENCIES = ("numpy", "pinocchio", "scipy.sparse", "clarabel", "scipy.integrate", "scipy.interpolate", "yaml",
+                "xacro")
 
 
 def commands(out: str) -> dict[str, list[str]]:
@@ -45,6 +56,7 @@ def commands(out: str) -> dict[str, list[str]]:
     solve = [*cli, "solve", MODEL, TASK, "--out", out]
     return {
         "python": ["-c", "pass"],
+        "deps": ["-c", f"import {', '.join(DEPENDENCIES)}"],
         "import": ["-c", "import dlcc"],
         "help": [*cli, "--help"],
         "solve_help": [*cli, "solve", "--help"],
@@ -75,9 +87,15 @@ def main(argv=None) -> int:
                    help="a dlcc source tree (repeatable; default: this one); the first is the reference")
     p.add_argument("--only", nargs="+", default=None, help="the commands to time (default: all)")
     p.add_argument("--python", default=sys.executable, help="interpreter (default: this one)")
+    p.add_argument("--compile", action="store_true",
+                   help="write each tree's bytecode first (python -m compileall), as an install without "
+                        "PYTHONDONTWRITEBYTECODE has it")
     args = p.parse_args(argv)
     trees = [t.resolve() for t in (args.tree or [ROOT])]
-    started = time.perf_counter()
+    if args.compile:
+        for t in trees:
+            subprocess.run([args.python, "-m", "compileall", "-q", str(t / "dlcc")], check=True)
+    started, load_before = time.perf_counter(), os.getloadavg()
     with tempfile.TemporaryDirectory(prefix="dlcc_startup_") as tmp:
         cmds = commands(str(Path(tmp) / "out"))
         names = args.only or list(cmds)
@@ -104,11 +122,12 @@ def main(argv=None) -> int:
 
     report = {
         "machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
-                    "platform": platform.platform(), "load_average": os.getloadavg(),
+                    "platform": platform.platform(), "load_average_before": load_before, "load_average": os.getloadavg(),
                     # when set, every process compiles dlcc's own modules again (tens of ms)
                     "PYTHONDONTWRITEBYTECODE": os.environ.get("PYTHONDONTWRITEBYTECODE")},
-        "settings": {"runs": args.runs, "warmup": args.warmup, "interpreter": args.python,
+        "settings": {"runs": args.runs, "warmup": args.warmup, "interpreter": args.python, "compiled": args.compile,
                      "commands": {n: " ".join(cmds[n]) for n in names}},
+        "medians_s": {str(t): {n: statistics.median(wall[t, n]) for n in names} for t in trees},
         "trees": {str(t): {n: stats(t, n) for n in names} for t in trees},
         "wall_s": time.perf_counter() - started,
     }
