@@ -109,26 +109,42 @@ def _root_link(tree: ET.Element) -> str:
     return roots[0] if len(roots) == 1 else ""
 
 
+MOUNT = "base_yaw_link"  # the link base_yaw turns, where a model fixed to the world is mounted instead
+
+
 def add_planar_root(urdf: str, where: str) -> str:
-    """The URDF with the virtual joints base_x, base_y, base_yaw between the world and its root link."""
+    """The URDF with the virtual joints base_x, base_y, base_yaw between the world and its root link;
+    a model fixed to a world link by one fixed joint keeps that joint, on the link base_yaw turns."""
     tree = ET.fromstring(urdf)
     names = {e.get("name") for e in tree.iter() if e.tag in ("joint", "link")}
     taken = [n for n in VIRTUAL + tuple(f"{n}_link" for n in VIRTUAL[:2]) if n in names]
     if taken:
         raise InputError(f'"{where}" already names {", ".join(taken)}; a moving base adds joints of these names. '
                          "Rename them in the URDF, or use base kind fixed.")
-    root = _root_link(tree)
-    if root == "world":
-        raise InputError(f'"{where}" fixes its root to a world link; a {VIRTUAL[0]}/{VIRTUAL[1]}/{VIRTUAL[2]} '
-                         "base needs the robot's own root link free. Remove the world link and its joint, or "
-                         "use base kind fixed.")
+    root, mounted = _root_link(tree), []
+    mounts = [j for j in tree.findall("joint") if j.find("parent") is not None
+              and j.find("parent").get("link") == "world"]
+    if root == "world" or (not root and mounts):
+        if len(mounts) != 1 or mounts[0].get("type") != "fixed":
+            raise InputError(f'"{where}" ties {len(mounts)} joint(s) to a world link, not one fixed joint; a '
+                             f"{VIRTUAL[0]}/{VIRTUAL[1]}/{VIRTUAL[2]} base needs the robot's own root link free. "
+                             "Remove the world link and its joints, or use base kind fixed.")
+        if MOUNT in names:
+            raise InputError(f'"{where}" already names {MOUNT}; a moving base adds a link of this name. '
+                             "Rename it in the URDF, or use base kind fixed.")
+        # a stock arm fixed to the world (example-robot-data's xArm, Z1): its mount rides the base instead
+        mounts[0].find("parent").set("link", MOUNT)
+        for link in tree.findall("link"):
+            if link.get("name") == "world":
+                tree.remove(link)
+        root, mounted = MOUNT, [ET.Element("link", name=MOUNT)]
     if not root:
         raise InputError(f'"{where}" has no single root link to put on a moving base.')
     parents = ["world", "base_x_link", "base_y_link"]
     children = ["base_x_link", "base_y_link", root]
     axes = ["1 0 0", "0 1 0", "0 0 1"]
     kinds = ["prismatic", "prismatic", "revolute"]
-    added = [ET.Element("link", name=n) for n in parents]
+    added = [ET.Element("link", name=n) for n in parents] + mounted
     for name, parent, child, axis, kind in zip(VIRTUAL, parents, children, axes, kinds):
         joint = ET.Element("joint", name=name, type=kind)
         ET.SubElement(joint, "parent", link=parent)

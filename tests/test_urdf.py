@@ -257,3 +257,43 @@ def test_panda_rail_solves(tmp_path, capsys, monkeypatch):
     code, io, out = run(tmp_path, capsys, PANDA, PANDA_TASK)
     assert code == 0, io.err
     assert "mesh" not in io.err
+
+
+def _planar(payload_frame, planned, start, goal):
+    moved = {"base_x": 1.0, "base_y": 0.5, "base_yaw": np.pi / 2}
+    raw = {"payload_frame": payload_frame, "time": 1.0, "knots": 10, "base": {"kind": "planar"},
+           "actuators": {n: {"K1": 100.0, "K2": 0.0} for n in moved},
+           "joints": {"planned": planned}, "start": {"joints": {**dict.fromkeys(moved, 0.0), **start}},
+           "goal": {"joints": {**moved, **goal}}}
+    return parse_task(raw)
+
+
+@pytest.mark.parametrize("world", ['<link name="world"/>', ""], ids=["declared", "undeclared"])
+def test_a_model_fixed_to_the_world_rides_a_planar_base_on_its_mount(tmp_path, world):
+    """A stock arm fixed to a world link by one fixed joint (example-robot-data's xArm, Z1) goes on a
+    planar base through that joint: the tip sits where the free model's does, raised by the mount's
+    0.3 m at any base pose, with the same mass matrix (a vertical shift changes no planar inertia)."""
+    mounted = write_urdf(tmp_path, world, joint("world_joint", "fixed", "world", "base", xyz="0 0 0.3"), *ARM,
+                         name="mounted.urdf")
+    free = write_urdf(tmp_path, *ARM, name="free.urdf")
+    t = _planar("tip", ["slide", "shoulder"], *ARM_TASK)
+    a, b = load_robot(mounted, t), load_robot(free, t)
+    assert a.planned == b.planned == ["base_x", "base_y", "base_yaw", "slide", "shoulder"]
+    q, tip, M = np.array([1.0, 0.5, 0.7, 0.4, -0.3]), [], []
+    for robot in (a, b):
+        assert robot.model.nq == 5
+        data = robot.model.createData()
+        pin.framesForwardKinematics(robot.model, data, q)
+        tip.append(data.oMf[robot.payload_frame_id].translation.copy())
+        M.append(np.triu(pin.crba(robot.model, data, q)))
+    np.testing.assert_allclose(tip[0], tip[1] + [0, 0, 0.3], atol=1e-12)
+    np.testing.assert_allclose(M[0], M[1], atol=1e-12)
+    assert np.linalg.norm(tip[1][:2] - [1.0, 0.5]) > 0.3  # the arm reaches out from the base
+
+
+def test_a_model_tied_to_the_world_twice_is_refused_on_a_planar_base(tmp_path, capsys):
+    path = write_urdf(tmp_path, '<link name="world"/>', joint("world_joint", "fixed", "world", "base"),
+                      joint("table_joint", "fixed", "world", "table"), link("table"), *ARM)
+    t = _planar("tip", ["slide", "shoulder"], *ARM_TASK)
+    with pytest.raises(Exception, match="ties 2 joint"):
+        load_robot(path, t)
