@@ -197,27 +197,22 @@ def test_the_wheels_spins_between_the_knots_and_their_sensitivities_match_finite
     yaw_flow = Shooting(problem, 4)
     j, n, eps = 3, 3, 1e-6
 
-    def flown(dX=np.zeros(6), du0=np.zeros(3), du1=np.zeros(3), dm=0.0):
+    def flown(z):  # z: the moves of X_j, tau_j, tau_j+1 and m_L
         Q, V, tau = traj.Q.copy(), traj.V.copy(), traj.tau.copy()
-        Q[j] += dX[:n]
-        V[j] += dX[n:]
-        tau[j] += du0
-        tau[j + 1] += du1
-        points = yaw_flow.inside_velocities(replace(traj, Q=Q, V=V, tau=tau, mass=traj.mass + dm),
+        Q[j] += z[:n]
+        V[j] += z[n:2 * n]
+        tau[j] += z[2 * n:3 * n]
+        tau[j + 1] += z[3 * n:4 * n]
+        points = yaw_flow.inside_velocities(replace(traj, Q=Q, V=V, tau=tau, mass=traj.mass + z[-1]),
                                             sensitivities=False)
         return np.concatenate([points.spin[j], points.velocity[j]], -1)    # (p, 2 + n)
 
-    numeric = []
-    for c in range(4 * n + 1):
-        e = np.zeros(4 * n + 1)
-        e[c] = eps
-        parts = lambda z: dict(dX=z[:2 * n], du0=z[2 * n: 3 * n], du1=z[3 * n: 4 * n], dm=z[-1])
-        numeric.append((flown(**parts(e)) - flown(**parts(-e))) / (2 * eps))
+    numeric = [(flown(e) - flown(-e)) / (2 * eps) for e in eps * np.eye(4 * n + 1)]
     numeric = np.stack(numeric, -1)                                           # (p, 2 + n, 4n+1)
     analytic = np.concatenate([inside.spin_sensitivity[j], inside.sensitivity[j]], 1)
     assert np.abs(inside.spin).max() > 1.0 and np.abs(numeric).max() > 1.0
     assert np.allclose(numeric, analytic, atol=1e-6 * np.abs(analytic).max())
-    assert inside.spin[j] == pytest.approx(flown()[:, :2], rel=1e-12)
+    assert inside.spin[j] == pytest.approx(flown(np.zeros(4 * n + 1))[:, :2], rel=1e-12)
 
 
 def test_rolling_check_sees_slip():

@@ -112,13 +112,13 @@ def between_knot_rows(layout, tau: np.ndarray, inside: InsideVelocities, K1: np.
     if not len(theta):
         return []
     n, out = layout.n, []
-    for lined, speeds, sensitivity, index in _line_sets(inside, np.asarray(lined, dtype=int)):
-        current = _lines(tau, inside, K2, lined, speeds)                           # (m, p, nl)
-        bound, near = K1[lined], np.broadcast_to(margin, K1.shape)[lined] * K1[lined]
+    for slots, speeds, sensitivity, index in _line_sets(inside, np.asarray(lined, dtype=int)):
+        current = _lines(tau, inside, K2, slots, speeds)                           # (m, p, nl)
+        bound, near = K1[slots], np.broadcast_to(margin, K1.shape)[slots] * K1[slots]
         side, j, k, slot = np.nonzero(np.stack([bound - current < near, bound + current < near]))
         if not len(j):
             continue
-        i = lined[slot]
+        i = slots[slot]
         R = len(j)
         sign = np.where(side == 0, 1.0, -1.0)
         coef = K2[i, None] * sensitivity[j, k, index[slot]]                        # (R, 4n+1)

@@ -93,7 +93,7 @@ class LazyRows:
     first: np.ndarray
 
     @classmethod
-    def of(cls, blocks, size: int, margin: float) -> "LazyRows | None":
+    def of(cls, blocks, size: int, margin: float) -> LazyRows | None:
         """The rows of ``(rows, cols, vals, rhs, bound)`` blocks; those whose right-hand side is within
         ``margin`` of their bound come first. None for no rows."""
         rows = RowBlocks()
@@ -134,7 +134,7 @@ class LP:
                           shape=(eq.count + ineq.count, len(c)))
         return cls(np.asarray(c, float), A, np.concatenate([b1, b2]), eq.count, ineq.count)
 
-    def taking(self, take: np.ndarray) -> "LP":
+    def taking(self, take: np.ndarray) -> LP:
         """This program with its lazy rows ``take`` (bool mask) as inequalities after its own, and no
         lazy rows: its solution indexes like this one's, its multipliers after this one's rows too."""
         lazy, ncols = self.lazy, self.A.shape[1]
