@@ -323,8 +323,11 @@ def diff_drive_geometry(spec: BaseSpec, urdf: str, full_model, where: str) -> Di
         links = [child[w] for w in wheels]
         radii = [_collision_radius(tree, link) for link in links]
         if None in radii:
+            height = float(pos[:, 2].mean())
+            hint = (f" (the axles are {height:.4g} m above the root link's origin: the radius, if that origin "
+                    "lies on the floor)" if height > 0 else "")
             raise InputError(f"base: the wheel radius is not in the URDF (no cylinder on the links of "
-                             f"{', '.join(links)}); give base.radius in the task.")
+                             f"{', '.join(links)}); give base.radius in the task{hint}.")
         radius = float(np.mean(radii))
     M = pin.crba(full_model, data, q)  # a wheel's diagonal: its subtree's inertia about the axle
     spin = np.array([M[i, i] for i in (full_model.joints[full_model.getJointId(w)].idx_v for w in wheels)])

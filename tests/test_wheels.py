@@ -47,6 +47,19 @@ def test_geometry_from_urdf():
     assert tiago.actuator("base_x").K2 == pytest.approx(6.0 / 10.152284264)
 
 
+def test_wheels_without_cylinders_ask_for_the_radius_and_say_the_axles_height(tmp_path):
+    """Wheels drawn as meshes or boxes give no radius: exit 2 asks for base.radius, saying how high the
+    axles sit above the root link's origin (0.1 m here, the radius when that origin is on the floor)."""
+    urdf = CART.read_text().replace('<cylinder length="0.03" radius="0.1"/>', '<box size="0.2 0.03 0.2"/>')
+    path = tmp_path / "boxed.urdf"
+    path.write_text(urdf)
+    with pytest.raises(InputError, match=r"give base.radius in the task \(the axles are 0.1 m above the root "
+                                         r"link's origin"):
+        load_robot(path, parse_task(cart_task((1, 0, 0))))
+    assert load_robot(path, parse_task(cart_task((1, 0, 0), base={"kind": "diff_drive", "radius": 0.1}))
+                      ).drive.radius == 0.1
+
+
 def test_task_radius_and_track_override():
     """A task's radius and track replace the URDF's."""
     robot = load_robot(CART, parse_task(cart_task((1, 0, 0), base={"kind": "diff_drive", "radius": 0.12,
