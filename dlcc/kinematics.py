@@ -218,6 +218,60 @@ def slide_on_pose(robot: Robot, q: np.ndarray, target: PoseTarget, reference: np
     return q
 
 
+def closest_miss(robot: Robot, starts, target: PoseTarget, iterations: int = 300) -> float:
+    """The smallest residual norm of ``target`` that the planned joints it does not hold reach within
+    their limits, descending from each configuration of ``starts`` (projected Levenberg-Marquardt:
+    a joint at a limit that the descent pushes outwards is left out of the step).
+
+    The IK's last iterate is no measure of an unreachable end: chasing the axis it cannot reach,
+    its steps are scaled down to almost nothing along the others, and a free base may have drifted
+    metres off the point's x and y while the arm stretched up (TIAGo: 3.6 m reported, 1.0 m true).
+    """
+    free = [n for n in robot.planned if n not in target.held]
+    cols = np.array([robot.v_index(n) for n in free], dtype=int)
+    bounds = np.array([robot.limits.get(n, (-np.inf, np.inf)) for n in free]).reshape(-1, 2)
+    iq = np.array([robot.q_index(n) for n in free], dtype=int)
+    turns = np.array([robot.model.joints[robot.joint_id(n)].nq == 2 for n in free])  # (cos, sin) of an angle
+    values = lambda q: np.where(turns, np.arctan2(q[np.minimum(iq + 1, len(q) - 1)], q[iq]), q[iq])
+
+    def descend(q: np.ndarray) -> float:
+        q = q.copy()
+        for n, v in target.held.items():
+            set_joint(robot, q, n, v)
+        for n, (lo, hi) in zip(free, bounds):
+            if np.isfinite(lo) or np.isfinite(hi):
+                set_joint(robot, q, n, np.clip(joint_values(robot, q, n), lo, hi))
+        r, G = target.residual_and_jacobian(robot, q)
+        cost, damping, dq = float(r @ r), 1e-3, np.zeros(robot.model.nv)
+        for _ in range(iterations):
+            J, x = G[:, cols], values(q)
+            g = J.T @ r
+            move = ~(((x <= bounds[:, 0] + 1e-12) & (g > 0)) | ((x >= bounds[:, 1] - 1e-12) & (g < 0)))
+            if np.linalg.norm(g[move]) < 1e-12 or damping > 1e8:
+                break
+            A = J[:, move]
+            H = A.T @ A
+            step = np.zeros(len(free))
+            step[move] = -np.linalg.solve(H + damping * np.eye(len(H)), g[move])
+            step *= min(1.0, 0.3 / max(np.abs(step).max(), 1e-300))
+            step = np.clip(x + step, bounds[:, 0], bounds[:, 1]) - x  # no joint past its limit
+            dq[:] = 0.0
+            dq[cols] = step
+            trial = pin.integrate(robot.model, q, dq)
+            r_trial, G_trial = target.residual_and_jacobian(robot, trial)
+            trial_cost = float(r_trial @ r_trial)
+            if trial_cost < cost:
+                settled = np.sqrt(cost) - np.sqrt(trial_cost) < 1e-10
+                q, r, G, cost, damping = trial, r_trial, G_trial, trial_cost, max(damping / 3, 1e-9)
+                if settled:
+                    break
+            else:
+                damping *= 5
+        return float(np.sqrt(cost))
+
+    return min(descend(q) for q in starts)
+
+
 IK_RESTARTS = 30  # random starts of a free end's IK when the guess does not reach the pose
 
 
@@ -233,6 +287,7 @@ def _solve_free_endpoint(robot: Robot, q: np.ndarray, end: Endpoint, where: str)
             "plan more joints, hold fewer, or constrain fewer axes.")
     guess = q
     q, miss = pose_ik(robot, guess, target)
+    misses = [q]  # where the IK ended off the pose: the closest miss descends from each
     if miss > 1e-8:  # stuck from the guess (a joint limit, a fold): restart, keep what lands nearest
         rng = np.random.default_rng(0)  # seeded: the same task gives the same restarts
         ranges = np.array([robot.limits.get(n, (-np.pi, np.pi)) for n in moving])
@@ -241,12 +296,15 @@ def _solve_free_endpoint(robot: Robot, q: np.ndarray, end: Endpoint, where: str)
             for n, value in zip(moving, rng.uniform(ranges[:, 0], ranges[:, 1])):
                 set_joint(robot, start, n, value)
             other, other_miss = pose_ik(robot, start, target)
-            if other_miss <= 1e-8:  # on the pose: the joints it leaves free slide back towards the guess
+            if other_miss > 1e-8:
+                misses.append(other)
+            else:  # on the pose: the joints it leaves free slide back towards the guess
                 other = slide_on_pose(robot, other, target, guess)
             if other_miss <= 1e-8 and (miss > 1e-8 or np.linalg.norm(pin.difference(robot.model, guess, other))
                                        < np.linalg.norm(pin.difference(robot.model, guess, q))):
                 q, miss = other, other_miss
     if miss > 1e-8:
+        miss = min(miss, closest_miss(robot, misses, target))
         unit = "(m and rad)" if end.orientation else "m"
         raise InputError(
             f"the {where} pose (position {_point(end.position)} m{', with its orientation' if end.orientation else ''}) "
@@ -303,6 +361,7 @@ def solve_endpoint(robot: Robot, end: Endpoint, prescribed: dict[str, float], wh
     target = np.array([end.position[a] for a in axes])
     q, miss = newton_ik(robot, q, axes, target, held=end.joints)
     if miss > 1e-9:
+        miss = min(miss, closest_miss(robot, [q], PoseTarget(end.position, None, end.joints)))
         at = ", ".join(f"{n} at {v:.4g}" for n, v in prescribed.items())
         raise InputError(
             f"the {where} position ({_point(end.position)} m) is not reachable"

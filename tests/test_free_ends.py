@@ -8,7 +8,8 @@ import pinocchio as pin
 import pytest
 
 from conftest import MODELS, write_task
-from dlcc.kinematics import PoseTarget, joint_values, pose_ik, set_joint, slide_on_pose
+from dlcc.errors import InputError
+from dlcc.kinematics import PoseTarget, closest_miss, joint_values, pose_ik, set_joint, slide_on_pose
 from dlcc.optimize import make_method
 from dlcc.problem import quintic_guess, resolve
 from dlcc.robot import load_robot
@@ -164,6 +165,38 @@ def test_free_ends_carry_at_least_the_fixed_ones(tmp_path):
     assert fixed.payload_kg > 1.0
     assert free.payload_kg >= fixed.payload_kg - 1e-3
     assert free.payload_kg < free.static_capacity_kg["start"] - 0.1  # the dynamics decide
+
+
+def beyond_reach(x: float, z: float, rail=(0.0, 1.5)) -> float:
+    """How far the rail arm's tool stays from (x, z) at best: the shoulder rides at z = 0.3 m over the
+    rail's range and the arm reaches 1 m around it, so the distance to that segment less 1 m."""
+    return float(np.hypot(x - np.clip(x, *rail), z - 0.3) - 1.0)
+
+
+def test_closest_miss_is_the_distance_beyond_reach():
+    """Descending from eight random configurations (a free end's IK restarts give it theirs), the closest
+    miss of points out of reach on the rail's side is the closed form to 1e-7 m (the arm's limits do not
+    bind there, the rail's do)."""
+    robot = load_robot(RAIL_ARM, parse_task(rail_arm_task()))
+    rng = np.random.default_rng(4)
+    for x, z in rng.uniform([0.0, -2.0], [4.0, 3.0], (40, 2)):
+        truth = beyond_reach(x, z)
+        if truth < 0.05:
+            continue
+        starts = rng.uniform([0.0, -3.0, -3.0], [1.5, 3.0, 3.0], (8, 3))
+        assert closest_miss(robot, starts, PoseTarget({"x": x, "z": z}, None)) == pytest.approx(truth, abs=1e-7)
+
+
+@pytest.mark.parametrize("goal, truth", [
+    ({"position": {"x": 2.5, "z": 1.3}}, beyond_reach(2.5, 1.3)),  # the IK's last iterate: 0.943 m
+    ({"position": {"x": 2.0, "z": 1.3}, "joints": {"rail": 0.2}}, beyond_reach(2.0, 1.3, (0.2, 0.2)))])
+def test_an_unreachable_end_names_its_closest_distance(goal, truth):
+    """A goal beyond the arm's reach, the rail free (a free end) or held: the error names how far the
+    tool stays at best, |p - c| - 1 m (0.414 and 1.06 m), not where the IK stopped."""
+    task = parse_task(rail_arm_task(goal=goal))
+    with pytest.raises(InputError, match="not reachable") as error:
+        resolve(load_robot(RAIL_ARM, task), task)
+    assert f"came is {truth:.3g} m away" in str(error.value), (truth, str(error.value))
 
 
 @pytest.mark.parametrize("model, task", [("panda_rail.urdf", "panda_rail.yaml"),
