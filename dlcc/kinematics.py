@@ -3,6 +3,8 @@ the pose of the payload frame at a free end (its residual and Jacobian)."""
 
 from __future__ import annotations
 
+from fractions import Fraction
+
 import numpy as np
 import pinocchio as pin
 
@@ -340,6 +342,10 @@ def solve_endpoint(robot: Robot, end: Endpoint, prescribed: dict[str, float], wh
             raise InputError(f"{where}.{key}: {', '.join(unknown)} "
                              f"{'is not a planned joint' if len(unknown) == 1 else 'are not planned joints'}; "
                              f"an end gives values of planned joints only (planned: {', '.join(robot.planned)}).")
+    for n, v in end.joints.items():
+        check_angle(robot, n, v, f"{where}.joints.{n}")
+    for n, v in prescribed.items():
+        check_angle(robot, n, v, f"joints.prescribed.{n}.{where}")
     for n, v in end.joints.items():  # an end's joints (held ones at a Cartesian end too) lie within limits
         lo, hi = robot.limits.get(n, (-np.inf, np.inf))
         if not lo - 1e-9 <= v <= hi + 1e-9:
@@ -376,6 +382,23 @@ def solve_endpoint(robot: Robot, end: Endpoint, prescribed: dict[str, float], wh
                 f"[{lo:.4f}, {hi:.4f}]. Give a 'guess' for another branch, move the point, or widen the limit.")
     check_singularity(robot, q, axes, where, held=end.joints)
     return q
+
+
+def check_angle(robot: Robot, name: str, value: float, where: str) -> None:
+    """Refuse an end value of an angle joint beyond a full turn that its limits do not admit either
+    (a continuous joint, base_yaw, a prescribed joint): almost surely degrees."""
+    kind = robot.model.joints[robot.joint_id(name)].shortname()
+    lo, hi = robot.limits.get(name, (np.inf, -np.inf))  # none: no value within them
+    if not kind.startswith("JointModelR") or abs(value) <= 2 * np.pi or lo <= value <= hi:
+        return
+    radians = np.deg2rad(value)
+    fraction = Fraction(value / 180).limit_denominator(12)
+    written = {1: "pi", -1: "-pi"}.get(fraction.numerator, f"{fraction.numerator}*pi") + \
+        (f"/{fraction.denominator}" if fraction.denominator != 1 else "")
+    exact = abs(float(fraction) * 180 - value) < 1e-9
+    raise InputError(f'{where}: {value:g} is more than a full turn (2*pi = 6.283 rad) for the angle of joint "{name}", '
+                     f"almost surely degrees. Give it in radians: {value:g} degrees is {radians:.6g} rad"
+                     f"{f', written {chr(34)}{written}{chr(34)}' if exact else ''} (expressions in pi are accepted).")
 
 
 def _point(position: dict | None) -> str:

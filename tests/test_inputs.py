@@ -38,6 +38,16 @@ CASES = {
     "huge time": (lambda t: edited(t, time=1e308), "beyond any physical value"),
     "huge K1": (lambda t: edited(t, actuators={"track": {"K1": 1e308, "K2": 6.15}}), "beyond any physical value"),
     "too many knots": (lambda t: edited(t, knots=100_000_000), "more than 10000"),
+    # the waist is continuous: 60 would be taken as 60 rad, 9.5 turns, without limits to refuse it
+    "continuous angle in degrees": (lambda t: edited(t, goal={"joints": {"track": 1.2, "waist": 60, "shoulder": -0.1}}),
+                                    ('goal.joints.waist: 60 is more than a full turn (2*pi = 6.283 rad) for the angle of '
+                                     'joint "waist", almost surely degrees. Give it in radians: 60 degrees is 1.0472 rad, '
+                                     'written "pi/3"')),
+    "prescribed angle in degrees": (lambda t: edited(t, joints={"planned": ["track", "waist", "shoulder"], "prescribed":
+                                                                {"elbow": {"start": -135, "goal": "2*pi/5 - pi"}}}),
+                                    ('joints.prescribed.elbow.start: -135 is more than a full turn (2*pi = 6.283 rad) '
+                                     'for the angle of joint "elbow", almost surely degrees. Give it in radians: -135 '
+                                     'degrees is -2.35619 rad, written "-3*pi/4"')),
 }
 
 
@@ -132,3 +142,29 @@ def test_a_damaged_result_folder_is_refused_by_every_command(tmp_path, capsys):
             assert needle in err and err.strip().count("\n") == 0 and "Traceback" not in err, err
     assert not (tmp_path / "page.html").exists()
     assert not any(p.suffix == ".png" for p in partial.iterdir()) and not any(p.suffix == ".png" for p in cut.iterdir())
+
+
+def test_base_yaw_in_degrees_is_refused(tmp_path, capsys):
+    """A differential drive's goal yaw of 90 (a quarter turn in degrees, 14 turns in radians) is refused
+    by name; 1.5 rad is not, nor 7 rad where the task's limits on a planar base's yaw admit it."""
+    wheels = {w: {"K1": 5.0, "K2": 0.0} for w in ("wheel_right_joint", "wheel_left_joint")}
+    task = {"payload_frame": "deck", "time": 2.0, "knots": 20, "base": {"kind": "diff_drive"},
+            "joints": {"planned": []}, "actuators": wheels,
+            "start": {"joints": {"base_x": 0.0, "base_y": 0.0, "base_yaw": 0.0}},
+            "goal": {"joints": {"base_x": 1.0, "base_y": 0.0, "base_yaw": 90}}}
+    code, err, out = run(tmp_path, capsys, MODELS / "diff_cart.urdf", write_task(tmp_path, task))
+    assert code == 2 and not out.exists() and "Traceback" not in err
+    assert ('goal.joints.base_yaw: 90 is more than a full turn (2*pi = 6.283 rad) for the angle of joint "base_yaw", '
+            'almost surely degrees. Give it in radians: 90 degrees is 1.5708 rad, written "pi/2"') in err, err
+    from dlcc.kinematics import check_angle
+    from dlcc.robot import load_robot
+    from dlcc.task import parse_task
+
+    robot = load_robot(MODELS / "diff_cart.urdf", parse_task(task))
+    for value in (1.5, -6.28):
+        check_angle(robot, "base_yaw", value, "goal.joints.base_yaw")
+    planar = {"base_x": {"K1": 50.0, "K2": 0.0}, "base_y": {"K1": 50.0, "K2": 0.0}, "base_yaw": {"K1": 5.0, "K2": 0.0}}
+    wide = load_robot(MODELS / "diff_cart.urdf", parse_task({**task, "base": {"kind": "planar"}, "actuators": planar,
+                                                             "limits": {"base_yaw": [-10, 10]}}))
+    check_angle(wide, "base_yaw", 7.0, "goal.joints.base_yaw")
+    check_angle(robot, "base_x", 90.0, "goal.joints.base_x")  # a distance: 90 m is a distance
