@@ -185,6 +185,19 @@ class Robot:
         return name
 
 
+def task_actuator(name: str, constants: tuple, velocity: float) -> Actuator:
+    """A joint's line from the task's K1 and K2; without K2, K1 over the URDF's velocity limit (the
+    no-load speed the URDF's own constants have), refused where the URDF gives none."""
+    K1, K2 = constants
+    if K2 is None:
+        if not (np.isfinite(velocity) and velocity > 0):
+            raise InputError(f"actuators.{name}: K1 is given without K2, and the model gives \"{name}\" no velocity "
+                             "limit to take its no-load speed from (K2 = K1 / velocity, as without constants). "
+                             "Give K2 (K1 over the no-load speed), or K2: 0 for no speed limit.")
+        K2 = K1 / velocity
+    return Actuator(K1, K2)
+
+
 def moving_joints(model: pin.Model) -> list[str]:
     """Names of the joints with at least one degree of freedom, in model order."""
     return [model.names[i] for i in range(1, model.njoints) if model.joints[i].nv > 0]
@@ -255,7 +268,7 @@ def load_robot(model_path, task) -> Robot:
             j = full.joints[full.getJointId(w)]
             effort, speed = float(full.effortLimit[j.idx_v]), float(full.velocityLimit[j.idx_v])
             if w in task.actuators:
-                actuators[w] = Actuator(*task.actuators[w])
+                actuators[w] = task_actuator(w, task.actuators[w], speed)
             elif np.isfinite(effort) and effort > 0:
                 actuators[w] = Actuator(effort, effort / speed if np.isfinite(speed) and speed > 0 else 0.0)
             else:
@@ -274,7 +287,7 @@ def load_robot(model_path, task) -> Robot:
         if n in planned and np.isfinite(speed) and speed > 0:
             speeds[n] = speed
         if n in task.actuators:
-            actuators[n] = Actuator(*task.actuators[n])
+            actuators[n] = task_actuator(n, task.actuators[n], speed)
         elif np.isfinite(effort) and effort > 0:
             # No constants given: the URDF's effort as stall torque, its velocity as no-load speed.
             K2 = effort / speed if np.isfinite(speed) and speed > 0 else 0.0

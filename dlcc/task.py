@@ -94,7 +94,7 @@ class Task:
     locked: dict[str, float]
     start: Endpoint
     goal: Endpoint
-    actuators: dict[str, tuple[float, float]] = field(default_factory=dict)
+    actuators: dict[str, tuple[float, float | None]] = field(default_factory=dict)  # K2 None: K1 / URDF velocity
     unbounded: list[str] = field(default_factory=list)  # prescribed joints whose torque-speed line is not enforced
     limits: dict[str, tuple[float, float]] = field(default_factory=dict)
     xacro_args: dict[str, str] = field(default_factory=dict)
@@ -293,8 +293,9 @@ def parse_task(raw, source: str = "<task>") -> Task:
                 continue
         if "K1" not in spec:
             raise InputError(f"actuators.{name}: give K1 (stall torque [N*m] or force [N]) and K2.")
-        K1, K2 = number(spec["K1"], f"actuators.{name}.K1"), number(spec.get("K2", 0.0), f"actuators.{name}.K2")
-        if K1 < MIN_STALL or K2 < 0:
+        K1 = number(spec["K1"], f"actuators.{name}.K1")
+        K2 = number(spec["K2"], f"actuators.{name}.K2") if "K2" in spec else None  # None: from the URDF
+        if K1 < MIN_STALL or (K2 is not None and K2 < 0):
             raise InputError(f"actuators.{name}: need K1 >= {MIN_STALL:g} (a real motor's stall torque or force) "
                              f"and K2 >= 0, found K1={K1}, K2={K2}.")
         actuators[name] = (K1, K2)

@@ -168,3 +168,33 @@ def test_base_yaw_in_degrees_is_refused(tmp_path, capsys):
                                                              "limits": {"base_yaw": [-10, 10]}}))
     check_angle(wide, "base_yaw", 7.0, "goal.joints.base_yaw")
     check_angle(robot, "base_x", 90.0, "goal.joints.base_x")  # a distance: 90 m is a distance
+
+
+def test_k1_without_k2_keeps_the_urdf_no_load_speed(tmp_path, capsys):
+    """K1 alone takes K2 = K1 / the URDF's velocity limit (the rail arm's rail: 150 N over 2 m/s read from
+    its XML, 75; it was 0, no speed limit at all); an explicit K2: 0 stays 0. A planar base's joint has
+    no URDF velocity to take it from: refused by name, exit 2, nothing written."""
+    import xml.etree.ElementTree as ET
+
+    from dlcc.robot import load_robot
+    from dlcc.task import parse_task
+
+    rail_arm = MODELS / "rail_arm.urdf"
+    velocity = float(ET.parse(rail_arm).find("joint[@name='rail']/limit").get("velocity"))
+    ends = {"start": {"joints": {"rail": 0.5, "shoulder": 0.0, "elbow": 0.5}},
+            "goal": {"joints": {"rail": 1.0, "shoulder": 0.0, "elbow": 0.5}}}
+    task = {"payload_frame": "tool", "time": 2.0, "knots": 20, "joints": {"planned": ["rail", "shoulder", "elbow"]},
+            **ends}
+    for given, K2 in (({"K1": 150.0}, 150.0 / velocity), ({"K1": 150.0, "K2": 0}, 0.0), ({"K1": 150.0, "K2": 9}, 9.0)):
+        line = load_robot(rail_arm, parse_task({**task, "actuators": {"rail": given}})).actuators["rail"]
+        assert (line.K1, line.K2) == (150.0, pytest.approx(K2, rel=1e-12)), given
+    assert velocity == 2.0
+    planar = {"payload_frame": "deck", "time": 2.0, "knots": 20, "base": {"kind": "planar"}, "joints": {"planned": []},
+              "actuators": {"base_x": {"K1": 50.0}, "base_y": {"K1": 50.0, "K2": 0}, "base_yaw": {"K1": 5.0, "K2": 0}},
+              "start": {"joints": {"base_x": 0.0, "base_y": 0.0, "base_yaw": 0.0}},
+              "goal": {"joints": {"base_x": 1.0, "base_y": 0.0, "base_yaw": 0.0}}}
+    code, err, out = run(tmp_path, capsys, MODELS / "diff_cart.urdf", write_task(tmp_path, planar))
+    assert code == 2 and not out.exists() and err.strip().count("\n") == 0
+    assert ('actuators.base_x: K1 is given without K2, and the model gives "base_x" no velocity limit to take its '
+            "no-load speed from (K2 = K1 / velocity, as without constants). Give K2 (K1 over the no-load speed), or "
+            "K2: 0 for no speed limit.") in err, err
