@@ -170,6 +170,7 @@ class DiffDrive:
         idle: The URDF's other continuous joints named like a wheel, held with the arm's unlisted joints
             (a four-wheeled base named as a differential drive: :meth:`note`).
         spin_inertia: Each wheel's moment of inertia about its axle [kg*m^2], with what turns with it.
+        overridden: One line on the task's radius or track where it differs from the URDF's, or ''.
     """
 
     wheels: tuple[str, str]
@@ -179,6 +180,7 @@ class DiffDrive:
     axle_x: float
     idle: tuple[str, ...] = ()
     spin_inertia: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    overridden: str = ""
 
     @property
     def track(self) -> float:
@@ -186,6 +188,10 @@ class DiffDrive:
 
     def describe(self) -> dict:
         return {"kind": "diff_drive", "wheels": list(self.wheels), "radius": self.radius, "track": self.track}
+
+    def notes(self) -> list[str]:
+        """The lines the solve prints about the drive: the wheels it leaves out, the task's geometry."""
+        return [line for line in (self.note(), self.overridden) if line]
 
     def note(self) -> str:
         """One line on the wheels the drive leaves out, or ''."""
@@ -317,11 +323,11 @@ def diff_drive_geometry(spec: BaseSpec, urdf: str, full_model, where: str) -> Di
     lateral = pos[:, 1]
     if spec.track is not None:
         lateral = pos[:, 1].mean() + np.array([-0.5, 0.5]) * spec.track
+    child = {j.get("name"): j.find("child").get("link") for j in tree.findall("joint")}
+    links = [child[w] for w in wheels]
+    radii = [_collision_radius(tree, link) for link in links]
     radius = spec.radius
     if radius is None:
-        child = {j.get("name"): j.find("child").get("link") for j in tree.findall("joint")}
-        links = [child[w] for w in wheels]
-        radii = [_collision_radius(tree, link) for link in links]
         if None in radii:
             height = float(pos[:, 2].mean())
             hint = (f" (the axles are {height:.4g} m above the root link's origin: the radius, if that origin "
@@ -329,10 +335,28 @@ def diff_drive_geometry(spec: BaseSpec, urdf: str, full_model, where: str) -> Di
             raise InputError(f"base: the wheel radius is not in the URDF (no cylinder on the links of "
                              f"{', '.join(links)}); give base.radius in the task{hint}.")
         radius = float(np.mean(radii))
+    urdf = {"radius": None if None in radii else float(np.mean(radii)), "track": float(abs(pos[0, 1] - pos[1, 1]))}
     M = pin.crba(full_model, data, q)  # a wheel's diagonal: its subtree's inertia about the axle
     spin = np.array([M[i, i] for i in (full_model.joints[full_model.getJointId(w)].idx_v for w in wheels)])
     return DiffDrive(tuple(wheels), float(radius), np.asarray(lateral, float), np.asarray(sense, float),
-                     float(pos[:, 0].mean()), idle, spin)
+                     float(pos[:, 0].mean()), idle, spin, overridden_geometry(spec, urdf))
+
+
+GEOMETRY_AGREES = 0.01  # relative: a task's radius or track this close to the URDF's says the same
+
+
+def overridden_geometry(spec: BaseSpec, urdf: dict) -> str:
+    """One line naming the task's radius and track that differ from the URDF's (``urdf``: its values, None
+    where it has none) by more than GEOMETRY_AGREES, and that the task's are used; '' if none do."""
+    read = {"radius": "its wheel links' cylinders", "track": "its wheel joints' positions"}
+    differ = [key for key, given in (("radius", spec.radius), ("track", spec.track))
+              if given is not None and urdf[key] is not None and abs(given - urdf[key]) > GEOMETRY_AGREES * urdf[key]]
+    if not differ:
+        return ""
+    given = " and ".join(f"{key} {getattr(spec, key):.4g} m" for key in differ)
+    said = " and ".join(f"{urdf[key]:.4g} m ({read[key]})" for key in differ)
+    return (f"base: the task's wheel {given} {'is' if len(differ) == 1 else 'are'} used; the URDF says {said}")
+
 
 
 def turn_drive_turn(t: np.ndarray, T: float, start, goal, track: float, least: float = 0.0):

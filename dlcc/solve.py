@@ -62,8 +62,8 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
     problem = resolve(robot, task)
     say = (lambda *a: print(*a, file=log, flush=True)) if log else (lambda *a: None)
     say(robot.held())
-    if robot.drive is not None and robot.drive.note():
-        say(robot.drive.note())
+    for line in robot.drive.notes() if robot.drive is not None else ():
+        say(line)
     capacity = {k: c.kg for k, c in problem.capacity.items()}
     described = {**problem.describe(), "formulation": formulation, "method": method, "lp_solver": lp_solver}
 

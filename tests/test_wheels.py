@@ -69,6 +69,33 @@ def test_task_radius_and_track_override():
         parse_task(cart_task((1, 0, 0), base={"kind": "omni"}))
 
 
+def test_a_task_geometry_unlike_the_urdf_is_noted_and_used():
+    """A task's radius or track more than 1% off the URDF's (the cart's cylinders of radius 0.1 m and wheels
+    at y = -0.2 and 0.2 m, read here from its XML) gets one line in the solve's log naming both values, and
+    the task's value is used; within 1% (0.1009 m, 0.397 m) no line."""
+    import io
+    import xml.etree.ElementTree as ET
+
+    urdf = ET.parse(CART)
+    radius = float(urdf.find("link[@name='wheel_right_link']/collision/geometry/cylinder").get("radius"))
+    ys = [float(urdf.find(f"joint[@name='{w}']/origin").get("xyz").split()[1]) for w in ("wheel_right_joint",
+                                                                                       "wheel_left_joint")]
+    track = abs(ys[1] - ys[0])
+    assert (radius, track) == (0.1, 0.4)
+    log = io.StringIO()
+    task = cart_task((1, 0, 0), base={"kind": "diff_drive", "radius": 0.12, "track": 0.5}, max_iterations=1)
+    result = solve(CART, parse_task(task), log=log, check=False)
+    line = (f"base: the task's wheel radius 0.12 m and track 0.5 m are used; the URDF says {radius:g} m (its wheel "
+            f"links' cylinders) and {track:g} m (its wheel joints' positions)")
+    assert log.getvalue().splitlines().count(line) == 1, log.getvalue()
+    assert result.problem["base"]["radius"] == 0.12 and result.problem["base"]["track"] == pytest.approx(0.5)
+    only = load_robot(CART, parse_task(cart_task((1, 0, 0), base={"kind": "diff_drive", "track": 0.5}))).drive
+    assert only.notes() == [(f"base: the task's wheel track 0.5 m is used; the URDF says {track:g} m (its wheel "
+                             "joints' positions)")]
+    close = {"kind": "diff_drive", "radius": 1.009 * radius, "track": 0.9925 * track}
+    assert load_robot(CART, parse_task(cart_task((1, 0, 0), base=close))).drive.notes() == []
+
+
 def test_a_base_without_a_differential_drive_is_pointed_to_planar(tmp_path):
     """Welded wheels (the cart's wheels made fixed), four wheels, a fixed joint named as a wheel and a
     planar base without its constants: each refused with what to write instead."""
