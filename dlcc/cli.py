@@ -6,8 +6,11 @@ interrupted.
 
 Interrupting ``dlcc solve`` (Ctrl-C or SIGTERM) stops the iteration: the folder gets a complete
 result with status "interrupted" (the best payload found that meets the dynamics, not verified;
-no figures, no HTML page). A second Ctrl-C stops at once and writes nothing new. A folder holding
-result.json is always complete: the trajectory CSVs are written first, result.json last.
+no figures, no HTML page). Once a result that does not verify is being solved again (a refinement),
+only a verified result found so far is written, or nothing, as the run says. ``dlcc mintime`` keeps
+the shortest time found so far that carries the load. A second Ctrl-C stops at once and writes
+nothing new. A folder holding result.json is always complete: the trajectory CSVs are written
+first, result.json last.
 """
 
 from __future__ import annotations
@@ -111,11 +114,14 @@ def _solve(args) -> int:
                        lp_solver=args.lp_solver)
         if args.quiet and result.status != "interrupted":
             print(result.message)
-        out = result.save(Path(args.out))
+        out = None if result.nothing_kept else result.save(Path(args.out))
         stopped = interrupt.requested()
     if stopped:  # no figures, no page: the user asked to stop
-        if result.status == "interrupted":
-            print(f"dlcc: interrupted: wrote {out}/ (status interrupted, {result.payload_kg:.4f} kg, not verified)")
+        if result.nothing_kept:  # the reason is the progress log's last line, or said here
+            print(f"dlcc: {result.message}" if args.quiet else "dlcc: interrupted: no verified result; nothing written")
+        elif result.status == "interrupted":
+            print(f"dlcc: interrupted: wrote {out}/ (status interrupted, {result.payload_kg:.4f} kg, "
+                  f"{'verified' if result.verified else 'not verified'})")
         else:
             print(f"dlcc: interrupted after the solve ended: wrote {out}/ ({result.status}; no figures, no HTML page)")
         return result.exit_code
@@ -150,15 +156,23 @@ def _mintime(args) -> int:
     if args.knots is not None:
         check_knots(args.knots, "--knots")
     out = Path(args.out)
-    with _output_folder(out):
+    # a first Ctrl-C or SIGTERM ends the search after the solve under way, keeping the shortest time found
+    with interrupt.stop_on_signal(), _output_folder(out):
         answer = min_time(args.model, args.task, args.payload, tolerance=args.tolerance, knots=args.knots,
                           warm=args.warm_start, log=None if args.quiet else sys.stdout)
-    if args.quiet:
-        print(answer.message)
+        if args.quiet:
+            print(answer.message)
+        if answer.interrupted and answer.result is None:  # no time found that carries the load
+            print("dlcc: interrupted: no motion time found that carries the load; nothing written")
+            return answer.exit_code
+        if answer.result is not None:
+            answer.result.save(out)
+        write_atomic(out / "mintime.json", json.dumps(answer.summary(), indent=2) + "\n")
+    if answer.interrupted:  # no figures, no page: the user asked to stop
+        print(f"dlcc: interrupted: wrote {out}/ (the shortest time found so far, {answer.time_s:.4f} s, verified)")
+        return answer.exit_code
     if answer.result is not None:
-        answer.result.save(out)
         _figures(out, args)
-    write_atomic(out / "mintime.json", json.dumps(answer.summary(), indent=2) + "\n")
     print(f"wrote {out}/")
     return answer.exit_code
 
@@ -210,15 +224,14 @@ def _plot(out: Path) -> int:
 
 @contextlib.contextmanager
 def _output_folder(out: Path):
-    """Check before any work that ``out`` is a folder dlcc can write; if the work fails (bad input,
-    a second interrupt) a folder this created and left empty is removed: nothing is written."""
+    """Check before any work that ``out`` is a folder dlcc can write; a folder this created and left
+    empty (bad input, a second interrupt, a stopped run with nothing to keep) is removed."""
     created = _writable_folder(out)
     try:
         yield out
-    except BaseException:
+    finally:  # also a run that ends keeping nothing (an interrupted refinement, an interrupted mintime)
         if created and created.is_dir() and not any(created.iterdir()):
             created.rmdir()
-        raise
 
 
 def _writable_folder(out: Path) -> Path | None:

@@ -119,6 +119,8 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
     """Solve ``problem`` from ``initial``; while the result converges but does not verify, double
     the knots (at most ``max_knots``) and solve again from the result interpolated onto them. A stop
     request (:mod:`dlcc.interrupt`) starts no further solve: the result's status becomes "interrupted".
+    Stopped in the first run, the result is its best iterate (not verified); once a result exists that
+    does not verify, only a verified one is kept (:func:`_stopped`), or none (``nothing_kept``).
 
     With ``start`` (grid sequencing, :func:`start_knots`) the task is first solved on ``start``
     knots from ``initial`` sampled there, and then on its own knots from that answer (from
@@ -144,6 +146,7 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
     failed = ""     # why a refinement that carried less than it was given up
     rows = False    # the lines between the knots are rows
     target = None   # grid sequencing: the task's own problem and initial trajectory, solved second
+    verified = None  # the verified result that carries the most so far, and its problem
     if start is not None:
         target, problem = (problem, initial), at_knots(problem, start)
         seed = interpolate(initial, target[0], problem)
@@ -164,10 +167,18 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
                         "excess": excess(result.verification) if result.verification else 0.0})
         first = len(iterations)
         iterations += [{**r, "iteration": first + k + 1, "knots": m} for k, r in enumerate(result.iterations)]
+        if result.verified and (verified is None or result.payload_kg >= verified[0].payload_kg):
+            verified = (result, problem)
+        if result.status == "interrupted" and len(history) > 1:  # stopped while solving again
+            result, problem = _stopped(history, verified, result, problem, say)
+            break
         if target is not None:  # the first run of a grid-sequenced solve: on to the task's own knots
             finer, guess = target
             target = None
             if interrupt.requested():
+                if result.status != "interrupted" and not result.verified:  # a result that does not verify
+                    result, problem = _stopped(history, verified, result, problem, say)
+                    break
                 result.status = "interrupted"
                 result.message += f". Interrupted before solving on the task's m = {finer.m} knots"
                 break
@@ -201,11 +212,8 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
             break
         if result.verified is not False:
             break
-        if interrupt.requested():  # a stop request: no further solve
-            if result.converged:
-                result.status = "interrupted"
-                result.message += f". Interrupted before refining beyond m = {m}"
-                say(f"interrupted: not refining beyond m = {m}")
+        if interrupt.requested():  # a stop request: no further solve, and this result does not verify
+            result, problem = _stopped(history, verified, result, problem, say)
             break
         # a stopped run's best iterate that does not verify is solved again only with a finer flow,
         # which alone tells its payload; a converged one first with the rows between the knots
@@ -238,6 +246,8 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
         coarser = (result, problem)
         seed, problem = interpolate(traj, problem, finer), finer
     result.iterations, result.refinement = iterations, history
+    if result.status == "interrupted":
+        return result
     runs = [h for h in history if not h["sequencing"]]
     if history[0]["sequencing"] and runs:
         first = history[0]
@@ -262,6 +272,37 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
                            "refinement stopped there")
         say(f"not verified at m = {problem.m}: {'; '.join(result.failed_checks)}")
     return result
+
+
+def _stopped(history: list, verified, result, problem: Problem, say):
+    """What a stop request keeps once a run has ended without a verified result, or a run solving again
+    was stopped: the verified result that carries the most so far, with status "interrupted", or none
+    (``nothing_kept``: no payload and no trajectory, nothing to write). Returns it and its problem."""
+    def run(h):
+        return f"m = {h['knots']}{' with the lines between the knots' if h['lines_between_knots'] else ''}"
+
+    def outcome(h):
+        kg = f"{h['payload_kg']:.4f} kg"
+        if h["status"] == "interrupted":
+            return f"stopped at {kg}, not verified"
+        return f"{kg}, " + ("verified" if h["verified"] else "did not verify" if h["status"] == "not_verified"
+                            else h["status"].replace("_", " "))
+
+    when = (f"while solving on {run(history[-1])}" if result.status == "interrupted" else
+            f"before solving again after {run(history[-1])}")
+    runs = "; ".join(f"{run(h)}: {outcome(h)}" for h in history)
+    if verified is not None:
+        kept, problem = verified
+        kept.status = "interrupted"
+        kept.message += (f". Interrupted {when}: the verified result on m = {problem.m}, {kept.payload_kg:.4f} kg, "
+                         f"is kept ({runs})")
+        say(f"interrupted {when}: keeping the verified result on m = {problem.m}, {kept.payload_kg:.4f} kg")
+        return kept, problem
+    message = (f"interrupted {when}: no verified result exists ({runs}), so none is kept and nothing is "
+               "written")
+    say(message)
+    return replace(result, status="interrupted", message=message, payload_kg=0.0, trajectory={},
+                   verification=None, verified=None, failed_checks=[], nothing_kept=True), problem
 
 
 ANSWER_MARGIN = 10.0  # a re-solve's flow error held this far below the verification's drift tolerances

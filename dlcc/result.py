@@ -36,6 +36,7 @@ class Result:
         refinement: One entry per solve when a result that does not verify is solved again on
             more knots (:mod:`dlcc.refine`): knots, status, verified, failed checks, iterations,
             payload, wall time. ``problem['knots']`` is the knots of the last.
+        nothing_kept: An interrupted refinement that had found no verified result: nothing to save.
     """
 
     payload_kg: float
@@ -56,6 +57,7 @@ class Result:
     verified: bool | None = None
     failed_checks: list = field(default_factory=list)
     refinement: list = field(default_factory=list)
+    nothing_kept: bool = False  # stopped with no result to keep (a refinement with none verified): not saved
 
     @property
     def exit_code(self) -> int:

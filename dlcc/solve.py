@@ -48,7 +48,8 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
 
     Under :func:`dlcc.interrupt.stop_on_signal` a first SIGINT or SIGTERM ends the iteration: the
     result's status is "interrupted", its payload the best found that meets the dynamics (0 and no
-    trajectory if none), not verified and not refined.
+    trajectory if none), not verified and not refined; stopped once a result that does not verify is
+    solved again, the verified result found so far, or none (``nothing_kept``, :mod:`dlcc.refine`).
     """
     start = time.perf_counter()
     task = task if isinstance(task, Task) else load_task(task)

@@ -1,7 +1,9 @@
 """Interrupting a solve: the first SIGINT or SIGTERM ends the iteration with a complete result whose
 status is "interrupted", a second stops at once; a folder never holds a partial result."""
 
+import importlib
 import json
+import math
 import os
 import signal
 import subprocess
@@ -159,18 +161,154 @@ def test_the_context_is_a_no_op_outside_the_main_thread():
 
 
 def test_no_refinement_after_a_stop_request(monkeypatch):
-    """A converged result that does not verify is not solved again once a stop is requested."""
+    """A converged result that does not verify is not solved again once a stop is requested, nor kept:
+    no verified result exists, so none is (no payload, no trajectory, nothing to write)."""
     calls = []
 
     def run(problem, seed, between=False):
         calls.append(problem.m)
         return Result(5.0, 0.0, None, {}, True, "not_verified", "converged", [], 0.0, {}, verified=False,
-                      failed_checks=["torque"], verification={}), seed
+                      failed_checks=["torque"], verification={}, trajectory={"time": [0.0, 1.0]}), seed
 
     monkeypatch.setattr(interrupt, "requested", lambda: True)
     result = refine(SimpleNamespace(m=10, task=SimpleNamespace(transcription="trapezoidal")), None, run, 80)
     assert calls == [10] and result.status == "interrupted" and result.exit_code == EXIT_INTERRUPTED
-    assert "Interrupted before refining" in result.message
+    assert result.nothing_kept and result.payload_kg == 0.0 and not result.trajectory
+    assert result.message == ("interrupted before solving again after m = 10: no verified result exists (m = 10: "
+                              "5.0000 kg, did not verify), so none is kept and nothing is written")
+
+
+def verified_result(payload):
+    from dlcc.verify import record_verification
+
+    r = Result(payload, 0.0, None, {}, True, "converged", "done", [], 0.0, {}, trajectory={"time": [0.0]})
+    record_verification(r, {"torque_violation": {"percent_of_K1": 0.0, "joint": "pivot", "time_s": 0.0},
+                            "joint_limit_violation": {"max": 0.0, "joint": "pivot", "time_s": 0.0},
+                            "interval_position_drift": 0.0, "interval_velocity_drift": 0.0})
+    return r
+
+
+@pytest.mark.parametrize("reached", [4.9, 5.2])
+def test_a_refinement_stopped_while_solving_keeps_no_unverified_result(reached):
+    """The pendulum converges at m = 10 to 5 kg but does not verify; the run on m = 20 is stopped at 4.9
+    or 5.2 kg, not verified. Neither is kept (4.9 used to return the m = 10 result as not_verified, exit
+    1; 5.2 the stopped iterate, unverified): no payload, exit 130, the runs named."""
+    from test_refine import pendulum, swing_on
+
+    def run(p, seed, between=False):
+        if p.m == 20:
+            return Result(reached, 0.0, None, {}, False, "interrupted", "interrupted", [], 0.0, {},
+                          trajectory={"time": [0.0]}), seed
+        return Result(5.0, 0.0, None, {}, True, "not_verified", "converged", [], 0.0, {}, verified=False,
+                      failed_checks=["torque: over"], verification={}, trajectory={"time": [0.0]}), swing_on(p)
+
+    problem = pendulum(10)
+    lines = []
+    result = refine(problem, swing_on(problem), run, 400, lines.append)
+    assert [h["knots"] for h in result.refinement] == [10, 20]
+    assert result.status == "interrupted" and result.exit_code == EXIT_INTERRUPTED and result.nothing_kept
+    assert result.payload_kg == 0.0 and not result.trajectory and result.verified is None
+    assert result.message == (f"interrupted while solving on m = 20: no verified result exists (m = 10: 5.0000 kg, did "
+                              f"not verify; m = 20: stopped at {reached:.4f} kg, not verified), so none is kept and "
+                              "nothing is written")
+    assert lines[-1] == result.message
+
+
+def test_a_sequenced_solve_stopped_on_its_own_knots_keeps_the_verified_first_run():
+    """Grid sequencing: the run on 10 knots verifies at 2.0 kg; the run on the task's 40 is stopped at 2.05
+    kg, not verified. The verified 2.0 kg is kept, status interrupted, exit 130 (the stopped iterate was
+    returned before)."""
+    from test_refine import pendulum, swing_on
+
+    def run(p, seed, between=False):
+        if p.m == 40:
+            return Result(2.05, 0.0, None, {}, False, "interrupted", "interrupted", [], 0.0, {}), seed
+        return verified_result(2.0), swing_on(p)
+
+    problem = pendulum(40)
+    result = refine(problem, swing_on(problem), run, 400, start=10)
+    assert result.payload_kg == 2.0 and result.verified is True and result.trajectory
+    assert result.status == "interrupted" and result.exit_code == EXIT_INTERRUPTED and not result.nothing_kept
+    assert result.message.endswith("Interrupted while solving on m = 40: the verified result on m = 10, 2.0000 kg, "
+                                   "is kept (m = 10: 2.0000 kg, verified; m = 40: stopped at 2.0500 kg, not verified)")
+    assert [h["knots"] for h in result.refinement] == [10, 40]
+
+
+def test_sigint_during_a_refinement_writes_nothing_unverified(tmp_path):
+    """SIGINT once ur5_07 at 20 knots, which converges without verifying, is refined to 40: exit 130, the
+    run says no verified result exists, and nothing is written."""
+    out = tmp_path / "out"
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]),
+           "PYTHONUNBUFFERED": "1"}
+    proc = subprocess.Popen([sys.executable, "-m", "dlcc.cli", "solve", "models/ur5_track.urdf.xacro",
+                             "tasks/study/ur5_07.yaml", "--knots", "20", "--out", str(out), "--no-plots",
+                             "--no-html"], cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    lines = []
+    try:
+        assert read_until(proc, lines, lambda ls: "refining to m = 40" in ls[-1]), "".join(lines)
+        proc.send_signal(signal.SIGINT)
+        code, err = finish(proc, lines, timeout=60)
+    finally:
+        proc.kill()
+    assert code == EXIT_INTERRUPTED and "Traceback" not in err, err
+    said = [line for line in lines if "no verified result exists (m = 20: " in line]
+    assert said and "so none is kept and nothing is written" in said[0], "".join(lines)
+    assert lines[-1] == "dlcc: interrupted: no verified result; nothing written\n"
+    assert not out.exists()
+
+
+def fake_mintime_solves(monkeypatch, carries_from: float, stop_after: int):
+    """dlcc.solve.solve replaced by a verified answer of 3 kg from T = ``carries_from`` on and 1 kg below,
+    and a stop requested once ``stop_after`` solves have finished; returns the times solved."""
+    times = []
+
+    def solve(model, task, log=None, knots=None, seed=None):
+        times.append(task.time)
+        r = verified_result(3.0 if task.time >= carries_from else 1.0)
+        r.static_capacity_kg, r.problem = {"start": 18.0, "goal": 18.0}, {"time_s": task.time}
+        return r
+
+    monkeypatch.setattr(importlib.import_module("dlcc.solve"), "solve", solve)  # the module, not dlcc's function
+    monkeypatch.setattr(interrupt, "requested", lambda: len(times) >= stop_after)
+    return times
+
+
+def test_a_stopped_mintime_keeps_the_shortest_verified_time(tmp_path, monkeypatch, capsys):
+    """From the task's T = 2.2 s with the load carried from 1.8 s on: 2.2 carries, 1.76 does not, then the
+    bisection's 1.9677 and 1.8610 carry; stopped there, the folder holds 1.8610 s's result and mintime.json
+    with the bracket (1.76, 1.8610) not closed, exit 130, no figures."""
+    from dlcc.cli import main
+
+    times = fake_mintime_solves(monkeypatch, carries_from=1.8, stop_after=4)
+    out = tmp_path / "mt"
+    code = main(["mintime", str(ROOT / "models" / "puma_track.urdf.xacro"), str(TASKS / "puma_dynamics.yaml"),
+                 "--payload", "2", "--out", str(out)])
+    hi = math.sqrt(1.76 * math.sqrt(1.76 * 2.2))
+    assert code == EXIT_INTERRUPTED and times == pytest.approx([2.2, 1.76, math.sqrt(1.76 * 2.2), hi])
+    answer = json.loads((out / "mintime.json").read_text())
+    assert answer["interrupted"] and answer["time_s"] == pytest.approx(hi)
+    assert answer["bracket_s"] == pytest.approx([1.76, hi])
+    assert json.loads((out / RESULT_FILE).read_text())["problem"]["time_s"] == pytest.approx(hi)
+    assert sorted(p.name for p in out.iterdir()) == ["mintime.json", RESULT_FILE, TRAJECTORY_FILE]  # no figures
+    text = capsys.readouterr().out
+    assert (f"interrupted after 4 solves: kept the shortest motion time found so far that carries 2 kg, {hi:.4f} s "
+            f"(verified, 3.0000 kg); the shortest lies between 1.7600 and {hi:.4f} s") in text
+    assert f"dlcc: interrupted: wrote {out}/ (the shortest time found so far, {hi:.4f} s, verified)" in text
+
+
+def test_a_stopped_mintime_without_a_carrying_time_writes_nothing(tmp_path, monkeypatch, capsys):
+    """Neither 2.2 nor 2.75 s carries the load when the stop comes: exit 130, nothing written, and said."""
+    from dlcc.cli import main
+
+    times = fake_mintime_solves(monkeypatch, carries_from=5.0, stop_after=2)
+    out = tmp_path / "mt"
+    code = main(["mintime", str(ROOT / "models" / "puma_track.urdf.xacro"), str(TASKS / "puma_dynamics.yaml"),
+                 "--payload", "2", "--out", str(out), "--quiet"])
+    assert code == EXIT_INTERRUPTED and times == pytest.approx([2.2, 2.75]) and not out.exists()
+    text = capsys.readouterr().out
+    assert ("interrupted after 2 solves: no motion time solved carries 2 kg (T = 2.2, 2.75 s do not), so none is "
+            "kept and nothing is written") in text
+    assert "dlcc: interrupted: no motion time found that carries the load; nothing written" in text
 
 
 def test_method_stops_on_a_request_with_its_best_feasible_iterate(monkeypatch):

@@ -7,6 +7,10 @@ shrinks by a factor 1.25 until one end carries the load and the other does not, 
 mean is solved until the bracket is narrower than ``tolerance`` (relative). A T carries the load
 when its solve converges, verifies and reports at least ``kg``. Each solve may start from the
 solution at the nearest T solved so far (:mod:`dlcc.warmstart`).
+
+A stop request (:mod:`dlcc.interrupt`) ends the search after the solve under way (stopped itself, it
+tells nothing): the answer is the shortest time found so far that carries the load, its bracket not
+closed, or none.
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ import sys
 import time
 from dataclasses import dataclass, field
 
+from .. import interrupt
 from ..errors import InputError
 from .spec import apply
 
@@ -35,14 +40,22 @@ class MinTime:
     result: object = None          # the Result at ``time_s``
     solves: list = field(default_factory=list)
     message: str = ""
+    interrupted: bool = False      # a stop request ended the search
 
     @property
     def exit_code(self) -> int:
+        if self.interrupted:
+            return 130
         return 0 if self.time_s is not None else 1
 
     def summary(self) -> dict:
         return {"payload_kg": self.payload_kg, "time_s": self.time_s, "bracket_s": list(self.bracket),
-                "task_time_s": self.task_time_s, "message": self.message, "solves": self.solves}
+                "task_time_s": self.task_time_s, "message": self.message, "solves": self.solves,
+                **({"interrupted": True} if self.interrupted else {})}
+
+
+class _Stopped(Exception):
+    """A stop request ended the search."""
 
 
 def min_time(model, task, kg: float, tolerance: float = 0.005, knots: int | None = None, warm: bool = False,
@@ -70,15 +83,52 @@ def min_time(model, task, kg: float, tolerance: float = 0.005, knots: int | None
         t0 = time.perf_counter()
         result = solve(model, parse_task(apply(raw, "time", T), f"{task} at T = {T:g} s"), log=None, knots=knots,
                        seed=seed)
-        results[T] = result
+        stopped = result.status == "interrupted"  # tells nothing: its iteration did not end
         ok = bool(result.converged and result.verified and result.payload_kg >= kg)
+        if not stopped:
+            results[T] = result
         answer.solves.append({"time_s": T, "payload_kg": result.payload_kg, "status": result.status,
-                              "carries": ok, "iterations": len(result.iterations),
+                              "carries": None if stopped else ok, "iterations": len(result.iterations),
                               "wall_time_s": time.perf_counter() - t0})
-        say(f"T = {T:.5g} s: {result.payload_kg:.4f} kg ({result.status}); "
-            f"{'carries' if ok else 'does not carry'} {kg:g} kg")
+        say(f"T = {T:.5g} s: interrupted" if stopped else f"T = {T:.5g} s: {result.payload_kg:.4f} kg "
+            f"({result.status}); {'carries' if ok else 'does not carry'} {kg:g} kg")
+        if interrupt.requested():
+            raise _Stopped
         return ok
 
+    try:
+        return _search(answer, carries, results, T0, kg, tolerance, say)
+    except _Stopped:
+        return _stopped(answer, results, kg, say)
+
+
+def _stopped(answer: MinTime, results: dict, kg: float, say) -> MinTime:
+    """The answer of a search ended by a stop request: the shortest time solved so far that carries
+    ``kg`` (verified), bracketed below by the longest shorter one that does not; or none."""
+    answer.interrupted = True
+    carried = [s["time_s"] for s in answer.solves if s["carries"]]
+    hi = min(carried, default=None)
+    lo = max((s["time_s"] for s in answer.solves if s["carries"] is False and (hi is None or s["time_s"] < hi)),
+             default=None)
+    count = len(answer.solves)
+    if hi is None:
+        answer.bracket = (lo, None)
+        tried = [f"{s['time_s']:.4g}" for s in answer.solves if s["carries"] is not None]
+        did = f"T = {', '.join(tried)} s {'does' if len(tried) == 1 else 'do'} not" if tried else "none finished"
+        answer.message = (f"interrupted after {count} solve{'s' * (count > 1)}: no motion time solved carries "
+                          f"{kg:g} kg ({did}), so none is kept and nothing is written")
+    else:
+        answer.time_s, answer.bracket, answer.result = hi, (lo, hi), results[hi]
+        between = f"between {lo:.4f} and {hi:.4f} s" if lo is not None else f"at most {hi:.4f} s"
+        answer.message = (f"interrupted after {count} solve{'s' * (count > 1)}: kept the shortest motion time found so far that "
+                          f"carries {kg:g} kg, {hi:.4f} s (verified, {results[hi].payload_kg:.4f} kg); the "
+                          f"shortest lies {between}, the bracket not closed to the tolerance")
+    say(answer.message)
+    return answer
+
+
+def _search(answer: MinTime, carries, results: dict, T0: float, kg: float, tolerance: float, say) -> MinTime:
+    """Bracket and bisect T (the module docstring)."""
     capacity = None
     lo = hi = None
     if carries(T0):
