@@ -28,7 +28,8 @@ from conftest import MODELS, PUMA, ROOT, TASKS  # noqa: E402
 
 UR5 = ROOT / "models" / "ur5_track.urdf.xacro"
 KNOTS, ITERATIONS, MAX_KNOTS = 6, 3, 12
-RESULT_KEYS = set(Result.__dataclass_fields__) - {"trajectory", "initial_trajectory"}
+# the trajectories go to CSVs; a result with nothing kept is never saved
+RESULT_KEYS = set(Result.__dataclass_fields__) - {"trajectory", "initial_trajectory", "nothing_kept"}
 
 
 def _small(task: dict) -> dict:
