@@ -275,8 +275,11 @@ def load_robot(model_path, task) -> Robot:
                 raise InputError(f'wheel joint "{w}" has no actuator constants: give K1 and K2 under actuators '
                                  "in the task, or an effort limit in the URDF.")
     for n in planned + prescribed:
-        if drive is not None and n in VIRTUAL:
-            continue  # no motor: the wheels drive them
+        if drive is not None and n in VIRTUAL:  # no motor: the wheels drive them; the floor bounded by the task
+            lo, hi = task.limits.get(n, (-np.inf, np.inf))
+            if np.isfinite(lo) and np.isfinite(hi) and hi > lo:
+                limits[n] = (float(lo), float(hi))
+            continue
 
         jid = model.getJointId(n)
         j = model.joints[jid]

@@ -60,6 +60,22 @@ def test_wheels_without_cylinders_ask_for_the_radius_and_say_the_axles_height(tm
                       ).drive.radius == 0.1
 
 
+def test_task_limits_bound_a_differential_drives_base(tmp_path, capsys):
+    """A task's limits on base_x, base_y and base_yaw hold on a differential drive as on a planar base:
+    they bound the planned base, and a goal beyond them is refused (exit 2) instead of solved."""
+    from dlcc.cli import main
+
+    limits = {"base_x": [-0.1, 0.5], "base_yaw": [-1.0, 1.0]}
+    robot = load_robot(CART, parse_task(cart_task((0.4, 0, 0), limits=limits)))
+    assert robot.limits["base_x"] == (-0.1, 0.5) and robot.limits["base_yaw"] == (-1.0, 1.0)
+    assert "base_y" not in robot.limits
+    out = tmp_path / "out"
+    code = main(["solve", str(CART), str(write_task(tmp_path, cart_task((1.0, 0, 0), limits=limits))),
+                 "--out", str(out), "--quiet", "--no-plots", "--no-html"])
+    err = capsys.readouterr().err
+    assert code == 2 and "base_x" in err and "0.5" in err and not out.exists(), err
+
+
 def test_task_radius_and_track_override():
     """A task's radius and track replace the URDF's."""
     robot = load_robot(CART, parse_task(cart_task((1, 0, 0), base={"kind": "diff_drive", "radius": 0.12,
