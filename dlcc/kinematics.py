@@ -346,10 +346,14 @@ def solve_endpoint(robot: Robot, end: Endpoint, prescribed: dict[str, float], wh
         check_angle(robot, n, v, f"{where}.joints.{n}")
     for n, v in prescribed.items():
         check_angle(robot, n, v, f"joints.prescribed.{n}.{where}")
-    for n, v in end.joints.items():  # an end's joints (held ones at a Cartesian end too) lie within limits
+    # an end's joints (held ones at a Cartesian end too) and the prescribed profiles' ends (rest to rest,
+    # monotone between them) lie within limits
+    named = [(f"{where}.joints.{n}", n, v) for n, v in end.joints.items()]
+    named += [(f"joints.prescribed.{n}.{where}", n, v) for n, v in prescribed.items()]
+    for key, n, v in named:
         lo, hi = robot.limits.get(n, (-np.inf, np.inf))
         if not lo - 1e-9 <= v <= hi + 1e-9:
-            raise InputError(f'{where}.joints.{n}: {v:g} is outside the joint\'s limits [{lo:g}, {hi:g}] (the '
+            raise InputError(f'{key}: {v:g} is outside the joint\'s limits [{lo:g}, {hi:g}] (the '
                              "task's limits, else the URDF's); give it a value within them, or widen them under "
                              "limits in the task.")
     for n, v in {**end.guess, **end.joints}.items():

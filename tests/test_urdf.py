@@ -229,6 +229,21 @@ def test_an_end_beyond_a_joint_limit_is_refused(tmp_path, capsys, where, joint_n
     assert io.err.strip().count("\n") == 0
 
 
+@pytest.mark.parametrize("where, value", [("start", 0.1), ("goal", 1.7)])
+def test_a_prescribed_profile_beyond_a_joint_limit_is_refused(tmp_path, capsys, where, value):
+    """A prescribed joint's profile runs monotonically from its start to its goal value: an end of it
+    outside the joint's limits [0.2, 1.5] is bad input (exit 2), as a planned joint's end is."""
+    path = write_urdf(tmp_path, *SPINNER)
+    profile = {"start": 0.5, "goal": 0.6, where: value}
+    t = write_task(tmp_path, {"payload_frame": "tip", "time": 1.0, "knots": 10,
+                              "joints": {"planned": ["slide"], "prescribed": {"elbow": profile}},
+                              "start": {"joints": {"slide": 0.2}}, "goal": {"joints": {"slide": 0.8}}})
+    code, io, out = run(tmp_path, capsys, path, t)
+    assert code == 2 and not out.exists() and "Traceback" not in io.err, io.err
+    assert f"joints.prescribed.elbow.{where}: {value:g} is outside the joint's limits [0.2, 1.5]" in io.err
+    assert io.err.strip().count("\n") == 0
+
+
 def test_payload_no_bounded_joint_carries_is_refused(tmp_path, capsys):
     """Wheels that do not carry the payload frame cannot bound it: refused, not iterated upward."""
     parts = [link("base", 10.0),
