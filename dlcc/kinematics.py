@@ -3,13 +3,11 @@ the pose of the payload frame at a free end (its residual and Jacobian)."""
 
 from __future__ import annotations
 
-from fractions import Fraction
-
 import numpy as np
 import pinocchio as pin
 
 from .errors import InputError
-from .robot import Robot, set_value
+from .robot import Robot, degrees_refusal, set_value
 from .task import AXES, Endpoint, Orientation
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -395,14 +393,7 @@ def check_angle(robot: Robot, name: str, value: float, where: str) -> None:
     lo, hi = robot.limits.get(name, (np.inf, -np.inf))  # none: no value within them
     if not kind.startswith("JointModelR") or abs(value) <= 2 * np.pi or lo <= value <= hi:
         return
-    radians = np.deg2rad(value)
-    fraction = Fraction(value / 180).limit_denominator(12)
-    written = {1: "pi", -1: "-pi"}.get(fraction.numerator, f"{fraction.numerator}*pi") + \
-        (f"/{fraction.denominator}" if fraction.denominator != 1 else "")
-    exact = abs(float(fraction) * 180 - value) < 1e-9
-    raise InputError(f'{where}: {value:g} is more than a full turn (2*pi = 6.283 rad) for the angle of joint "{name}", '
-                     f"almost surely degrees. Give it in radians: {value:g} degrees is {radians:.6g} rad"
-                     f"{f', written {chr(34)}{written}{chr(34)}' if exact else ''} (expressions in pi are accepted).")
+    raise degrees_refusal(where, name, value)
 
 
 def _point(position: dict | None) -> str:

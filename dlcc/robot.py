@@ -358,6 +358,20 @@ def joint_limits(model: pin.Model, name: str, task) -> tuple[float, float]:
     return (lo, hi) if hi > lo else (-np.inf, np.inf)  # no range given: unlimited
 
 
+def degrees_refusal(where: str, name: str, value: float) -> InputError:
+    """The refusal of an angle beyond a full turn that the joint's limits do not admit: almost surely
+    degrees, given back in radians and, where exact, as an expression in pi."""
+    from fractions import Fraction
+
+    fraction = Fraction(value / 180).limit_denominator(12)
+    written = {1: "pi", -1: "-pi"}.get(fraction.numerator, f"{fraction.numerator}*pi") + \
+        (f"/{fraction.denominator}" if fraction.denominator != 1 else "")
+    exact = abs(float(fraction) * 180 - value) < 1e-9
+    return InputError(f'{where}: {value:g} is more than a full turn (2*pi = 6.283 rad) for the angle of joint "{name}", '
+                      f"almost surely degrees. Give it in radians: {value:g} degrees is {np.deg2rad(value):.6g} rad"
+                      f"{f', written {chr(34)}{written}{chr(34)}' if exact else ''} (expressions in pi are accepted).")
+
+
 def held_value(model: pin.Model, name: str, task) -> float:
     """The value a locked joint is welded at: the task's, checked against the joint's limits, or
     for an unlisted joint the neutral pose (0) clamped into its limits."""
@@ -365,6 +379,9 @@ def held_value(model: pin.Model, name: str, task) -> float:
     if name not in task.locked:
         return float(np.clip(0.0, lo, hi))
     value = float(task.locked[name])
+    if model.joints[model.getJointId(name)].shortname().startswith("JointModelR") and abs(value) > 2 * np.pi \
+            and not (np.isfinite(lo) and np.isfinite(hi) and lo <= value <= hi):  # beyond a full turn, unbounded
+        raise degrees_refusal(f"joints.locked.{name}", name, value)
     if not lo - 1e-9 <= value <= hi + 1e-9:
         raise InputError(f'joints.locked.{name}: {value:g} is outside the joint\'s limits [{lo:g}, {hi:g}]; '
                          f"lock it at a value within them, widen them under limits in the task, or leave "

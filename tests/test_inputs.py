@@ -48,6 +48,13 @@ CASES = {
                                     ('joints.prescribed.elbow.start: -135 is more than a full turn (2*pi = 6.283 rad) '
                                      'for the angle of joint "elbow", almost surely degrees. Give it in radians: -135 '
                                      'degrees is -2.35619 rad, written "-3*pi/4"')),
+    "locked angle in degrees": (lambda t: edited(t, joints={"planned": ["track", "shoulder"], "locked": {"waist": 90},
+                                                            "prescribed": base_task()["joints"]["prescribed"]},
+                                                 start={"position": {"x": 0.5, "z": 0.3}},
+                                                 goal={"position": {"x": 1.3, "z": 0.3}}),
+                                ('joints.locked.waist: 90 is more than a full turn (2*pi = 6.283 rad) for the angle of '
+                                 'joint "waist", almost surely degrees. Give it in radians: 90 degrees is 1.5708 rad, '
+                                 'written "pi/2"')),
 }
 
 
