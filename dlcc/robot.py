@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .errors import InputError, read_user_text
-from .urdf import build_model, declare_world, frame_id
+from .urdf import build_model, declare_world, frame_id, reduced_model
 
 if TYPE_CHECKING:
     import pinocchio as pin
@@ -253,7 +253,7 @@ def load_robot(model_path, task) -> Robot:
     for n, value in locked.items():
         set_value(full, q_ref, n, value)
     lock_ids = [full.getJointId(n) for n in locked]
-    model = pin.buildReducedModel(full, lock_ids, q_ref) if lock_ids else full
+    model = reduced_model(full, lock_ids, q_ref) if lock_ids else full
 
     order = moving_joints(model)
     planned = [n for n in order if roles.get(n) == "planned"]

@@ -137,6 +137,43 @@ def build_model(urdf: str, where: str) -> pin.Model:
                          "file accordingly.") from None
 
 
+SHARED = "#joint"  # marks, during a reduction, a joint whose name a link or another frame also carries
+
+
+def reduced_model(full: pin.Model, lock_ids: list[int], q_ref) -> pin.Model:
+    """``pin.buildReducedModel(full, lock_ids, q_ref)`` for a model where a joint and a link share a name.
+
+    The reduction looks frames up by name and refuses a name two frames carry ("Several frames match
+    the filter": example-robot-data's SO-100 names a joint and a link "gripper"); such joints are
+    renamed on a copy while it runs, and their names given back in the reduced model.
+    """
+    import pinocchio as pin
+
+    others = {f.name for f in full.frames if f.type != pin.FrameType.JOINT}
+    shared = [j for j in range(1, full.njoints) if full.names[j] in others]
+    if not shared:
+        return pin.buildReducedModel(full, lock_ids, q_ref)
+    model = pin.Model(full)
+    marked = set()
+    for j in shared:
+        marked.add(model.names[j])
+        model.names[j] = model.names[j] + SHARED
+    _rename_frames(model, lambda f: f.type == pin.FrameType.JOINT and f.name in marked, lambda n: n + SHARED)
+    reduced = pin.buildReducedModel(model, lock_ids, q_ref)
+    for j in range(reduced.njoints):
+        reduced.names[j] = reduced.names[j].removesuffix(SHARED)
+    _rename_frames(reduced, lambda f: f.name.endswith(SHARED), lambda n: n.removesuffix(SHARED))
+    return reduced
+
+
+def _rename_frames(model: pin.Model, which, renamed) -> None:
+    for i in range(len(model.frames)):
+        frame = model.frames[i]
+        if which(frame):
+            frame.name = renamed(frame.name)
+            model.frames[i] = frame
+
+
 # Frame types in the order a name shared by several frames is read: a link first.
 def frame_id(model: pin.Model, name: str) -> int:
     """Id of the frame ``name``, the link's when a joint and a link share the name.

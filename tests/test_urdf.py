@@ -138,6 +138,38 @@ def test_joint_and_link_with_one_name(tmp_path, capsys):
     assert "payload " in io.out and (out / "result.json").is_file()
 
 
+@pytest.mark.parametrize("held", ["wrist", "slide"])
+def test_a_joint_named_like_a_link_is_held_as_another_is(tmp_path, held):
+    """A joint sharing its parent link's name (example-robot-data's SO-100: joint and link "gripper"),
+    or any other joint, held at a value: the model is the one whose joint has a name of its own, with the
+    names kept (Pinocchio's reduction alone refuses the shared name)."""
+    def arm(name):
+        return [link("base"), joint("slide", "prismatic", "base", "wrist", axis="1 0 0", limit='lower="0" upper="2"'),
+                link("wrist", 5.0), joint(name, "revolute", "wrist", "hand", axis="0 1 0", limit='lower="-2" upper="2"'),
+                link("hand", 2.0), joint("tip_fixed", "fixed", "hand", "tip", xyz="0.5 0 0.2"), link("tip", 0.0)]
+
+    free = "slide" if held == "wrist" else "wrist"
+    robots = []
+    for name, where in (("wrist", "shared.urdf"), ("wrist_joint", "own.urdf")):
+        path = write_urdf(tmp_path, *arm(name), name=where)
+        planned = [free if free == "slide" else name]
+        robots.append(load_robot(path, task("tip", planned, {planned[0]: 0.2}, {planned[0]: 0.6},
+                                            locked={held if held == "slide" else name: 0.3})))
+    shared, own = robots
+    assert shared.planned == [free] and set(shared.locked) == {held}
+    q = np.array([0.4])
+    tips = []
+    for robot in robots:
+        data = robot.model.createData()
+        pin.framesForwardKinematics(robot.model, data, q)
+        tips.append(data.oMf[robot.payload_frame_id].translation.copy())
+        assert robot.model.frames[robot.payload_frame_id].name == "tip"
+    np.testing.assert_allclose(tips[0], tips[1], atol=1e-12)
+    np.testing.assert_allclose(pin.crba(shared.model, shared.model.createData(), q),
+                               pin.crba(own.model, own.model.createData(), q), atol=1e-12)
+    assert shared.model.existFrame("wrist") and (held != "wrist" or not shared.model.existJointName("wrist"))
+
+
 # A cart on a rail with a continuous wrist, a continuous turntable and a revolute elbow.
 SPINNER = [link("base"), joint("slide", "prismatic", "base", "cart", axis="1 0 0", limit='lower="0" upper="2"'),
            link("cart", 5.0), joint("turn", "continuous", "cart", "table", axis="0 0 1"), link("table", 1.0),
