@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from .held import HeldLoads
 from .robot import Robot
 
 
@@ -39,6 +40,8 @@ class Dynamics:
             self.unit_model.inertias[k] = pin.Inertia.Zero()
         self.unit_model.inertias[self.payload_joint] = pin.Inertia(1.0, self.payload_lever, np.zeros((3, 3)))
         self.unit_data = self.unit_model.createData()
+        # the torques the held joints' motors give to keep them still (dlcc.held), where any is bounded
+        self.held = HeldLoads(robot) if robot.held_lines else None
 
     def set_payload(self, m: float) -> None:
         """Carry a payload of ``m`` kg (m may be 0 or, for finite differences, slightly negative)."""

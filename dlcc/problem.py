@@ -135,18 +135,24 @@ class Problem:
 
 
 def static_capacity(dyn: Dynamics, q, names) -> StaticCapacity:
-    """Largest payload held at rest at ``q`` by the joints ``names`` (closed form; inf if unloaded)."""
+    """Largest payload held at rest at ``q`` by the joints ``names`` and the held joints whose motors
+    are bounded (:mod:`dlcc.held`; closed form; inf if unloaded)."""
     robot = dyn.robot
     g0, gL = dyn.static_torques(q)
     idx = [robot.v_index(n) for n in names]
     K1 = robot.K1(names)
-    lo, hi = payload_interval(g0[idx][None], gL[idx][None], -K1[None], K1[None])
+    g0, gL = g0[idx], gL[idx]
+    if dyn.held is not None:
+        h0, hL = dyn.held.static(q)
+        names = list(names) + dyn.held.names
+        g0, gL, K1 = np.r_[g0, h0], np.r_[gL, hL], np.r_[K1, dyn.held.K1]
+    lo, hi = payload_interval(g0[None], gL[None], -K1[None], K1[None])
     # the deciding joint: the one with the least margin at the capacity (or at no payload)
     at = hi if lo <= hi and np.isfinite(hi) else 0.0
-    margin = K1 - np.abs(g0[idx] + at * gL[idx])
+    margin = K1 - np.abs(g0 + at * gL)
     k = int(np.argmin(margin))
     kg = hi if lo <= hi else -1.0
-    return StaticCapacity(float(kg), names[k], float(g0[idx][k]), float(K1[k]))
+    return StaticCapacity(float(kg), names[k], float(g0[k]), float(K1[k]))
 
 
 PHASE_INTERVALS = 3  # knot intervals a turn or drive of a differential drive's guess lasts at least

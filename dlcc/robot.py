@@ -106,6 +106,11 @@ class Robot:
         urdf: The URDF text the model was built from (for viewers).
         model_path: The file the URDF came from.
         defaulted: Names of the locked joints the task does not list (held at their default).
+        held_lines: ``name: Actuator`` of the held (locked or defaulted) joints whose motors hold them,
+            their torque bounded by K1 (:mod:`dlcc.held`): each with an effort in the URDF or constants in
+            the task, but for a differential drive's wheels and ``bounded: false``.
+        full_model, full_q: The URDF's model before the held joints were welded, and its configuration
+            with them at their values.
     """
 
     model: pin.Model
@@ -121,6 +126,9 @@ class Robot:
     base_kind: str = "fixed"
     drive: DiffDrive | None = None  # the differential drive's wheels (base_kind "diff_drive")
     speeds: dict[str, float] = field(default_factory=dict)
+    held_lines: dict[str, Actuator] = field(default_factory=dict)
+    full_model: pin.Model | None = None
+    full_q: np.ndarray | None = None
     payload_frame_id: int = field(init=False)
     vp: np.ndarray = field(init=False)
     vr: np.ndarray = field(init=False)
@@ -321,7 +329,23 @@ def load_robot(model_path, task) -> Robot:
     return Robot(model=model, planned=planned, prescribed=prescribed, locked=locked,
                  payload_frame=task.payload_frame, actuators=actuators, limits=limits,
                  urdf=urdf, model_path=str(model_path), defaulted=[n for n in held if n not in task.locked],
-                 base_kind=kind, drive=drive, speeds=speeds)
+                 base_kind=kind, drive=drive, speeds=speeds, held_lines=held_lines(full, locked, task, drive),
+                 full_model=full, full_q=q_ref)
+
+
+def held_lines(full: pin.Model, locked: dict, task, drive) -> dict[str, Actuator]:
+    """The held joints whose motors must hold them (:attr:`Robot.held_lines`): K1 from the task, else
+    the URDF's effort; none for a differential drive's wheels (driven or idle) or ``bounded: false``."""
+    rolling = set(drive.wheels) | set(drive.idle) if drive is not None else set()
+    out = {}
+    for n in locked:
+        j = full.joints[full.getJointId(n)]
+        if n in rolling or n in task.unbounded or j.nv != 1:
+            continue
+        effort = task.actuators[n][0] if n in task.actuators else float(full.effortLimit[j.idx_v])
+        if np.isfinite(effort) and effort > 0:
+            out[n] = Actuator(float(effort), 0.0)  # held still: the line at rest
+    return out
 
 
 def set_value(model: pin.Model, q: np.ndarray, name: str, value) -> None:

@@ -355,6 +355,12 @@ def _bounds_check(problem: Problem, mass: float, s, q_p, Q, V, A) -> dict:
             if over[k, i] > 0:
                 out["speed_violation"] = {"max": float(over[k, i]), "percent": float(over[k, i] / top[i] * 100),
                                           "joint": robot.label(fast[i]), "time_s": float(s[k])}
+    if dyn.held is not None:  # the held joints' motors, still: |tau| <= K1 (dlcc.held)
+        over = np.abs(dyn.held.torques(Q, V, A, mass)) - dyn.held.K1
+        k, i = np.unravel_index(np.argmax(over / dyn.held.K1), over.shape)
+        out["held_torque_violation"] = {"max": float(max(over[k, i], 0.0)),
+                                        "percent_of_K1": float(max(over[k, i], 0.0) / dyn.held.K1[i] * 100),
+                                        "joint": dyn.held.names[i], "time_s": float(s[k])}
     worst = 0.0
     for i, n in enumerate(robot.planned):
         if n in robot.limits:
@@ -400,6 +406,11 @@ def failed_checks(v: dict) -> list[str]:
     if tv["percent_of_K1"] > TORQUE_TOLERANCE:
         failed.append(f"torque: the {tv['joint']} joint needs {tv['percent_of_K1']:.3g}% of K1 more than its "
                       f"torque-speed line allows at t = {tv['time_s']:.3f} s (tolerance {TORQUE_TOLERANCE:g}%)")
+    hv = v.get("held_torque_violation")
+    if hv and hv["percent_of_K1"] > TORQUE_TOLERANCE:
+        failed.append(f"held: the held {hv['joint']} joint needs {hv['percent_of_K1']:.3g}% of K1 more than its motor "
+                      f"holds at t = {hv['time_s']:.3f} s (tolerance {TORQUE_TOLERANCE:g}%); plan or prescribe it, "
+                      "or give it 'bounded: false' under actuators if a brake holds it")
     if jl["max"] > LIMIT_TOLERANCE:
         failed.append(f"limits: the {jl['joint']} joint passes its limit by {jl['max']:.3g} at t = "
                       f"{jl['time_s']:.3f} s")
@@ -430,6 +441,7 @@ def excess(v: dict) -> float:
     tolerance (at most 1 when it passes)."""
     ratios = [v["torque_violation"]["percent_of_K1"] / TORQUE_TOLERANCE,
               v.get("speed_violation", {}).get("percent", 0.0) / TORQUE_TOLERANCE,
+              v.get("held_torque_violation", {}).get("percent_of_K1", 0.0) / TORQUE_TOLERANCE,
               v["joint_limit_violation"]["max"] / LIMIT_TOLERANCE,
               v["interval_position_drift"] / DRIFT_TOLERANCE, v["interval_velocity_drift"] / DRIFT_RATE_TOLERANCE]
     ratios += [v[key]["max_m_s"] / SLIP_TOLERANCE for key in ("slip_velocity", "rolling_error") if key in v]
@@ -455,6 +467,10 @@ def summary(v: dict) -> str:
     if sv is not None:  # the task bounds the speeds by the URDF's velocity limits
         torque += (f"; velocity limits exceeded by {sv['percent']:.3g}% at the {sv['joint']} joint, t = "
                    f"{sv['time_s']:.3f} s" if sv["max"] > 0 else "; velocity limits hold")
+    hv = v.get("held_torque_violation")
+    if hv is not None:  # the held joints' motors
+        torque += (f"; a held joint's motor short by {hv['percent_of_K1']:.3g}% of K1 at the {hv['joint']} joint, "
+                   f"t = {hv['time_s']:.3f} s" if hv["max"] > 0 else "; the held joints' motors hold them")
     limits = (f"joint limits exceeded by {jl['max']:.3g} at the {jl['joint']} joint" if jl["max"] > LIMIT_TOLERANCE
               else f"joint limits hold (the {jl['joint']} joint reaches its limit, {jl['max']:.1g} past it, within "
                    f"the tolerance of {LIMIT_TOLERANCE:g})" if jl["max"] > 0

@@ -26,7 +26,8 @@ def torque_unit(robot, joint: str) -> str:
     """N for a prismatic joint, N*m for a revolute one (a differential drive's wheel too)."""
     if robot.drive is not None and joint in robot.drive.wheels:
         return "N*m"
-    return "N" if robot.model.joints[robot.joint_id(joint)].shortname().startswith("JointModelP") else "N*m"
+    model = robot.model if robot.model.existJointName(joint) else robot.full_model  # a held joint: welded
+    return "N" if model.joints[model.getJointId(joint)].shortname().startswith("JointModelP") else "N*m"
 
 
 def position_unit(robot, joint: str) -> str:
@@ -43,10 +44,13 @@ def static_infeasibility(problem: Problem):
     where, c = max(infeasible, key=lambda kc: abs(kc[1].needed) - kc[1].K1)
     short = abs(c.needed) - c.K1
     unit = torque_unit(robot, c.joint)
-    message = (f'infeasible: at the {where} pose the {c.joint} joint needs {abs(c.needed):.2f} {unit} to hold '
-               f"the robot at rest with no payload, {short:.2f} {unit} more than its K1 = {c.K1:g} {unit}. "
-               "No trajectory can carry a payload between rest states the robot cannot hold. Move that "
-               "end point, change the prescribed joints, or use a stronger actuator.")
+    held = c.joint in robot.held_lines  # a locked or unlisted joint, held still by its motor
+    message = (f'infeasible: at the {where} pose the {"held " if held else ""}{c.joint} joint needs '
+               f"{abs(c.needed):.2f} {unit} to hold the robot at rest with no payload, {short:.2f} {unit} more than "
+               f"its K1 = {c.K1:g} {unit}. No trajectory can carry a payload between rest states the robot cannot "
+               "hold. Move that end point, change the prescribed joints, or use a stronger actuator"
+               + (f" (or hold {c.joint} elsewhere under joints.locked, plan it, or give it 'bounded: false' under "
+                  "actuators if a brake holds it)." if held else "."))
     others = [f"{k} needs {abs(v.needed):.2f} of {v.K1:g}" for k, v in problem.capacity.items()
               if k != where and not v.feasible]
     if others:

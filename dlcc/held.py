@@ -1,0 +1,80 @@
+"""The torques that keep the held joints still.
+
+Locked joints, and the joints a task leaves unlisted, are welded in the planned model at their values
+(:func:`dlcc.robot.load_robot`): the planned dynamics are those of the robot with those joints still,
+but their motors must still give the torque that holds them, and a motor holds no more than its stall
+torque K1 (at rest the line ``|tau + K2 qd| <= K1`` is ``|tau| <= K1``). That torque is the held
+joint's row of the URDF's full model's inverse dynamics, its own rate and acceleration zero::
+
+    tau_h = rnea_full(q, qd, qdd)_h + m_L (J_L^T (a_L - g))_h
+
+(the payload a point mass at the payload frame's origin, as in :mod:`dlcc.dynamics`). The static
+capacity at the ends counts it, and the verification checks it along the motion.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from .robot import Robot, moving_joints
+from .urdf import frame_id
+
+
+class HeldLoads:
+    """The held joints' torques along motions of a :class:`Robot`'s planned model.
+
+    Attributes:
+        names: The held joints whose motors are bounded (``Robot.held_lines``), in the full model's order.
+        K1: Their stall torques.
+    """
+
+    def __init__(self, robot: Robot):
+        full = robot.full_model
+        self.names = [n for n in moving_joints(full) if n in robot.held_lines]
+        self.K1 = np.array([robot.held_lines[n].K1 for n in self.names])
+        self.rows = np.array([full.joints[full.getJointId(n)].idx_v for n in self.names], dtype=int)
+        self.model, self.q_ref = full.copy(), robot.full_q.copy()
+        self.data = self.model.createData()
+        frame = self.model.frames[frame_id(self.model, robot.payload_frame)]
+        self.unit = self.model.copy()  # massless but for a 1 kg point at the payload frame
+        for k in range(len(self.unit.inertias)):
+            self.unit.inertias[k] = pin.Inertia.Zero()
+        self.unit.inertias[frame.parentJoint] = pin.Inertia(1.0, frame.placement.translation, np.zeros((3, 3)))
+        self.unit_data = self.unit.createData()
+        # the planned model's coordinates in the full model's (the same joints, by name)
+        reduced = robot.model
+        self.nv = reduced.nv
+        q_to, q_from, v_to, v_from = [], [], [], []
+        for name in moving_joints(reduced):
+            r, f = reduced.joints[reduced.getJointId(name)], full.joints[full.getJointId(name)]
+            q_from += range(r.idx_q, r.idx_q + r.nq)
+            q_to += range(f.idx_q, f.idx_q + f.nq)
+            v_from += range(r.idx_v, r.idx_v + r.nv)
+            v_to += range(f.idx_v, f.idx_v + f.nv)
+        self.q_to, self.q_from = np.array(q_to, dtype=int), np.array(q_from, dtype=int)
+        self.v_to, self.v_from = np.array(v_to, dtype=int), np.array(v_from, dtype=int)
+
+    def torques(self, Q, V, A, m: float) -> np.ndarray:
+        """The held joints' torques (N, h) along the planned model's motion ``Q, V, A`` (N, nq / nv)
+        with a payload of ``m`` kg."""
+        bare, load = self._parts(Q, V, A)
+        return bare + m * load
+
+    def static(self, q) -> tuple[np.ndarray, np.ndarray]:
+        """The held joints' torques to hold the planned model's configuration ``q`` at rest, ``g0 + m_L gL``:
+        returns (g0, gL)."""
+        zero = np.zeros((1, self.nv))
+        bare, load = self._parts(np.asarray(q)[None], zero, zero)
+        return bare[0], load[0]
+
+    def _parts(self, Q, V, A):
+        """The bare robot's and a unit payload's shares of the held joints' torques, (N, h) each."""
+        N = len(Q)
+        Qf = np.tile(self.q_ref, (N, 1))
+        Qf[:, self.q_to] = np.asarray(Q)[:, self.q_from]
+        Vf, Af = np.zeros((N, self.model.nv)), np.zeros((N, self.model.nv))
+        Vf[:, self.v_to], Af[:, self.v_to] = np.asarray(V)[:, self.v_from], np.asarray(A)[:, self.v_from]
+        bare = np.array([pin.rnea(self.model, self.data, q, v, a)[self.rows] for q, v, a in zip(Qf, Vf, Af)])
+        load = np.array([pin.rnea(self.unit, self.unit_data, q, v, a)[self.rows] for q, v, a in zip(Qf, Vf, Af)])
+        return bare.reshape(N, -1), load.reshape(N, -1)
