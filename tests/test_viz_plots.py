@@ -132,3 +132,19 @@ def test_infeasible_result_has_nothing_to_plot(tmp_path):
     with pytest.raises(InputError, match="no trajectory to plot"):
         write_plots(out)
     assert not list(out.glob("*.png"))
+
+
+def test_a_straight_path_keeps_readable_axes(solved):
+    """A load moving along x only (y and z constant to 1e-7) still gets axes spanning a fair share of
+    its travel, equal in scale: the equal aspect widens the data limits, not the axes' box."""
+    from dlcc.viz.plots import paths_figure
+
+    result = load_result(solved)
+    for table in (result.trajectory, result.initial_trajectory):
+        for key in ("payload_y", "payload_z", "base_y", "base_z"):
+            table[key] = np.asarray(table[key]) * 0.0 + 0.3 + 1e-7 * np.linspace(0, 1, len(table[key]))
+    top, side = paths_figure(result).axes[:2]
+    for ax in (top, side):
+        ax.figure.canvas.draw()
+        (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+        assert y1 - y0 > 0.2 * (x1 - x0) and y0 < 0.3 < y1

@@ -164,7 +164,7 @@ def paths_figure(result: Result) -> Figure:
                         label=f"{'load' if path == 'payload' else 'base'}, {tag}", **style)
         ax.plot(opt[f"payload_{a}"][[0]], opt[f"payload_{b}"][[0]], "o", color="k", label="start")
         ax.plot(opt[f"payload_{a}"][[-1]], opt[f"payload_{b}"][[-1]], "s", color="k", label="goal")
-        ax.set(xlabel=f"{a} [m]", ylabel=f"{b} [m]", aspect="equal")
+        ax.set(xlabel=f"{a} [m]", ylabel=f"{b} [m]", aspect="equal", adjustable="datalim")  # a straight path too
         ax.margins(0.15)
         ax.grid(alpha=0.3)
     top.set_title("Top view (x-y)")
