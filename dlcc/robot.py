@@ -250,6 +250,9 @@ def load_robot(model_path, task) -> Robot:
     if not full.existFrame(task.payload_frame):
         frames = ", ".join(dict.fromkeys(f.name for f in full.frames if f.name != "universe"))
         raise InputError(f'payload frame "{task.payload_frame}" not in model; frames: {frames}.')
+    for n, bounds in task.limits.items():
+        if n in names:
+            check_limit_angles(full, n, bounds, virtual=kind != "fixed" and n in VIRTUAL)
 
     # Locked joints are welded at the task's value; unlisted ones at the neutral pose within limits.
     held = [n for n in names if roles.get(n, "locked") == "locked"]
@@ -380,6 +383,21 @@ def joint_limits(model: pin.Model, name: str, task) -> tuple[float, float]:
     lo, hi = (float(model.lowerPositionLimit[j.idx_q]), float(model.upperPositionLimit[j.idx_q])) \
         if j.shortname() in SCALAR_JOINTS else (-np.inf, np.inf)
     return (lo, hi) if hi > lo else (-np.inf, np.inf)  # no range given: unlimited
+
+
+def check_limit_angles(model: pin.Model, name: str, bounds, virtual: bool = False) -> None:
+    """Refuse a task's limit of an angle joint beyond a full turn that the URDF's own limits do not
+    reach (a continuous joint and a moving base's yaw have none): almost surely degrees, as an end's
+    value would be. A prismatic joint's limits are lengths, left alone."""
+    j = model.joints[model.getJointId(name)]
+    if not j.shortname().startswith("JointModelR"):
+        return
+    lo, hi = np.inf, -np.inf  # none: no value beyond a full turn within them
+    if j.shortname() in SCALAR_JOINTS and not virtual:
+        lo, hi = float(model.lowerPositionLimit[j.idx_q]), float(model.upperPositionLimit[j.idx_q])
+    for k, value in enumerate(bounds):
+        if abs(value) > 2 * np.pi and not lo <= value <= hi:
+            raise degrees_refusal(f"limits.{name}[{k}]", name, value)
 
 
 def degrees_refusal(where: str, name: str, value: float) -> InputError:

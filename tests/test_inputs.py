@@ -55,6 +55,15 @@ CASES = {
                                 ('joints.locked.waist: 90 is more than a full turn (2*pi = 6.283 rad) for the angle of '
                                  'joint "waist", almost surely degrees. Give it in radians: 90 degrees is 1.5708 rad, '
                                  'written "pi/2"')),
+    # limits in degrees beyond the URDF's own (the shoulder's +-2*pi/3), or on a continuous joint, which has none
+    "limits in degrees": (lambda t: edited(t, limits={"track": [0.0, 2.0], "shoulder": [-120, 120]}),
+                          ('limits.shoulder[0]: -120 is more than a full turn (2*pi = 6.283 rad) for the angle of joint '
+                           '"shoulder", almost surely degrees. Give it in radians: -120 degrees is -2.0944 rad, written '
+                           '"-2*pi/3"')),
+    "continuous joint's limits in degrees": (lambda t: edited(t, limits={"waist": [-180, 180]}),
+                                             ('limits.waist[0]: -180 is more than a full turn (2*pi = 6.283 rad) for '
+                                              'the angle of joint "waist", almost surely degrees. Give it in radians: '
+                                              '-180 degrees is -3.14159 rad, written "-pi"')),
 }
 
 
@@ -153,7 +162,8 @@ def test_a_damaged_result_folder_is_refused_by_every_command(tmp_path, capsys):
 
 def test_base_yaw_in_degrees_is_refused(tmp_path, capsys):
     """A differential drive's goal yaw of 90 (a quarter turn in degrees, 14 turns in radians) is refused
-    by name; 1.5 rad is not, nor 7 rad where the task's limits on a planar base's yaw admit it."""
+    by name; 1.5 rad is not. A planar base's yaw has no limits of its own, so the task's limits on it
+    cannot reach beyond a full turn either: [-10, 10] is refused as degrees."""
     wheels = {w: {"K1": 5.0, "K2": 0.0} for w in ("wheel_right_joint", "wheel_left_joint")}
     task = {"payload_frame": "deck", "time": 2.0, "knots": 20, "base": {"kind": "diff_drive"},
             "joints": {"planned": []}, "actuators": wheels,
@@ -163,6 +173,7 @@ def test_base_yaw_in_degrees_is_refused(tmp_path, capsys):
     assert code == 2 and not out.exists() and "Traceback" not in err
     assert ('goal.joints.base_yaw: 90 is more than a full turn (2*pi = 6.283 rad) for the angle of joint "base_yaw", '
             'almost surely degrees. Give it in radians: 90 degrees is 1.5708 rad, written "pi/2"') in err, err
+    from dlcc import InputError
     from dlcc.kinematics import check_angle
     from dlcc.robot import load_robot
     from dlcc.task import parse_task
@@ -171,9 +182,9 @@ def test_base_yaw_in_degrees_is_refused(tmp_path, capsys):
     for value in (1.5, -6.28):
         check_angle(robot, "base_yaw", value, "goal.joints.base_yaw")
     planar = {"base_x": {"K1": 50.0, "K2": 0.0}, "base_y": {"K1": 50.0, "K2": 0.0}, "base_yaw": {"K1": 5.0, "K2": 0.0}}
-    wide = load_robot(MODELS / "diff_cart.urdf", parse_task({**task, "base": {"kind": "planar"}, "actuators": planar,
-                                                             "limits": {"base_yaw": [-10, 10]}}))
-    check_angle(wide, "base_yaw", 7.0, "goal.joints.base_yaw")
+    with pytest.raises(InputError, match=r"limits.base_yaw\[0\]: -10 is more than a full turn .* almost surely degrees"):
+        load_robot(MODELS / "diff_cart.urdf", parse_task({**task, "base": {"kind": "planar"}, "actuators": planar,
+                                                          "limits": {"base_yaw": [-10, 10]}}))
     check_angle(robot, "base_x", 90.0, "goal.joints.base_x")  # a distance: 90 m is a distance
 
 

@@ -261,6 +261,32 @@ def test_an_end_beyond_a_joint_limit_is_refused(tmp_path, capsys, where, joint_n
     assert io.err.strip().count("\n") == 0
 
 
+def test_limits_beyond_a_full_turn_are_degrees_only_beyond_the_urdfs_own(tmp_path, capsys):
+    """A task's angle limit beyond a full turn is refused as degrees (exit 2, nothing written) where the
+    URDF's own limits do not reach it; a revolute joint built for [-10, 10] rad keeps [-8, 8] and admits
+    an end at 7 rad there, and a prismatic joint's limits are lengths (a 20 m rail)."""
+    from dlcc import InputError
+    from dlcc.kinematics import check_angle
+
+    parts = [link("base"), joint("slide", "prismatic", "base", "cart", axis="1 0 0", limit='lower="0" upper="30"'),
+             link("cart", 5.0), joint("spin", "revolute", "cart", "upper", axis="0 1 0", limit='lower="-10" upper="10"'),
+             link("upper", 2.0), joint("tip_fixed", "fixed", "upper", "tip", xyz="0.5 0 0"), link("tip", 0.0)]
+    path = write_urdf(tmp_path, *parts)
+    raw = {"payload_frame": "tip", "time": 1.0, "knots": 10, "joints": {"planned": ["slide", "spin"]},
+           "start": {"joints": {"slide": 0.2, "spin": 0.1}}, "goal": {"joints": {"slide": 15.0, "spin": 7.0}},
+           "limits": {"slide": [0, 20], "spin": [-8, 8]}}
+    robot = load_robot(path, parse_task(raw))
+    assert robot.limits == {"slide": (0.0, 20.0), "spin": (-8.0, 8.0)}
+    check_angle(robot, "spin", 7.0, "goal.joints.spin")
+    with pytest.raises(InputError, match=r'limits.spin\[1\]: 12 is more than a full turn .* joint "spin", almost '
+                                         r"surely degrees. Give it in radians: 12 degrees is 0.20944 rad"):
+        load_robot(path, parse_task({**raw, "limits": {"spin": [-8, 12]}}))
+    code, io, out = run(tmp_path, capsys, path, write_task(tmp_path, {**raw, "limits": {"spin": [-170, 170]}}))
+    assert code == 2 and not out.exists() and "Traceback" not in io.err
+    assert io.err.startswith("dlcc: error: limits.spin[0]: -170 is more than a full turn") and \
+        io.err.strip().count("\n") == 0, io.err
+
+
 @pytest.mark.parametrize("where, value", [("start", 0.1), ("goal", 1.7)])
 def test_a_prescribed_profile_beyond_a_joint_limit_is_refused(tmp_path, capsys, where, value):
     """A prescribed joint's profile runs monotonically from its start to its goal value: an end of it
