@@ -400,16 +400,18 @@ def check_limit_angles(model: pin.Model, name: str, bounds, virtual: bool = Fals
             raise degrees_refusal(f"limits.{name}[{k}]", name, value)
 
 
-def degrees_refusal(where: str, name: str, value: float) -> InputError:
+def degrees_refusal(where: str, name: str, value: float, angle: str | None = None) -> InputError:
     """The refusal of an angle beyond a full turn that the joint's limits do not admit: almost surely
-    degrees, given back in radians and, where exact, as an expression in pi."""
+    degrees, given back in radians and, where exact, as an expression in pi. ``angle`` names an angle
+    that is not a joint's ("the pitch of the payload frame")."""
     from fractions import Fraction
 
     fraction = Fraction(value / 180).limit_denominator(12)
     written = {1: "pi", -1: "-pi"}.get(fraction.numerator, f"{fraction.numerator}*pi") + \
         (f"/{fraction.denominator}" if fraction.denominator != 1 else "")
     exact = abs(float(fraction) * 180 - value) < 1e-9
-    return InputError(f'{where}: {value:g} is more than a full turn (2*pi = 6.283 rad) for the angle of joint "{name}", '
+    angle = angle or f'the angle of joint "{name}"'
+    return InputError(f'{where}: {value:g} is more than a full turn (2*pi = 6.283 rad) for {angle}, '
                       f"almost surely degrees. Give it in radians: {value:g} degrees is {np.deg2rad(value):.6g} rad"
                       f"{f', written {chr(34)}{written}{chr(34)}' if exact else ''} (expressions in pi are accepted).")
 

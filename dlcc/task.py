@@ -179,7 +179,13 @@ def _vector3(value, where: str) -> tuple[float, float, float]:
 def _orientation(raw, where: str) -> Orientation:
     raw = _mapping(raw, where)
     if set(raw) == {"rpy"}:
-        return Orientation(rpy=_vector3(raw["rpy"], f"{where}.rpy"))
+        rpy = _vector3(raw["rpy"], f"{where}.rpy")
+        for k, (axis, value) in enumerate(zip(("roll", "pitch", "yaw"), rpy)):
+            if abs(value) > 2 * math.pi:  # a full turn and more about one axis: almost surely degrees
+                from .robot import degrees_refusal
+
+                raise degrees_refusal(f"{where}.rpy[{k}]", "", value, f"the {axis} of the payload frame")
+        return Orientation(rpy=rpy)
     if set(raw) == {"axis", "along"}:
         if raw["axis"] not in AXES:
             raise InputError(f"{where}.axis: the payload frame's axis must be x, y or z, found {raw['axis']!r}.")

@@ -60,6 +60,10 @@ CASES = {
                           ('limits.shoulder[0]: -120 is more than a full turn (2*pi = 6.283 rad) for the angle of joint '
                            '"shoulder", almost surely degrees. Give it in radians: -120 degrees is -2.0944 rad, written '
                            '"-2*pi/3"')),
+    "orientation in degrees": (lambda t: edited(t, start={"position": [0.5, 0.2, 0.3], "orientation": {"rpy": [0, 90, 0]}}),
+                               ('start.orientation.rpy[1]: 90 is more than a full turn (2*pi = 6.283 rad) for the pitch '
+                                'of the payload frame, almost surely degrees. Give it in radians: 90 degrees is 1.5708 '
+                                'rad, written "pi/2"')),
     "continuous joint's limits in degrees": (lambda t: edited(t, limits={"waist": [-180, 180]}),
                                              ('limits.waist[0]: -180 is more than a full turn (2*pi = 6.283 rad) for '
                                               'the angle of joint "waist", almost surely degrees. Give it in radians: '
@@ -76,6 +80,16 @@ def test_bad_task_is_refused(tmp_path, capsys, case):
     assert needle in err and "Traceback" not in err and err.startswith("dlcc: error:")
     assert err.strip().count("\n") == 0  # one paragraph
     assert not out.exists()
+
+
+def test_an_orientation_within_a_full_turn_is_radians():
+    """rpy components up to a full turn each way are taken as radians, as given."""
+    from dlcc.task import parse_task
+
+    task = base_task()
+    task["goal"] = {**task["goal"], "orientation": {"rpy": ["pi/2", -6.28, "2*pi"]}}
+    rpy = parse_task(task).goal.orientation.rpy
+    assert rpy == pytest.approx((1.5707963, -6.28, 6.2831853))
 
 
 def test_malformed_yaml(tmp_path, capsys):
