@@ -55,10 +55,12 @@ def _rendered(path: str, mtime_ns: int, xacro_args: tuple) -> str:
 
         mappings = {str(k): str(v) for k, v in (xacro_args or {}).items()}
         try:
-            doc = xacro.process_file(str(path), mappings=mappings)
+            doc = xacro.process_file(str(path), mappings=dict(mappings))
         except Exception as exc:  # xacro raises many kinds; all are the user's file
             raise InputError(f'xacro could not process "{path}": {exc}. Fix the xacro file or the '
                              f'xacro_args of the task ({mappings or "none given"}).') from None
+        if mappings:
+            check_xacro_args(path, [path, *map(Path, xacro.all_includes)], mappings)
         return doc.toxml()
     text = read_user_text(path, "model", "URDF")
     try:
@@ -66,6 +68,34 @@ def _rendered(path: str, mtime_ns: int, xacro_args: tuple) -> str:
     except Exception as exc:
         raise InputError(f'"{path}" is not well-formed XML ({exc}); fix the URDF file.') from None
     return text
+
+
+def check_xacro_args(path: Path, files: list[Path], mappings: dict) -> None:
+    """Refuse xacro_args that the xacro file and the files it includes neither declare
+    (``<xacro:arg name=...>``) nor read (``$(arg ...)``): xacro ignores them without a word."""
+    import difflib
+    import re
+
+    declared: set[str] = set()
+    for f in files:
+        try:
+            text = f.read_text(errors="replace")
+        except OSError:
+            continue
+        declared.update(re.findall(r"<xacro:arg\b[^>]*?\bname\s*=\s*[\"']([^\"']+)[\"']", text))
+        declared.update(re.findall(r"\$\(arg\s+([^\s)]+)\s*\)", text))
+        declared.update(re.findall(r"xacro\.arg\(\s*[\"']([^\"']+)[\"']", text))
+    unknown = [n for n in mappings if n not in declared]
+    if not unknown:
+        return
+    names = ", ".join(f'"{n}"' for n in unknown)
+    close = [(n, m[0]) for n in unknown if (m := difflib.get_close_matches(n, sorted(declared), n=1))]
+    guess = (f' Did you mean "{close[0][1]}"?' if len(unknown) == 1 else
+             " Did you mean " + ", ".join(f'"{m}" for "{n}"' for n, m in close) + "?") if close else ""
+    own = f"its arguments: {', '.join(sorted(declared))}" if declared else "it declares none"
+    raise InputError(f"xacro_args: {names} {'is not an argument' if len(unknown) == 1 else 'are not arguments'} "
+                     f'of "{path.name}" or the files it includes ({own}), so xacro would ignore '
+                     f"{'it' if len(unknown) == 1 else 'them'}.{guess} Fix the name, or remove it from xacro_args.")
 
 
 def model_file(path) -> Path:

@@ -60,6 +60,10 @@ CASES = {
                           ('limits.shoulder[0]: -120 is more than a full turn (2*pi = 6.283 rad) for the angle of joint '
                            '"shoulder", almost surely degrees. Give it in radians: -120 degrees is -2.0944 rad, written '
                            '"-2*pi/3"')),
+    "misspelt xacro argument": (lambda t: edited(t, xacro_args={"shoulder_heigth": 0.0}),
+                                ('xacro_args: "shoulder_heigth" is not an argument of "puma_track.urdf.xacro" or the '
+                                 'files it includes (its arguments: shoulder_height), so xacro would ignore it. Did you '
+                                 'mean "shoulder_height"?')),
     "orientation in degrees": (lambda t: edited(t, start={"position": [0.5, 0.2, 0.3], "orientation": {"rpy": [0, 90, 0]}}),
                                ('start.orientation.rpy[1]: 90 is more than a full turn (2*pi = 6.283 rad) for the pitch '
                                 'of the payload frame, almost surely degrees. Give it in radians: 90 degrees is 1.5708 '

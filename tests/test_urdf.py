@@ -170,6 +170,31 @@ def test_a_joint_named_like_a_link_is_held_as_another_is(tmp_path, held):
     assert shared.model.existFrame("wrist") and (held != "wrist" or not shared.model.existJointName("wrist"))
 
 
+def test_xacro_args_the_files_do_not_declare_are_refused(tmp_path):
+    """xacro ignores an argument no <xacro:arg> declares: a misspelt one is refused with the arguments the
+    file and the files it includes declare, and the closest of them; the included file's are accepted."""
+    from dlcc import InputError
+    from dlcc.robot import render_urdf
+
+    xmlns = 'xmlns:xacro="http://www.ros.org/wiki/xacro"'
+    (tmp_path / "parts").mkdir()
+    (tmp_path / "parts" / "arm.xacro").write_text(
+        f'<robot {xmlns}><xacro:arg name="arm_length" default="0.5"/>'
+        + joint("tip_fixed", "fixed", "upper", "tip", xyz="$(arg arm_length) 0 0") + link("tip", 0.0) + "</robot>")
+    main = tmp_path / "robot.urdf.xacro"
+    main.write_text(f'<robot name="r" {xmlns}><xacro:arg name="cart_mass" default="5"/>'
+                    + "".join(ARM[:2]) + link("cart", "$(arg cart_mass)") + "".join(ARM[3:5])
+                    + '<xacro:include filename="parts/arm.xacro"/></robot>')
+    urdf = render_urdf(main, {"arm_length": 0.7, "cart_mass": 6})
+    assert 'xyz="0.7 0 0"' in urdf and 'value="6"' in urdf
+    with pytest.raises(InputError) as refused:
+        render_urdf(main, {"arm_lenght": 0.7})
+    assert str(refused.value) == (
+        'xacro_args: "arm_lenght" is not an argument of "robot.urdf.xacro" or the files it includes (its arguments: '
+        'arm_length, cart_mass), so xacro would ignore it. Did you mean "arm_length"? Fix the name, or remove it '
+        "from xacro_args.")
+
+
 # A cart on a rail with a continuous wrist, a continuous turntable and a revolute elbow.
 SPINNER = [link("base"), joint("slide", "prismatic", "base", "cart", axis="1 0 0", limit='lower="0" upper="2"'),
            link("cart", 5.0), joint("turn", "continuous", "cart", "table", axis="0 0 1"), link("table", 1.0),
