@@ -259,6 +259,21 @@ def resolve(robot: Robot, task: Task) -> Problem:
     return problem
 
 
+def short_way_note(robot: Robot, task: Task) -> str:
+    """One line on the end values of continuous planned joints beyond (-pi, pi]: the configuration holds
+    the angle, so the motion reaches it the short way round; '' if there are none."""
+    wrapped = []
+    for where, end in (("start", task.start), ("goal", task.goal)):
+        for n, v in end.joints.items():
+            j = robot.model.joints[robot.joint_id(n)]
+            angle = float(np.arctan2(np.sin(v), np.cos(v)))
+            if j.nq == 2 and j.nv == 1 and abs(angle - v) > 1e-9:
+                wrapped.append(f"{n}'s {where} value {v:g} rad is the same angle as {angle:.4g} rad")
+    if not wrapped:
+        return ""
+    return f"continuous joint{'s' * (len(wrapped) > 1)}: " + "; ".join(wrapped) + ", reached the short way"
+
+
 def choose_ends(problem: Problem, q_start: np.ndarray, q_goal: np.ndarray) -> None:
     """Make the configurations the optimizer chose at free ends the problem's endpoints, with the
     static capacities there."""

@@ -14,7 +14,7 @@ from .optimize.diagnosis import (describe_shortfall, least_widening_from, positi
                                  torque_unit)
 from .optimize.method import record_dict
 from .optimize.transcription import GUESS_MARGIN, fastest_mode, rk4_substeps
-from .problem import Problem, choose_ends, initial_guess, resolve
+from .problem import Problem, choose_ends, initial_guess, resolve, short_way_note
 from .refine import max_knots_for, refine, start_knots
 from .result import Result
 from .robot import load_robot
@@ -65,6 +65,8 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
     say(robot.held())
     for line in robot.drive.notes() if robot.drive is not None else ():
         say(line)
+    if note := short_way_note(robot, task):
+        say(note)
     capacity = {k: c.kg for k, c in problem.capacity.items()}
     described = {**problem.describe(), "formulation": formulation, "method": method, "lp_solver": lp_solver}
 

@@ -240,6 +240,34 @@ def test_continuous_joints_planned_and_prescribed(tmp_path, capsys):
     assert float(rows[-1]["q_wrist"]) == pytest.approx(2.5, abs=1e-9)
 
 
+def test_a_continuous_joints_end_beyond_half_a_turn_is_noted_as_reached_the_short_way(tmp_path, capsys):
+    """A continuous joint's goal at 4 rad is the angle -2.283 and the motion turns it -2.283 rad, not 4: the
+    solve's log says so in one line; values within (-pi, pi] get no line."""
+    path = write_urdf(tmp_path, *SPINNER)
+    t = {"payload_frame": "tip", "time": 3.0, "knots": 12, "joints": {"planned": ["slide", "turn", "elbow"]},
+         "start": {"joints": {"slide": 0.2, "turn": 0.0, "elbow": 0.5}},
+         "goal": {"joints": {"slide": 0.8, "turn": 4.0, "elbow": 0.6}}}
+    out = tmp_path / "out"
+    code = main(["solve", str(path), str(write_task(tmp_path, t)), "--out", str(out), "--no-plots", "--no-html"])
+    log = capsys.readouterr().out
+    note = "continuous joint: turn's goal value 4 rad is the same angle as -2.283 rad, reached the short way"
+    assert code == 0 and log.splitlines()[1] == note and log.count("short way") == 1, log
+    import csv
+
+    rows = list(csv.DictReader((out / "trajectory.csv").open()))
+    assert float(rows[-1]["q_turn"]) == pytest.approx(4.0 - 2 * np.pi, abs=1e-4)
+    from dlcc.problem import short_way_note
+
+    robot = load_robot(path, parse_task(t))
+    within = {**t, "start": {"joints": {**t["start"]["joints"], "turn": -np.pi}},
+              "goal": {"joints": {**t["goal"]["joints"], "turn": "pi"}}}
+    assert short_way_note(robot, parse_task(within)) == ""
+    both = {**t, "start": {"joints": {**t["start"]["joints"], "turn": -5.0}}}
+    assert short_way_note(robot, parse_task(both)) == (
+        "continuous joints: turn's start value -5 rad is the same angle as 1.283 rad; turn's goal value 4 rad is "
+        "the same angle as -2.283 rad, reached the short way")
+
+
 def test_unlisted_joint_defaults_into_its_limits_and_is_printed(tmp_path, capsys):
     """An unlisted joint whose limits exclude 0 is held at the nearest limit; the log says so."""
     path = write_urdf(tmp_path, *SPINNER)
