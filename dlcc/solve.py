@@ -20,7 +20,7 @@ from .result import Result
 from .robot import load_robot
 from .task import Task, check_knots, load_task
 from .trajectory import Trajectory
-from .verify import record_verification, summary, verify
+from .verify import TORQUE_TOLERANCE, record_verification, summary, verify
 
 
 def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: str | None = None,
@@ -135,9 +135,30 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
     sequenced = seed is None and method == "qp" and formulation == "sparse" and robot.base_kind == "fixed"
     # the first, coarser grid's intervals follow the fastest mode too
     least = int(np.ceil(task.time * rate / mode_interval(robot))) if rate is not None else 0
-    return refine(problem, guess.trajectory, run, cap, say,
-                  between=task.transcription == "rk4" and formulation == "sparse",
-                  start=start_knots(task.knots, least) if sequenced else None)
+    result = refine(problem, guess.trajectory, run, cap, say,
+                    between=task.transcription == "rk4" and formulation == "sparse",
+                    start=start_knots(task.knots, least) if sequenced else None)
+    if note := speed_note(problem, result):
+        say(note)
+    return result
+
+
+def speed_note(problem: Problem, result: Result) -> str:
+    """One line on the planned joints the returned motion runs beyond their URDF velocity limit (by more
+    than the speed check's tolerance) where the task leaves the speeds unbounded; '' if none."""
+    robot = problem.robot
+    if problem.task.velocity_limits or not result.trajectory:
+        return ""
+    over = []
+    for n, limit in robot.speeds.items():
+        top = float(np.max(np.abs(result.trajectory[f"qd_{n}"])))
+        if top > limit * (1 + TORQUE_TOLERANCE / 100):
+            over.append(f"{n} at up to {top:.3g} {position_unit(robot, n)}/s against {limit:g}")
+    if not over:
+        return ""
+    return (f"velocity limits: the motion runs {', '.join(over)}, beyond the URDF's velocity limit"
+            f"{'s' * (len(over) > 1)}: only the torque-speed lines bound the speeds here, and velocity_limits: "
+            f"true bounds {'them' if len(over) > 1 else 'it'} too")
 
 
 # The largest knot interval times the fastest mode's rate that the iteration follows: on a moving base, and on

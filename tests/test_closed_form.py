@@ -218,6 +218,27 @@ def test_a_velocity_limit_caps_the_cart_to_a_trapezoid(tmp_path):
     assert np.abs(free.trajectory["qd_rail"]).max() > 1.2 * top
 
 
+def test_a_motion_beyond_the_urdfs_velocity_limit_is_noted_where_the_task_does_not_bound_speeds(tmp_path):
+    """Without velocity_limits the bang-bang cart peaks near 1 m/s against its URDF's 0.8: one line after the
+    verification's names the joint, its top speed and the limit, and says velocity_limits: true bounds it.
+    Within the limit (the stock cart's 10 m/s), or with velocity_limits: true, nothing is said."""
+    model = tmp_path / "cart.urdf"
+    model.write_text((MODELS / "cart.urdf").read_text().replace('velocity="10"', 'velocity="0.8"'))
+    task = cart_task(20.0, 1.0, 2.0, 20)
+    log = io.StringIO()
+    result = solve(model, write_task(tmp_path, task), log=log)
+    lines = log.getvalue().splitlines()
+    top = np.abs(result.trajectory["qd_rail"]).max()
+    assert result.verified and top > 1.15 * 0.8
+    assert lines[-2].startswith("verification passed") and lines[-1] == (
+        f"velocity limits: the motion runs rail at up to {top:.3g} m/s against 0.8, beyond the URDF's velocity limit: "
+        "only the torque-speed lines bound the speeds here, and velocity_limits: true bounds it too")
+    for given, path in ((task, MODELS / "cart.urdf"), ({**task, "velocity_limits": True}, model)):
+        log = io.StringIO()
+        solve(path, write_task(tmp_path, given), log=log)
+        assert "velocity limits:" not in log.getvalue()
+
+
 def test_a_speed_limited_task_infeasible_on_the_coarse_grid_is_solved_on_its_own_knots(tmp_path):
     """1 m in T = 1.27 s at most 0.8 m/s by 500 N on 100 knots: on the 50 knots that grid sequencing
     solves first, the speed ramps over intervals of 25 ms and cannot make it, while 100 knots can. The
