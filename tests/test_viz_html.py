@@ -289,9 +289,56 @@ def test_a_missing_mesh_is_named_once(tmp_path):
     assert "\n" not in line and line.count("absent.stl") == 1 and str(pkg) in line
 
 
+def test_missing_meshes_are_one_plain_note_with_their_count(solved, tmp_path, capsys):
+    """A result whose model names five absent meshes draws without them and says so in one line on stderr,
+    `dlcc: note: ...`, counting them and naming the first three with where they were looked for (no
+    Python warning with dlcc's file and line)."""
+    import json
+    import warnings
+
+    model = tmp_path / "puma_meshes.urdf.xacro"
+    absent = "".join(f'<visual><geometry><mesh filename="package://absent_description/meshes/part{k}.stl"/>'
+                     "</geometry></visual>" for k in range(5))
+    model.write_text(PUMA.read_text().replace('<link name="column">', '<link name="column">' + absent, 1))
+    folder = tmp_path / "result"
+    shutil.copytree(solved, folder)
+    data = json.loads((folder / "result.json").read_text())
+    data["problem"]["model"] = str(model)
+    (folder / "result.json").write_text(json.dumps(data))
+    capsys.readouterr()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        scene = load_scene(folder)
+    assert len(scene.visuals) == 7  # the PUMA's own
+    err = capsys.readouterr().err
+    assert err == ("dlcc: note: 5 mesh files not found, their visuals left out: "
+                   + ", ".join(f"package://absent_description/meshes/part{k}.stl" for k in range(3))
+                   + ' and 2 more (no folder of package "absent_description" next to the model, in example-robot-data, '
+                   "on ROS_PACKAGE_PATH or on AMENT_PREFIX_PATH). Install the package that holds them or add its "
+                   "folder to ROS_PACKAGE_PATH.\n")
+
+
+def test_a_shape_meshcat_does_not_draw_is_one_plain_note(capsys):
+    """A capsule is left out of the page with one line on stderr naming it; a box is drawn."""
+    import warnings
+
+    import coal
+
+    geometry = pin.GeometryModel()
+    geometry.addGeometryObject(pin.GeometryObject("pill", 0, pin.SE3.Identity(), coal.Capsule(0.1, 0.2)))
+    geometry.addGeometryObject(pin.GeometryObject("crate", 0, pin.SE3.Identity(), coal.Box(0.1, 0.2, 0.3)))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert [v.name for v in visuals(geometry)] == ["crate"]
+    assert capsys.readouterr().err == ('dlcc: note: 1 visual with a shape Meshcat does not draw (boxes, cylinders, '
+                                       'spheres and .obj/.dae/.stl meshes) left out: "pill" (Capsule).\n')
+
+
 @pytest.fixture(scope="module")
 def panda_page(tmp_path_factory):
     """The Panda rail solved and drawn with neither ROS_PACKAGE_PATH nor AMENT_PREFIX_PATH set."""
+    import contextlib
+    import io
     import warnings
 
     from dlcc import solve
@@ -302,9 +349,11 @@ def panda_page(tmp_path_factory):
         result = solve(str(PANDA), PANDA_TASK, log=None, knots=10, check=False)
         assert result.trajectory
         folder = result.save(out / "result")
-        with warnings.catch_warnings():
-            warnings.simplefilter("error")  # a missing mesh would warn
-            return write_html(folder, out / "still.html", at_time=0.0)
+        with contextlib.redirect_stderr(io.StringIO()) as err, warnings.catch_warnings():
+            warnings.simplefilter("error")
+            page = write_html(folder, out / "still.html", at_time=0.0)
+        assert "dlcc: note:" not in err.getvalue(), err.getvalue()  # a missing mesh would say so
+        return page
     finally:
         os.environ.update(saved)
 

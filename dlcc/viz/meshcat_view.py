@@ -11,8 +11,8 @@ from __future__ import annotations
 import contextlib
 import io
 import signal
+import sys
 import time
-import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -31,7 +31,7 @@ from ..errors import InputError
 from ..result import Result, load_result, write_atomic
 from ..robot import set_value
 from ..urdf import build_model, declare_world, frame_id
-from .model import absolute_meshes, missing_meshes_message, model_file, require_trajectory, result_urdf
+from .model import SHOWN_MESHES, absolute_meshes, missing_meshes_message, model_file, require_trajectory, result_urdf
 
 FPS = 30.0  # animation frame rate [1/s]
 PAYLOAD_DENSITY = 7850.0  # [kg/m^3]: the payload is drawn as a steel ball of its mass
@@ -101,7 +101,7 @@ def load_scene(out_dir: Path) -> Scene:
     urdf, model_dir = result_urdf(result, out)
     urdf, missing = absolute_meshes(declare_world(urdf), model_dir)
     if missing:
-        warnings.warn(missing_meshes_message(missing, model_dir), stacklevel=2)
+        note(missing_meshes_message(missing, model_dir))
     model = build_model(urdf, str(model_file(result, out)))
     try:
         geometry = pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.VISUAL)
@@ -119,13 +119,29 @@ def load_scene(out_dir: Path) -> Scene:
     return Scene(result, model, geometry, visuals(geometry), q_ref, frame_id(model, frame))
 
 
+def note(text: str) -> None:
+    """One plain line on stderr about what the page leaves out."""
+    print(f"dlcc: note: {text}", file=sys.stderr, flush=True)
+
+
 def visuals(geometry: pin.GeometryModel) -> list[Visual]:
-    """The Meshcat meshes of the drawable objects of a pinocchio visual model."""
-    return [v for i, g in enumerate(geometry.geometryObjects) if (v := _visual(i, g)) is not None]
+    """The Meshcat meshes of the drawable objects of a pinocchio visual model; the others named in
+    one note."""
+    drawn = [(g, _visual(i, g)) for i, g in enumerate(geometry.geometryObjects)]
+    left_out = []
+    for g, v in drawn:
+        if v is None:
+            mesh = f', "{g.meshPath}"' if g.meshPath else ""
+            left_out.append(f'"{g.name}" ({type(g.geometry).__name__}{mesh})')
+    if left_out:
+        more = f" and {len(left_out) - SHOWN_MESHES} more" if len(left_out) > SHOWN_MESHES else ""
+        note(f"{len(left_out)} visual{'s' * (len(left_out) > 1)} with a shape Meshcat does not draw (boxes, "
+             f"cylinders, spheres and .obj/.dae/.stl meshes) left out: {', '.join(left_out[:SHOWN_MESHES])}{more}.")
+    return [v for _, v in drawn if v is not None]
 
 
 def _visual(index: int, g: pin.GeometryObject) -> Visual | None:
-    """The Meshcat mesh of one pinocchio geometry object, None (with a warning) if not drawable."""
+    """The Meshcat mesh of one pinocchio geometry object, None if not drawable."""
     shape, local = g.geometry, np.eye(4)
     if isinstance(shape, coal.Box):
         geometry = mg.Box(2 * shape.halfSide)
@@ -137,9 +153,6 @@ def _visual(index: int, g: pin.GeometryObject) -> Visual | None:
         geometry = MESH_LOADERS[Path(g.meshPath).suffix.lower()](g.meshPath)
         local = np.diag([*g.meshScale, 1.0])
     else:
-        warnings.warn(f'visual "{g.name}" ({type(shape).__name__}, "{g.meshPath}") has a shape Meshcat '
-                      "does not draw (boxes, cylinders, spheres and .obj/.dae/.stl meshes); it is left out.",
-                      stacklevel=4)
         return None
     rgba = np.clip(np.asarray(g.meshColor, float), 0, 1)
     color = int(round(rgba[0] * 255)) << 16 | int(round(rgba[1] * 255)) << 8 | int(round(rgba[2] * 255))

@@ -11,6 +11,7 @@ from ..result import Result
 from ..robot import render_urdf
 
 PRISMATIC, REVOLUTE, CONTINUOUS = "prismatic", "revolute", "continuous"
+SHOWN_MESHES = 3  # missing mesh files named in the note; the others are counted
 
 
 def require_trajectory(result: Result, out_dir: Path, what: str) -> None:
@@ -102,10 +103,18 @@ def absolute_meshes(urdf: str, model_dir: Path) -> tuple[str, list[str]]:
 
 
 def missing_meshes_message(missing: list[str], model_dir: Path) -> str:
-    """One line naming the mesh files not found and where they were looked for."""
+    """One line naming the mesh files not found (the first few of many, with their count) and where
+    they were looked for."""
     by_place: dict[str, list[str]] = {}
     for m in missing:
         by_place.setdefault(packages.searched(m, model_dir), []).append(m)
-    where = "; ".join(f"{', '.join(ms)} ({place})" for place, ms in by_place.items())
-    return (f"{len(missing)} mesh file(s) not found, their visuals left out: {where}. Install the package "
-            "that holds them or add its folder to ROS_PACKAGE_PATH.")
+    left, parts = SHOWN_MESHES, []
+    for place, ms in by_place.items():  # at least one of each place
+        shown = ms[:max(left, 1)]
+        left -= len(shown)
+        more = f" and {len(ms) - len(shown)} more" if len(ms) > len(shown) else ""
+        parts.append(f"{', '.join(shown)}{more} ({place})")
+    what = ("1 mesh file not found, its visual" if len(missing) == 1 else
+            f"{len(missing)} mesh files not found, their visuals")
+    return (f"{what} left out: {'; '.join(parts)}. Install the package that holds them or add its folder to "
+            "ROS_PACKAGE_PATH.")
