@@ -42,6 +42,10 @@ class HeldLoads:
             self.unit.inertias[k] = pin.Inertia.Zero()
         self.unit.inertias[frame.parentJoint] = pin.Inertia(1.0, frame.placement.translation, np.zeros((3, 3)))
         self.unit_data = self.unit.createData()
+        self.payload_joint, self.point = frame.parentJoint, frame.placement.translation.copy()
+        self.bare_inertia = self.model.inertias[frame.parentJoint].copy()
+        self.loaded, self.mass = self.model.copy(), None  # the full model with the payload (_carry)
+        self.loaded_data = self.loaded.createData()
         # the planned model's coordinates in the full model's (the same joints, by name)
         reduced = robot.model
         self.nv = reduced.nv
@@ -54,6 +58,8 @@ class HeldLoads:
             v_to += range(f.idx_v, f.idx_v + f.nv)
         self.q_to, self.q_from = np.array(q_to, dtype=int), np.array(q_from, dtype=int)
         self.v_to, self.v_from = np.array(v_to, dtype=int), np.array(v_from, dtype=int)
+        full_v = dict(zip(v_from, v_to))
+        self.planned_cols = np.array([full_v[i] for i in robot.vp], dtype=int)  # the planned joints' columns
 
     def torques(self, Q, V, A, m: float) -> np.ndarray:
         """The held joints' torques (N, h) along the planned model's motion ``Q, V, A`` (N, nq / nv)
@@ -68,13 +74,49 @@ class HeldLoads:
         bare, load = self._parts(np.asarray(q)[None], zero, zero)
         return bare[0], load[0]
 
-    def _parts(self, Q, V, A):
-        """The bare robot's and a unit payload's shares of the held joints' torques, (N, h) each."""
+    def torque_linearize(self, dyn, Q, V, tau_p, A_r, m):
+        """The held joints' torques along the motion the planned torques produce and their Jacobians on
+        the planned ``(q_p, qd_p, tau_p, m_L)``, as :meth:`dlcc.dynamics.Dynamics.torque_linearize` gives a
+        prescribed joint's: through the planned accelerations ``f`` of ``dyn``,
+        ``dtau_h/dx = d rnea_h/dx + M_hp df/dx`` and ``dtau_h/dm_L = (J_L^T (a_L - g))_h + M_hp df/dm_L``.
+
+        Returns:
+            tau_h (N, h), dtau_dq (N, h, n), dtau_dv (N, h, n), dtau_dtau (N, h, n), dtau_dm (N, h).
+        """
+        f, fq, fv, ftau, fm = dyn.linearize(Q, V, tau_p, A_r, m)
+        Qf, Vf, Af = self._full(Q, V, dyn._full_accelerations(f, A_r))
+        self._carry(m)
+        N, P, rows = len(Q), self.planned_cols, self.rows
+        tau, load = np.empty((N, len(rows))), np.empty((N, len(rows)))
+        dq, dv, M = (np.empty((N, len(rows), len(P))) for _ in range(3))
+        for k in range(N):  # Pinocchio per knot; the chain rule is batched below
+            Dq, Dv, Ma = pin.computeRNEADerivatives(self.loaded, self.loaded_data, Qf[k], Vf[k], Af[k])
+            Ma = np.triu(Ma) + np.triu(Ma, 1).T  # Pinocchio may fill only the upper triangle
+            dq[k], dv[k], M[k] = Dq[np.ix_(rows, P)], Dv[np.ix_(rows, P)], Ma[np.ix_(rows, P)]
+            tau[k] = pin.rnea(self.loaded, self.loaded_data, Qf[k], Vf[k], Af[k])[rows]
+            load[k] = pin.rnea(self.unit, self.unit_data, Qf[k], Vf[k], Af[k])[rows]
+        return tau, dq + M @ fq, dv + M @ fv, M @ ftau, load + np.einsum("khi,ki->kh", M, fm)
+
+    def _carry(self, m: float) -> None:
+        """The full model carrying ``m`` kg at the payload frame (its copy ``loaded``)."""
+        if m != self.mass:
+            self.loaded.inertias[self.payload_joint] = self.bare_inertia + pin.Inertia(
+                float(m), self.point, np.zeros((3, 3)))
+            self.mass = m
+
+    def _full(self, Q, V, A):
+        """The planned model's motion in the full model's coordinates, the held joints still."""
         N = len(Q)
         Qf = np.tile(self.q_ref, (N, 1))
         Qf[:, self.q_to] = np.asarray(Q)[:, self.q_from]
         Vf, Af = np.zeros((N, self.model.nv)), np.zeros((N, self.model.nv))
         Vf[:, self.v_to], Af[:, self.v_to] = np.asarray(V)[:, self.v_from], np.asarray(A)[:, self.v_from]
+        return Qf, Vf, Af
+
+    def _parts(self, Q, V, A):
+        """The bare robot's and a unit payload's shares of the held joints' torques, (N, h) each."""
+        N = len(Q)
+        Qf, Vf, Af = self._full(Q, V, A)
         bare = np.array([pin.rnea(self.model, self.data, q, v, a)[self.rows] for q, v, a in zip(Qf, Vf, Af)])
         load = np.array([pin.rnea(self.unit, self.unit_data, q, v, a)[self.rows] for q, v, a in zip(Qf, Vf, Af)])
         return bare.reshape(N, -1), load.reshape(N, -1)

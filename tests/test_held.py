@@ -54,19 +54,75 @@ def test_a_locked_joints_torque_along_a_motion_is_its_share_of_the_load(tmp_path
         assert np.abs(dyn.held.torques(Q, V, a, m)[:, 0]) == pytest.approx(np.abs(m * LEVER * a[:, 0]), abs=1e-9)
 
 
-def test_a_motion_a_locked_joint_cannot_hold_is_not_verified(tmp_path, capsys):
-    """Upright shoulder given K1 = 10 N*m: the rail's bang-bang 1 m in 1 s accelerates at up to about
-    4 m/s^2, so the payload it carries (about 100 / 4 - 7 kg) asks the shoulder for far more than
-    m_L a 0.5 <= 10. The LP does not bound a held joint along the motion: the verification says which
-    joint, exit 1, and no refinement is tried (more knots do not change it)."""
+def test_the_lp_bounds_a_locked_joint_along_the_motion(tmp_path, capsys):
+    """Upright shoulder given K1 = 10 N*m: a rest-to-rest 1 m in 1 s accelerates at 4 m/s^2 at least at
+    its peak, so the shoulder's m_L a 0.5 <= 10 caps the payload at 5 kg, well below what the rail alone
+    carries (braked, 'bounded: false'). The LP bounds the held joint at the knots, and the result
+    verifies within its line."""
     path = write_urdf(tmp_path, *ARM)
-    out = tmp_path / "out"
-    t = write_task(tmp_path, arm_task(-np.pi / 2, shoulder_line={"K1": 10.0, "K2": 0.0}))
-    code = main(["solve", str(path), str(t), "--out", str(out), "--quiet", "--no-plots", "--no-html"])
-    capsys.readouterr()
-    result = json.loads((out / "result.json").read_text())
-    assert code == 1 and result["status"] == "not_verified"
-    assert {run["knots"] for run in result["refinement"]} == {10}  # no finer grid
-    assert any(c.startswith("held: the held shoulder joint needs") for c in result["failed_checks"])
-    held = result["verification"]["held_torque_violation"]
-    assert held["joint"] == "shoulder" and held["percent_of_K1"] > 50.0
+    payloads = {}
+    for line in ({"K1": 10.0, "K2": 0.0}, {"bounded": False}):
+        out = tmp_path / f"out{len(payloads)}"
+        t = write_task(tmp_path, arm_task(-np.pi / 2, shoulder_line=line))
+        code = main(["solve", str(path), str(t), "--out", str(out), "--quiet", "--no-plots", "--no-html"])
+        capsys.readouterr()
+        result = json.loads((out / "result.json").read_text())
+        assert code == 0 and result["verified"], result["failed_checks"]
+        payloads[len(payloads)] = result["payload_kg"], result["verification"].get("held_torque_violation")
+    (held, check), (braked, none) = payloads[0], payloads[1]
+    assert 3.0 < held <= 10.0 / (LEVER * 4.0) and braked > 1.5 * held
+    assert check["joint"] == "shoulder" and check["percent_of_K1"] <= 0.5 and none is None
+
+
+def test_the_held_torques_linearization_matches_finite_differences():
+    """On example-robot-data's UR5 with its wrist locked sideways, the held wrist joints' torques along a
+    motion of the three planned joints and their Jacobians on (q_p, qd_p, tau_p, m_L), through the
+    planned accelerations: central differences agree."""
+    task = parse_task({"payload_frame": "tool0", "time": 2.0, "knots": 10,
+                       "joints": {"planned": ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint"],
+                                  "locked": {"wrist_1_joint": -0.8, "wrist_2_joint": 1.57, "wrist_3_joint": 0.3}},
+                       "start": {"joints": {"shoulder_pan_joint": 0.0, "shoulder_lift_joint": -1.8, "elbow_joint": 1.8}},
+                       "goal": {"joints": {"shoulder_pan_joint": 1.2, "shoulder_lift_joint": -1.9, "elbow_joint": 1.9}}})
+    dyn = resolve(load_robot("example-robot-data/robots/ur_description/urdf/ur5_robot.urdf", task), task).dynamics
+    assert dyn.held.names == ["wrist_1_joint", "wrist_2_joint", "wrist_3_joint"]
+    rng = np.random.default_rng(3)
+    Q, V, tau, A_r, m = rng.normal(size=(4, 3)), rng.normal(size=(4, 3)), 30 * rng.normal(size=(4, 3)), \
+        np.zeros((4, 0)), 2.0
+
+    def held(Q, V, tau, m):
+        A = dyn._full_accelerations(dyn.accelerations(Q, V, tau, A_r, m), A_r)
+        return dyn.held.torques(Q, V, A, m)
+
+    tau_h, Tq, Tv, Tu, Tm = dyn.held.torque_linearize(dyn, Q, V, tau, A_r, m)
+    assert tau_h == pytest.approx(held(Q, V, tau, m), abs=1e-10)
+    eps = 1e-6
+    for T, which in ((Tq, 0), (Tv, 1), (Tu, 2)):
+        for i in range(3):
+            e = np.zeros((4, 3))
+            e[:, i] = eps
+            args = [Q, V, tau]
+            plus, minus = list(args), list(args)
+            plus[which], minus[which] = args[which] + e, args[which] - e
+            numeric = (held(*plus, m) - held(*minus, m)) / (2 * eps)
+            assert np.abs(T[:, :, i] - numeric).max() <= 1e-5 * max(1.0, np.abs(numeric).max())
+    assert np.abs(Tq).max() > 1.0 and np.abs(Tu).max() > 1e-3
+    assert Tm == pytest.approx((held(Q, V, tau, m + eps) - held(Q, V, tau, m - eps)) / (2 * eps), abs=1e-6)
+
+
+def test_a_held_joints_failure_is_not_refined():
+    """A converged result that fails only on a held joint is not solved again on more knots: the LP
+    bounds a held joint at the knots only, and more knots do not change what it must hold."""
+    from types import SimpleNamespace
+
+    from dlcc.refine import refine
+    from dlcc.result import Result
+
+    calls = []
+
+    def run(problem, seed, between=False):
+        calls.append(problem.m)
+        return Result(5.0, 0.0, None, {}, True, "not_verified", "converged", [], 0.0, {}, verified=False,
+                      failed_checks=["held: the held shoulder joint needs 3% of K1 more"], verification={}), seed
+
+    result = refine(SimpleNamespace(m=10, task=SimpleNamespace(transcription="trapezoidal")), None, run, 80)
+    assert calls == [10] and result.status == "not_verified"

@@ -124,6 +124,7 @@ class LP:
     defect_rows: slice | None = None  # the dynamics' rows among the equalities (their multipliers price them)
     equilibrate: bool = False  # Ruiz equilibration of a QP's KKT matrix too (an LP's always)
     lazy: LazyRows | None = None  # inequality rows taken only where a solution breaks them
+    torque_rows: int = 0  # rows of the prescribed and held joints' lines, which curve as the defects do
 
     @classmethod
     def assemble(cls, c, eq: RowBlocks, ineq: RowBlocks) -> "LP":
@@ -160,7 +161,7 @@ class LP:
             raise ValueError("a row left empty by the removed columns cannot be met")
         reduced = LP(self.c[keep], A[rows], self.b[rows], self.n_eq, len(rows) - self.n_eq,
                      None if self.P is None else sp.triu(self.P[keep][:, keep], format="csc"),
-                     self.defect_rows, self.equilibrate)
+                     self.defect_rows, self.equilibrate, torque_rows=self.torque_rows)
 
         def expand(sol: LPSolution) -> LPSolution:
             x = np.zeros(self.A.shape[1])

@@ -203,7 +203,8 @@ class Method(ABC):
         self.transcription = make_transcription(problem)
         self.ends = EndConditions(problem)
         K = self.transcription.tau_knots
-        self.prescribed = PrescribedTorques(problem, K) if problem.bounded_prescribed else None
+        self.prescribed = PrescribedTorques(problem, K) if problem.bounded_prescribed or problem.dynamics.held \
+            else None
         self.tipover = TipOver(problem, K) if problem.support is not None else None
         self.layout = Layout(self.n, self.m, K, self.n if relax else 0,
                              self.prescribed.size if self.prescribed else 0, self.ends.size,
@@ -536,8 +537,8 @@ class Method(ABC):
 
     def _rhs_only(self, program) -> bool:
         """Whether a correction of ``program`` changes only its defect rows' right-hand side: no free
-        end, bounded prescribed joint or ZMP, whose rows curve too."""
-        return program.defect_rows is not None and not (self.ends.free or self.prescribed or self.tipover)
+        end, row of a bounded prescribed or held joint's line, or ZMP, whose rows curve too."""
+        return program.defect_rows is not None and not (self.ends.free or program.torque_rows or self.tipover)
 
     def _corrected_subproblem(self, traj, soc_lin, bounds, radius, step: Step):
         """A correction's subproblem built anew: the defects, and the rows that curve too (free ends'

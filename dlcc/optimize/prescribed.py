@@ -50,8 +50,9 @@ class PrescribedLinearization:
 
 
 class PrescribedTorques:
-    """The bounded prescribed joints of a problem: their torques along an iterate, how far those
-    leave the lines, and the LP rows that bound them.
+    """The bounded prescribed joints of a problem, and its held joints whose motors are bounded
+    (:mod:`dlcc.held`, still: ``|tau_h| <= K1``): their torques along an iterate, how far those leave
+    the lines, and the LP rows that bound them.
 
     Args:
         problem: The resolved problem (its dynamics, profiles and bounded prescribed joints).
@@ -62,8 +63,12 @@ class PrescribedTorques:
         robot = problem.robot
         self.names = list(problem.bounded_prescribed)
         self.rows = np.array([robot.v_index(n) for n in self.names], dtype=int)
-        self.K1, self.K2 = robot.K1(self.names), robot.K2(self.names)
         self.dyn, self.vp = problem.dynamics, robot.vp
+        self.held = self.dyn.held  # the held joints, still: their lines are |tau_h| <= K1 (dlcc.held)
+        held = self.held.names if self.held is not None else []
+        self.K1 = np.r_[robot.K1(self.names), self.held.K1 if held else []]
+        self.K2 = np.r_[robot.K2(self.names), np.zeros(len(held))]
+        self.names += held
         self.K = int(tau_knots)
         self.A_r = problem.profile_a[: self.K]
 
@@ -77,14 +82,20 @@ class PrescribedTorques:
         return traj.Q[:K], traj.V[:K], traj.tau[:K], self.A_r, traj.mass
 
     def torques(self, traj: Trajectory) -> np.ndarray:
-        """Torques [N*m or N] the prescribed joints need at the torque knots, shape (K, r)."""
+        """Torques [N*m or N] the prescribed joints need at the torque knots, then the held joints', (K, r)."""
         Q, V, tau, A_r, m = self._knots(traj)
-        f = self.dyn.accelerations(Q, V, tau, A_r, m)
-        return self.dyn.inverse_dynamics(Q, V, self.dyn._full_accelerations(f, A_r), m)[:, self.rows]
+        A = self.dyn._full_accelerations(self.dyn.accelerations(Q, V, tau, A_r, m), A_r)
+        own = self.dyn.inverse_dynamics(Q, V, A, m)[:, self.rows]
+        return own if self.held is None else np.hstack([own, self.held.torques(Q, V, A, m)])
+
+    def speeds(self, traj: Trajectory) -> np.ndarray:
+        """The speeds in the lines at the torque knots, (K, r): the prescribed joints', the held ones' 0."""
+        own = traj.V[: self.K, self.rows]
+        return own if self.held is None else np.hstack([own, np.zeros((len(own), len(self.held.names)))])
 
     def excess(self, traj: Trajectory) -> np.ndarray:
         """How far each prescribed torque passes its line at each torque knot (negative inside), (K, r)."""
-        return np.abs(self.torques(traj) + self.K2 * traj.V[: self.K, self.rows]) - self.K1
+        return np.abs(self.torques(traj) + self.K2 * self.speeds(traj)) - self.K1
 
     def penalty(self, traj: Trajectory, defect_weight: float) -> float:
         """The merit's price of the excess, ``w_d sum max(excess, 0) / K1`` (the LP's on ``s``)."""
@@ -96,8 +107,11 @@ class PrescribedTorques:
 
     def linearize(self, traj: Trajectory, defect_weight: float) -> PrescribedLinearization:
         """The lines about ``traj`` in the LP's step variables."""
-        tau, Tq, Tv, Tu, Tm = self.dyn.torque_linearize(*self._knots(traj), self.rows)
-        line = tau + self.K2 * traj.V[: self.K, self.rows]
+        parts = [self.dyn.torque_linearize(*self._knots(traj), self.rows)] if len(self.rows) else []
+        if self.held is not None:
+            parts.append(self.held.torque_linearize(self.dyn, *self._knots(traj)))
+        tau, Tq, Tv, Tu, Tm = (np.concatenate(p, axis=1) for p in zip(*parts))
+        line = tau + self.K2 * self.speeds(traj)
         return PrescribedLinearization(line, np.concatenate([Tq, Tv], axis=2), Tu, Tm, self.K1,
                                        defect_weight / self.K1)
 
@@ -108,7 +122,7 @@ class PrescribedTorques:
         K = self.K
         predicted = lin.line + np.einsum("kri,ki->kr", lin.dX, np.hstack([dq, dv])[:K]) \
             + np.einsum("kri,ki->kr", lin.dtau, dtau[:K]) + lin.dm * dm
-        true = self.torques(candidate) + self.K2 * candidate.V[:K, self.rows]
+        true = self.torques(candidate) + self.K2 * self.speeds(candidate)
         return replace(lin, line=lin.line + (true - predicted))
 
 

@@ -609,10 +609,12 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
         c[layout.sigma: layout.rho] = bounds.relax_weight
 
     # eq 36-37 on the torques the prescribed joints need, each with its priced relaxation.
+    torque_rows = 0
     if bounds.prescribed is not None:
         blocks, (cols, cost) = prescribed_rows(layout, bounds.prescribed, radius * bounds.scale)
         for block in blocks:
             ineq.add(*block)
+            torque_rows += len(block[3])
         c[cols] = cost
 
     # The ZMP in the support polygon shrunk by the margin, each row with its priced relaxation.
@@ -623,6 +625,7 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
     lp = LP.assemble(c, eq, ineq)
     lp.defect_rows = defect_rows
     lp.lazy = lazy
+    lp.torque_rows = torque_rows
     return lp
 
 

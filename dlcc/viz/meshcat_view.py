@@ -31,7 +31,8 @@ from ..errors import InputError
 from ..result import Result, load_result, write_atomic
 from ..robot import set_value
 from ..urdf import build_model, declare_world, frame_id
-from .model import SHOWN_MESHES, absolute_meshes, missing_meshes_message, model_file, require_trajectory, result_urdf
+from .model import (SHOWN_MESHES, absolute_meshes, missing_meshes_message, model_file, require_trajectory,
+                    result_urdf)
 
 FPS = 30.0  # animation frame rate [1/s]
 PAYLOAD_DENSITY = 7850.0  # [kg/m^3]: the payload is drawn as a steel ball of its mass
