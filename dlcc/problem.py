@@ -121,8 +121,11 @@ class Problem:
             # joints an end holds besides its pose (a Cartesian end that also lists joints)
             "held_at_ends": {where: sorted(end.joints) for where, end in (("start", task.start), ("goal", task.goal))
                              if end.position is not None and end.joints},
-            "actuators": {n: {"K1": a.K1, "K2": a.K2, **({"bounded": False} if n in task.unbounded else {})}
-                          for n, a in r.actuators.items()},
+            "actuators": {**{n: {"K1": a.K1, "K2": a.K2, **({"bounded": False} if n in task.unbounded else {})}
+                             for n, a in r.actuators.items()},
+                          # the held joints' motors (dlcc.held), and those a brake holds
+                          **{n: {"K1": a.K1, "K2": 0.0} for n, a in r.held_lines.items()},
+                          **{n: {"bounded": False} for n in task.unbounded if n in r.locked}},
             "limits": {n: list(v) for n, v in r.limits.items()},
             **({"velocity_limits": self.top_speeds} if task.velocity_limits else {}),
             "gravity": self.dynamics.gravity.tolist(),

@@ -68,6 +68,8 @@ def test_the_lp_bounds_a_locked_joint_along_the_motion(tmp_path, capsys):
         capsys.readouterr()
         result = json.loads((out / "result.json").read_text())
         assert code == 0 and result["verified"], result["failed_checks"]
+        assert result["problem"]["actuators"]["shoulder"] == ({"K1": 10.0, "K2": 0.0} if "K1" in line else line)
+        assert main(["verify", str(out)]) == 0  # the result's own problem holds the held joint's line
         payloads[len(payloads)] = result["payload_kg"], result["verification"].get("held_torque_violation")
     (held, check), (braked, none) = payloads[0], payloads[1]
     assert 3.0 < held <= 10.0 / (LEVER * 4.0) and braked > 1.5 * held
