@@ -366,14 +366,18 @@ def load_robot(model_path, task) -> Robot:
                  full_model=full, full_q=q_ref)
 
 
+PASSIVE = ("wheel", "caster", "suspension")  # joints so named roll or spring: no motor holds them
+
+
 def held_lines(full: pin.Model, locked: dict, task, drive) -> dict[str, Actuator]:
     """The held joints whose motors must hold them (:attr:`Robot.held_lines`): K1 from the task, else
-    the URDF's effort; none for a differential drive's wheels (driven or idle) or ``bounded: false``."""
-    rolling = set(drive.wheels) | set(drive.idle) if drive is not None else set()
+    the URDF's effort; none for a joint named like a wheel, caster or suspension unless the task gives
+    its K1 (TIAGo's casters and suspension are passive), nor for ``bounded: false``."""
     out = {}
     for n in locked:
         j = full.joints[full.getJointId(n)]
-        if n in rolling or n in task.unbounded or j.nv != 1:
+        passive = any(word in n.lower() for word in PASSIVE) and n not in task.actuators
+        if passive or n in task.unbounded or j.nv != 1 or (drive is not None and n in drive.wheels):
             continue
         effort = task.actuators[n][0] if n in task.actuators else float(full.effortLimit[j.idx_v])
         if np.isfinite(effort) and effort > 0:

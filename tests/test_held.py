@@ -42,6 +42,19 @@ def test_a_locked_joint_decides_the_static_capacity(tmp_path):
     assert np.isinf(resolve(load_robot(path, braked), braked).capacity["start"].kg)
 
 
+def test_joints_named_as_passive_are_not_held_by_a_motor(tmp_path):
+    """A held joint named like a suspension, caster or wheel rolls or springs (TIAGo's suspension would
+    need 116 N of its 100 N 'effort' just to stand): not bounded, unless the task gives its K1."""
+    for name in ("suspension_left_joint", "caster_pivot", "rear_wheel"):
+        parts = [p.replace('name="shoulder"', f'name="{name}"') for p in ARM]
+        path = write_urdf(tmp_path, *parts, name=f"{name}.urdf")
+        raw = arm_task(0.3)
+        raw["joints"]["locked"] = {name: 0.3}
+        assert load_robot(path, parse_task(raw)).held_lines == {}
+        raw["actuators"] = {name: {"K1": 40.0, "K2": 0.0}}
+        assert load_robot(path, parse_task(raw)).held_lines[name].K1 == 40.0
+
+
 def test_a_locked_joints_torque_along_a_motion_is_its_share_of_the_load(tmp_path):
     """The shoulder locked upright (-pi/2: the link along +z) feels no weight; the cart accelerating at a
     along the rail makes it hold m_L a 0.5 about y (the link's own mass sits on the axis)."""
