@@ -8,7 +8,7 @@ import numpy as np
 import pinocchio as pin
 
 from .kinematics import joint_values
-from .optimize import make_method
+from .optimize import check_method, make_method
 from .optimize.diagnosis import (describe_shortfall, least_widening_from, position_unit, shortfall,
                                  line_speed_infeasibility, speed_infeasibility, static_infeasibility,
                                  torque_unit)
@@ -52,6 +52,7 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
     solved again, the verified result found so far, or none (``nothing_kept``, :mod:`dlcc.refine`).
     """
     start = time.perf_counter()
+    check_method(method, formulation, lp_solver)  # before any work or log line
     task = task if isinstance(task, Task) else load_task(task)
     if knots is not None:
         knots = int(knots) if isinstance(knots, np.integer) else knots

@@ -234,3 +234,16 @@ def test_k1_without_k2_keeps_the_urdf_no_load_speed(tmp_path, capsys):
     assert ('actuators.base_x: K1 is given without K2, and the model gives "base_x" no velocity limit to take its '
             "no-load speed from (K2 = K1 / velocity, as without constants). Give K2 (K1 over the no-load speed), or "
             "K2: 0 for no speed limit.") in err, err
+
+
+@pytest.mark.parametrize("options, needle", [
+    (["--formulation", "condensed"], "it goes with --method ilp"),
+    (["--lp-solver", "highs"], "use --method ilp with it"),
+])
+def test_options_that_do_not_go_together_are_refused_before_any_work(tmp_path, capsys, options, needle):
+    """A method with a formulation or subproblem solver it cannot use: exit 2 before the task is read
+    or a progress line printed, nothing written."""
+    out = tmp_path / "out"
+    code = main(["solve", str(PUMA), str(TASKS / "puma_shoulder_origin.yaml"), "--out", str(out), *options])
+    io = capsys.readouterr()
+    assert code == 2 and needle in io.err and io.out == "" and not out.exists(), (io.out, io.err)

@@ -27,21 +27,26 @@ def check_knots(knots, where: str) -> None:
                          f"with the knots, and 800 already resolve the payload to 0.01%. Use fewer knots.")
 
 
+def check_method(method: str = "qp", formulation: str = "sparse", lp_solver: str = "clarabel") -> None:
+    """Refuse a method, formulation and subproblem solver that do not go together, before any work."""
+    if method not in METHODS:
+        raise InputError(f'method "{method}" is not known; use one of {", ".join(METHODS)}.')
+    if method == "qp" and lp_solver == "highs":
+        raise InputError("the qp method's subproblems are QPs, which Clarabel or PIQP solve; --lp-solver "
+                         "highs serves the LP method: use --method ilp with it.")
+    if method == "qp" and formulation != "sparse":
+        raise InputError(f'formulation "{formulation}" is the paper\'s condensed LP; it goes with '
+                         "--method ilp (the qp method keeps the states as variables).")
+
+
 def make_method(problem, method: str = "qp", formulation: str = "sparse", lp_solver: str = "clarabel"):
     """The method a solve asks for: "qp" (the default) or the paper's "ilp", its subproblems solved by
     "clarabel" (the default), "piqp", or "highs" (the LP methods only)."""
+    check_method(method, formulation, lp_solver)
     if method == "ilp":
         from .ilp import ILP
 
         return ILP(problem, formulation, lp_solver=lp_solver)
-    if method == "qp":
-        if lp_solver == "highs":
-            raise InputError("the qp method's subproblems are QPs, which Clarabel or PIQP solve; --lp-solver "
-                             "highs serves the LP method: use --method ilp with it.")
-        if formulation != "sparse":
-            raise InputError(f'formulation "{formulation}" is the paper\'s condensed LP; it goes with '
-                             "--method ilp (the qp method keeps the states as variables).")
-        from .qp import RegularizedQP
+    from .qp import RegularizedQP
 
-        return RegularizedQP(problem, lp_solver=lp_solver)
-    raise InputError(f'method "{method}" is not known; use one of {", ".join(METHODS)}.')
+    return RegularizedQP(problem, lp_solver=lp_solver)
