@@ -239,18 +239,54 @@ def test_a_motion_beyond_the_urdfs_velocity_limit_is_noted_where_the_task_does_n
         assert "velocity limits:" not in log.getvalue()
 
 
+def _speed_limited_grid_optimum(force, d, T, top, knots, M, points=16):
+    """The largest payload a cart of mass M carries d in T from rest to rest, its force |F| <= force
+    linear between ``knots`` + 1 evenly spaced knots and its speed at most ``top`` at ``points`` per
+    interval: one LP in the accelerations u_j = F_j / (M + m_L), whose least largest |u_j| = U gives
+    m_L = force / U - M (the motion's kinematics are linear in u; scipy's HiGHS solves it)."""
+    from scipy.optimize import linprog
+
+    h, n = T / knots, knots + 1
+    s = np.linspace(0.0, h, points + 1)[1:]
+    # v at t_j + s and x at T, as linear maps of u (the force linear between knots, so u too)
+    rows_v, v_knot, x_end = [], np.zeros(n), np.zeros(n)
+    for j in range(knots):
+        for si in s:
+            row = v_knot.copy()
+            row[j] += si - si**2 / (2 * h)
+            row[j + 1] += si**2 / (2 * h)
+            rows_v.append(row)
+        x_end = x_end + h * v_knot
+        x_end[j] += h**2 / 3
+        x_end[j + 1] += h**2 / 6
+        v_knot = rows_v[-1]
+    A_v = np.array(rows_v)
+    c = np.r_[np.zeros(n), 1.0]                                       # minimize U
+    A_ub = np.block([[A_v, np.zeros((len(A_v), 1))], [-A_v, np.zeros((len(A_v), 1))],
+                     [np.eye(n), -np.ones((n, 1))], [-np.eye(n), -np.ones((n, 1))]])
+    b_ub = np.r_[np.full(2 * len(A_v), top), np.zeros(2 * n)]
+    A_eq = np.vstack([np.r_[v_knot, 0.0], np.r_[x_end, 0.0]])
+    lp = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=[0.0, d], bounds=(None, None), method="highs")
+    assert lp.status == 0, lp.message
+    return force / lp.x[-1] - M
+
+
 def test_a_speed_limited_task_infeasible_on_the_coarse_grid_is_solved_on_its_own_knots(tmp_path):
     """1 m in T = 1.27 s at most 0.8 m/s by 500 N on 100 knots: on the 50 knots that grid sequencing
     solves first, the speed ramps over intervals of 25 ms and cannot make it, while 100 knots can. The
-    answer is the task's knots': converged, verified, and below the trapezoid's F / a - M with
-    a = v_max / (T - d / v_max) (2.5 kg), which no discretized motion can beat."""
+    answer is the task's knots': converged, verified, below the trapezoid's F / a - M with
+    a = v_max / (T - d / v_max) (2.5 kg), which no discretized motion can beat, and within 0.1% of the
+    best motion on those knots (an LP of its own, its speed bounded at 16 points an interval), where
+    the same LP on 50 knots moves not even the bare cart."""
     M, force, d, T, top = 10.0, 500.0, 1.0, 1.27, 0.8
     model = tmp_path / "cart.urdf"
     model.write_text((MODELS / "cart.urdf").read_text().replace('velocity="10"', f'velocity="{top}"'))
     result = solve(model, write_task(tmp_path, {**cart_task(force, d, T, 100), "velocity_limits": True}), log=None)
     assert [(h["knots"], h["status"]) for h in result.refinement[:2]] == [(50, "infeasible"), (100, "converged")]
     assert result.converged and result.verified, result.message
-    assert 1.5 < result.payload_kg <= force / (top / (T - d / top)) - M
+    assert result.payload_kg <= force / (top / (T - d / top)) - M
+    assert result.payload_kg == pytest.approx(_speed_limited_grid_optimum(force, d, T, top, 100, M), rel=1e-3)
+    assert _speed_limited_grid_optimum(force, d, T, top, 50, M) < 0  # the bare cart cannot on 50 knots
 
 
 def test_velocity_limits_must_be_a_boolean(tmp_path):
