@@ -97,6 +97,17 @@ class HeldLoads:
             load[k] = pin.rnea(self.unit, self.unit_data, Qf[k], Vf[k], Af[k])[rows]
         return tau, dq + M @ fq, dv + M @ fv, M @ ftau, load + np.einsum("khi,ki->kh", M, fm)
 
+    def static_linearize(self, q, m: float):
+        """The held joints' torques holding the planned model's configuration ``q`` at rest with ``m`` kg,
+        their Jacobian on the planned positions and the share of a unit payload: (g (h,), dg_dq (h, n),
+        gL (h,)) (a free end's holding rows, :mod:`dlcc.optimize.endpoints`)."""
+        zero = np.zeros((1, self.nv))
+        bare, load = self._parts(np.asarray(q)[None], zero, zero)
+        self._carry(m)
+        qf = self._full(np.asarray(q)[None], zero, zero)[0][0]
+        dg = pin.computeGeneralizedGravityDerivatives(self.loaded, self.loaded_data, qf)
+        return bare[0] + m * load[0], dg[np.ix_(self.rows, self.planned_cols)], load[0]
+
     def _carry(self, m: float) -> None:
         """The full model carrying ``m`` kg at the payload frame (its copy ``loaded``)."""
         if m != self.mass:

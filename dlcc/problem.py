@@ -137,18 +137,24 @@ class Problem:
         }
 
 
-def static_capacity(dyn: Dynamics, q, names) -> StaticCapacity:
-    """Largest payload held at rest at ``q`` by the joints ``names`` and the held joints whose motors
-    are bounded (:mod:`dlcc.held`; closed form; inf if unloaded)."""
+def static_lines(dyn: Dynamics, q, names):
+    """The torques holding ``q`` at rest, ``g0 + m_L gL``, of the joints ``names`` and then of the held
+    joints whose motors are bounded (:mod:`dlcc.held`), with their stall torques: (names, g0, gL, K1)."""
     robot = dyn.robot
     g0, gL = dyn.static_torques(q)
     idx = [robot.v_index(n) for n in names]
-    K1 = robot.K1(names)
-    g0, gL = g0[idx], gL[idx]
+    names, g0, gL, K1 = list(names), g0[idx], gL[idx], robot.K1(names)
     if dyn.held is not None:
         h0, hL = dyn.held.static(q)
-        names = list(names) + dyn.held.names
+        names += dyn.held.names
         g0, gL, K1 = np.r_[g0, h0], np.r_[gL, hL], np.r_[K1, dyn.held.K1]
+    return names, g0, gL, K1
+
+
+def static_capacity(dyn: Dynamics, q, names) -> StaticCapacity:
+    """Largest payload held at rest at ``q`` by the joints ``names`` and the held joints whose motors
+    are bounded (closed form; inf if unloaded)."""
+    names, g0, gL, K1 = static_lines(dyn, q, names)
     lo, hi = payload_interval(g0[None], gL[None], -K1[None], K1[None])
     # the deciding joint: the one with the least margin at the capacity (or at no payload)
     at = hi if lo <= hi and np.isfinite(hi) else 0.0

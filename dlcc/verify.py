@@ -23,7 +23,7 @@ import numpy as np
 import pinocchio as pin
 
 from .kinematics import payload_position
-from .problem import Problem, resolve, task_from_description
+from .problem import Problem, resolve, static_lines, task_from_description
 from .result import Result
 from .robot import load_robot, value_writer
 
@@ -215,6 +215,8 @@ def resimulate(result: Result, problem: Problem) -> dict:
     ee = payload_position(robot, q_end) - payload_position(robot, target)
     growth = _open_loop_growth(result, problem)
     drift = interval_drift(local, n)
+    ends = [motion.configuration(X[k, :n], motion.prescribed(t[k])[0]) for k in (0, -1)]
+    flown["end_hold_violation"] = _ends_check(problem, mass, ends)
     if robot.drive is not None:
         flown.update(_rolling_check(problem, times, *sampled[:2]))
     if problem.support is not None:
@@ -275,6 +277,19 @@ def _from_the_knots(result: Result, problem: Problem, rhs: _Rates, X: np.ndarray
     times = np.concatenate([(t[:-1, None] + h[:, None] * sigma).ravel(), t[-1:]])
     states = np.vstack([np.swapaxes(sampled, 1, 2).reshape(m * SAMPLES, width), X[-1:]])
     return local, times, states
+
+
+def _ends_check(problem: Problem, mass: float, ends) -> dict:
+    """The final constraint of section 4 on the returned ends: the torque that holds each end
+    configuration at rest with the payload, against the stall torques of the bounded and held joints."""
+    worst = {"percent_of_K1": 0.0, "joint": None, "where": None}
+    for where, q in zip(("start", "goal"), ends):
+        names, g0, gL, K1 = static_lines(problem.dynamics, q, problem.bounded)
+        over = (np.abs(g0 + mass * gL) - K1) / K1 * 100
+        i = int(np.argmax(over))
+        if over[i] > worst["percent_of_K1"]:
+            worst = {"percent_of_K1": float(over[i]), "joint": problem.robot.label(names[i]), "where": where}
+    return worst
 
 
 def _rolling_check(problem: Problem, s, Q, V) -> dict:
@@ -406,6 +421,11 @@ def failed_checks(v: dict) -> list[str]:
     if tv["percent_of_K1"] > TORQUE_TOLERANCE:
         failed.append(f"torque: the {tv['joint']} joint needs {tv['percent_of_K1']:.3g}% of K1 more than its "
                       f"torque-speed line allows at t = {tv['time_s']:.3f} s (tolerance {TORQUE_TOLERANCE:g}%)")
+    ev = v.get("end_hold_violation")
+    if ev and ev["percent_of_K1"] > TORQUE_TOLERANCE:
+        failed.append(f"ends: holding the {ev['where']} at rest with the payload, the {ev['joint']} joint needs "
+                      f"{ev['percent_of_K1']:.3g}% of K1 more than it gives (the final constraint; tolerance "
+                      f"{TORQUE_TOLERANCE:g}%)")
     hv = v.get("held_torque_violation")
     if hv and hv["percent_of_K1"] > TORQUE_TOLERANCE:
         failed.append(f"held: the held {hv['joint']} joint needs {hv['percent_of_K1']:.3g}% of K1 more than its motor "
@@ -442,6 +462,7 @@ def excess(v: dict) -> float:
     ratios = [v["torque_violation"]["percent_of_K1"] / TORQUE_TOLERANCE,
               v.get("speed_violation", {}).get("percent", 0.0) / TORQUE_TOLERANCE,
               v.get("held_torque_violation", {}).get("percent_of_K1", 0.0) / TORQUE_TOLERANCE,
+              v.get("end_hold_violation", {}).get("percent_of_K1", 0.0) / TORQUE_TOLERANCE,
               v["joint_limit_violation"]["max"] / LIMIT_TOLERANCE,
               v["interval_position_drift"] / DRIFT_TOLERANCE, v["interval_velocity_drift"] / DRIFT_RATE_TOLERANCE]
     ratios += [v[key]["max_m_s"] / SLIP_TOLERANCE for key in ("slip_velocity", "rolling_error") if key in v]

@@ -12,7 +12,7 @@ from dlcc.problem import resolve
 from dlcc.robot import load_robot
 from dlcc.task import parse_task
 
-from conftest import write_task
+from conftest import ROOT, write_task
 from test_urdf import ARM, write_urdf
 
 G, LEVER = 9.81, 0.5
@@ -141,3 +141,29 @@ def test_a_held_joints_failure_is_not_refined():
 
     result = refine(SimpleNamespace(m=10, task=SimpleNamespace(transcription="trapezoidal")), None, run, 80)
     assert calls == [10] and result.status == "not_verified"
+
+
+def test_a_free_end_is_held_by_its_held_joints_too(tmp_path, capsys):
+    """The UR5 on its track with its wrist locked and wrist_1's motor given 6 N*m, both ends positions
+    (four planned joints: the optimizer picks the configurations). The ends' holding rows count the
+    held wrist, so the payload is at most what those configurations hold at rest, all joints counted,
+    and the verification's own check of the ends agrees; 5% more payload fails it there."""
+    from dlcc import load_result
+    from dlcc.verify import failed_checks, verify
+
+    raw = {"payload_frame": "ee_link", "time": 2.0, "knots": 30,
+           "joints": {"planned": ["track", "shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint"],
+                      "locked": {"wrist_1_joint": -1.2, "wrist_2_joint": 1.5, "wrist_3_joint": 0.0}},
+           "actuators": {"wrist_1_joint": {"K1": 6.0, "K2": 0.0}},
+           "start": {"position": [0.6, 0.4, 0.4]}, "goal": {"position": [1.6, 0.3, 0.5]}}
+    out = tmp_path / "out"
+    code = main(["solve", str(ROOT / "models" / "ur5_track.urdf.xacro"), str(write_task(tmp_path, raw)),
+                 "--out", str(out), "--quiet", "--no-plots", "--no-html"])
+    capsys.readouterr()
+    result = load_result(out)
+    assert code == 0 and result.verified
+    assert result.payload_kg <= min(result.static_capacity_kg.values()) * (1 + 1e-6)
+    ends = result.verification["end_hold_violation"]
+    assert ends["percent_of_K1"] <= 0.5
+    result.payload_kg *= 1.05
+    assert any(c.startswith("ends: holding the") for c in failed_checks(verify(result)))

@@ -97,10 +97,10 @@ class EndConditions:
         return self.linearize(traj)[0]
 
     def holding_rows(self, traj: Trajectory):
-        """The static torques of the bounded joints at each free end, linearized.
+        """The static torques of the bounded joints, then the held ones, at each free end, linearized.
 
         Returns:
-            A list of (knot, g (b,), dg_dq (b, n), gL (b,), K1 (b,)) over the b bounded joints:
+            A list of (knot, g (b,), dg_dq (b, n), gL (b,), K1 (b,)) over the b bounded and held joints:
             ``g + dg_dq dq_knot + gL dm`` is the torque that holds the end configuration at rest
             with the payload m_L + dm, and K1 its bound.
         """
@@ -115,7 +115,11 @@ class EndConditions:
             g0, gL = dyn.static_torques(q)
             dyn.set_payload(traj.mass)
             dg = pin.computeGeneralizedGravityDerivatives(dyn.model, dyn.data, q)
-            rows.append((knot, (g0 + traj.mass * gL)[vb], dg[np.ix_(vb, robot.vp)], gL[vb], K1))
+            row = ((g0 + traj.mass * gL)[vb], dg[np.ix_(vb, robot.vp)], gL[vb], K1)
+            if dyn.held is not None:  # the held joints' motors hold the end too (dlcc.held)
+                row = tuple(np.concatenate(pair) for pair in zip(row, (*dyn.held.static_linearize(q, traj.mass),
+                                                                      dyn.held.K1)))
+            rows.append((knot, *row))
         return rows
 
     def corrected_bounds(self, bounds, candidate: Trajectory, x: np.ndarray, layout):
