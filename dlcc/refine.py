@@ -234,10 +234,6 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
             continue
         if not result.converged or m >= max_knots:
             break
-        if any(c.startswith("held:") for c in result.failed_checks):  # the LP does not bound held joints
-            say(f"verification failed at m = {m} ({'; '.join(result.failed_checks)}); more knots do not change "
-                "what a held joint must hold")
-            break
         grids = [h for h in history if h["lines_between_knots"] == rows and not h["sequencing"]]
         if len(grids) > 1 and grids[-1]["excess"] > PROGRESS * grids[-2]["excess"]:
             say(f"refining from m = {grids[-2]['knots']} to m = {m} did not bring the failed checks closer "

@@ -124,12 +124,12 @@ def test_the_held_torques_linearization_matches_finite_differences():
     assert Tm == pytest.approx((held(Q, V, tau, m + eps) - held(Q, V, tau, m - eps)) / (2 * eps), abs=1e-6)
 
 
-def test_a_held_joints_failure_is_not_refined():
-    """A converged result that fails only on a held joint is not solved again on more knots: the LP
-    bounds a held joint at the knots only, and more knots do not change what it must hold."""
+def test_a_held_joints_failure_between_the_knots_is_refined(monkeypatch):
+    """The LP bounds a held joint at the torque knots only: a converged result that fails on a held joint
+    between them is solved again on twice the knots, as one that fails a planned joint's line is."""
     from types import SimpleNamespace
 
-    from dlcc.refine import refine
+    import dlcc.refine as refining
     from dlcc.result import Result
 
     calls = []
@@ -139,8 +139,10 @@ def test_a_held_joints_failure_is_not_refined():
         return Result(5.0, 0.0, None, {}, True, "not_verified", "converged", [], 0.0, {}, verified=False,
                       failed_checks=["held: the held shoulder joint needs 3% of K1 more"], verification={}), seed
 
-    result = refine(SimpleNamespace(m=10, task=SimpleNamespace(transcription="trapezoidal")), None, run, 80)
-    assert calls == [10] and result.status == "not_verified"
+    monkeypatch.setattr(refining, "at_knots", lambda problem, m: SimpleNamespace(m=m, task=problem.task))
+    monkeypatch.setattr(refining, "interpolate", lambda traj, coarse, fine: None)
+    refining.refine(SimpleNamespace(m=10, task=SimpleNamespace(transcription="trapezoidal")), None, run, 40)
+    assert calls[:2] == [10, 20]
 
 
 def test_a_free_end_is_held_by_its_held_joints_too(tmp_path, capsys):
