@@ -115,7 +115,7 @@ class Dynamics:
         rest = (dq, dv, M, load) if planned else (dq[:, n:], dv[:, n:], M[:, n:], load[:, n:])
         return (X[:, :, :n], X[:, :, n: 2 * n], X[:, :, 2 * n: 3 * n], X[:, :, -1]) + rest
 
-    def torque_linearize(self, Q, V, tau_p, A_r, m, rows):
+    def torque_linearize(self, Q, V, tau_p, A_r, m, rows, flow: bool = False):
         """Torques of the joints at velocity indices ``rows`` along the motion the planned torques
         produce (planned accelerations ``f``, prescribed ``A_r``), and their Jacobians.
 
@@ -124,12 +124,14 @@ class Dynamics:
         and ``dtau_r/dm_L = (J_L^T (a_L - g))_r + M_rp df/dm_L``.
 
         Returns:
-            tau_r (N, r), dtau_dq (N, r, n), dtau_dv (N, r, n), dtau_dtau (N, r, n), dtau_dm (N, r).
+            tau_r (N, r), dtau_dq (N, r, n), dtau_dv (N, r, n), dtau_dtau (N, r, n), dtau_dm (N, r); with
+            ``flow``, then the planned accelerations and their Jacobians (f, fq, fv, ftau, fm) too.
         """
         rows = np.asarray(rows, dtype=int)
         f, fq, fv, ftau, fm, dq, dv, M, load = self._torque_rows(Q, V, tau_p, A_r, m, rows)
         tau = self.inverse_dynamics(Q, V, self._full_accelerations(f, A_r), m)[:, rows]
-        return (tau, dq + M @ fq, dv + M @ fv, M @ ftau, load + np.einsum("kri,ki->kr", M, fm))
+        out = (tau, dq + M @ fq, dv + M @ fv, M @ ftau, load + np.einsum("kri,ki->kr", M, fm))
+        return out + ((f, fq, fv, ftau, fm),) if flow else out
 
     def _torque_rows(self, Q, V, tau_p, A_r, m, rows):
         """The planned accelerations ``f``, their Jacobians (fq, fv, ftau, fm), and the RNEA

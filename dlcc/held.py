@@ -74,28 +74,35 @@ class HeldLoads:
         bare, load = self._parts(np.asarray(q)[None], zero, zero)
         return bare[0], load[0]
 
-    def torque_linearize(self, dyn, Q, V, tau_p, A_r, m):
+    def torque_linearize(self, dyn, Q, V, A_r, m, flow):
         """The held joints' torques along the motion the planned torques produce and their Jacobians on
         the planned ``(q_p, qd_p, tau_p, m_L)``, as :meth:`dlcc.dynamics.Dynamics.torque_linearize` gives a
         prescribed joint's: through the planned accelerations ``f`` of ``dyn``,
         ``dtau_h/dx = d rnea_h/dx + M_hp df/dx`` and ``dtau_h/dm_L = (J_L^T (a_L - g))_h + M_hp df/dm_L``.
 
+        Args:
+            dyn: The planned model's dynamics (its ``_full_accelerations``).
+            flow: The planned accelerations along the motion and their Jacobians, (f, fq, fv, ftau, fm)
+                (:meth:`dlcc.dynamics.Dynamics.linearize`).
+
         Returns:
             tau_h (N, h), dtau_dq (N, h, n), dtau_dv (N, h, n), dtau_dtau (N, h, n), dtau_dm (N, h).
         """
-        f, fq, fv, ftau, fm = dyn.linearize(Q, V, tau_p, A_r, m)
+        f, fq, fv, ftau, fm = flow
         Qf, Vf, Af = self._full(Q, V, dyn._full_accelerations(f, A_r))
         self._carry(m)
-        N, P, rows = len(Q), self.planned_cols, self.rows
-        tau, load = np.empty((N, len(rows))), np.empty((N, len(rows)))
-        dq, dv, M = (np.empty((N, len(rows), len(P))) for _ in range(3))
+        N, nv = len(Q), self.model.nv
+        tau, load = np.empty((N, nv)), np.empty((N, nv))
+        dq, dv, M = (np.empty((N, nv, nv)) for _ in range(3))
         for k in range(N):  # Pinocchio per knot; the chain rule is batched below
-            Dq, Dv, Ma = pin.computeRNEADerivatives(self.loaded, self.loaded_data, Qf[k], Vf[k], Af[k])
-            Ma = np.triu(Ma) + np.triu(Ma, 1).T  # Pinocchio may fill only the upper triangle
-            dq[k], dv[k], M[k] = Dq[np.ix_(rows, P)], Dv[np.ix_(rows, P)], Ma[np.ix_(rows, P)]
-            tau[k] = pin.rnea(self.loaded, self.loaded_data, Qf[k], Vf[k], Af[k])[rows]
-            load[k] = pin.rnea(self.unit, self.unit_data, Qf[k], Vf[k], Af[k])[rows]
-        return tau, dq + M @ fq, dv + M @ fv, M @ ftau, load + np.einsum("khi,ki->kh", M, fm)
+            dq[k], dv[k], M[k] = pin.computeRNEADerivatives(self.loaded, self.loaded_data, Qf[k], Vf[k], Af[k])
+            tau[k] = self.loaded_data.tau  # the derivatives' pass computes the torques too
+            load[k] = pin.rnea(self.unit, self.unit_data, Qf[k], Vf[k], Af[k])
+        M = np.triu(M) + np.swapaxes(np.triu(M, 1), 1, 2)  # Pinocchio may fill only the upper triangle
+        ix = np.ix_(np.arange(N), self.rows, self.planned_cols)
+        dq, dv, M = dq[ix], dv[ix], M[ix]
+        return (tau[:, self.rows], dq + M @ fq, dv + M @ fv, M @ ftau,
+                load[:, self.rows] + np.einsum("khi,ki->kh", M, fm))
 
     def static_linearize(self, q, m: float):
         """The held joints' torques holding the planned model's configuration ``q`` at rest with ``m`` kg,

@@ -108,7 +108,7 @@ def test_the_held_torques_linearization_matches_finite_differences():
         A = dyn._full_accelerations(dyn.accelerations(Q, V, tau, A_r, m), A_r)
         return dyn.held.torques(Q, V, A, m)
 
-    tau_h, Tq, Tv, Tu, Tm = dyn.held.torque_linearize(dyn, Q, V, tau, A_r, m)
+    tau_h, Tq, Tv, Tu, Tm = dyn.held.torque_linearize(dyn, Q, V, A_r, m, dyn.linearize(Q, V, tau, A_r, m))
     assert tau_h == pytest.approx(held(Q, V, tau, m), abs=1e-10)
     eps = 1e-6
     for T, which in ((Tq, 0), (Tv, 1), (Tu, 2)):

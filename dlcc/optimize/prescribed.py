@@ -85,7 +85,7 @@ class PrescribedTorques:
         """Torques [N*m or N] the prescribed joints need at the torque knots, then the held joints', (K, r)."""
         Q, V, tau, A_r, m = self._knots(traj)
         A = self.dyn._full_accelerations(self.dyn.accelerations(Q, V, tau, A_r, m), A_r)
-        own = self.dyn.inverse_dynamics(Q, V, A, m)[:, self.rows]
+        own = self.dyn.inverse_dynamics(Q, V, A, m)[:, self.rows] if len(self.rows) else np.zeros((len(Q), 0))
         return own if self.held is None else np.hstack([own, self.held.torques(Q, V, A, m)])
 
     def speeds(self, traj: Trajectory) -> np.ndarray:
@@ -107,9 +107,13 @@ class PrescribedTorques:
 
     def linearize(self, traj: Trajectory, defect_weight: float) -> PrescribedLinearization:
         """The lines about ``traj`` in the LP's step variables."""
-        parts = [self.dyn.torque_linearize(*self._knots(traj), self.rows)] if len(self.rows) else []
-        if self.held is not None:
-            parts.append(self.held.torque_linearize(self.dyn, *self._knots(traj)))
+        Q, V, tau, A_r, m = knots = self._knots(traj)
+        parts, flow = [], None
+        if len(self.rows):
+            *own, flow = self.dyn.torque_linearize(*knots, self.rows, flow=True)
+            parts.append(own)
+        if self.held is not None:  # through the same planned accelerations
+            parts.append(self.held.torque_linearize(self.dyn, Q, V, A_r, m, flow or self.dyn.linearize(*knots)))
         tau, Tq, Tv, Tu, Tm = (np.concatenate(p, axis=1) for p in zip(*parts))
         line = tau + self.K2 * self.speeds(traj)
         return PrescribedLinearization(line, np.concatenate([Tq, Tv], axis=2), Tu, Tm, self.K1,
