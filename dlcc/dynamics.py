@@ -15,8 +15,24 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from .held import HeldLoads
 from .robot import Robot
+
+
+def unit_payload_model(model: pin.Model, frame_id: int) -> pin.Model:
+    """A copy of ``model`` massless but for a 1 kg point at the origin of frame ``frame_id``: its RNEA
+    is the payload's generalized force per kg (the point's share of any model's RNEA is linear in its
+    mass)."""
+    frame = model.frames[frame_id]
+    unit = model.copy()
+    for k in range(len(unit.inertias)):
+        unit.inertias[k] = pin.Inertia.Zero()
+    unit.inertias[frame.parentJoint] = pin.Inertia(1.0, frame.placement.translation, np.zeros((3, 3)))
+    return unit
+
+
+def carrying(bare: pin.Inertia, m: float, lever: np.ndarray) -> pin.Inertia:
+    """A body's inertia ``bare`` with a point mass of ``m`` kg at ``lever`` in its frame."""
+    return bare + pin.Inertia(float(m), lever, np.zeros((3, 3)))
 
 
 class Dynamics:
@@ -33,21 +49,17 @@ class Dynamics:
         self.gravity = self.model.gravity.linear.copy()
         self.vp, self.vr = robot.vp, robot.vr
         self.mass = 0.0
-        # The robot massless but for a 1 kg point at the payload frame: its RNEA is the payload's
-        # generalized force per kg (the point's contribution to any model's RNEA is linear in its mass).
-        self.unit_model = self.model.copy()
-        for k in range(len(self.unit_model.inertias)):
-            self.unit_model.inertias[k] = pin.Inertia.Zero()
-        self.unit_model.inertias[self.payload_joint] = pin.Inertia(1.0, self.payload_lever, np.zeros((3, 3)))
+        self.unit_model = unit_payload_model(self.model, robot.payload_frame_id)
         self.unit_data = self.unit_model.createData()
         # the torques the held joints' motors give to keep them still (dlcc.held), where any is bounded
+        from .held import HeldLoads
+
         self.held = HeldLoads(robot) if robot.held_lines else None
 
     def set_payload(self, m: float) -> None:
         """Carry a payload of ``m`` kg (m may be 0 or, for finite differences, slightly negative)."""
         if m != self.mass:
-            point = pin.Inertia(float(m), self.payload_lever, np.zeros((3, 3)))
-            self.model.inertias[self.payload_joint] = self.bare_inertia + point
+            self.model.inertias[self.payload_joint] = carrying(self.bare_inertia, m, self.payload_lever)
             self.mass = float(m)
 
     def payload_torque(self, q, v, a) -> np.ndarray:

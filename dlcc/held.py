@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from .dynamics import carrying, unit_payload_model
 from .robot import Robot, moving_joints
 from .urdf import frame_id
 
@@ -34,17 +35,14 @@ class HeldLoads:
         self.names = [n for n in moving_joints(full) if n in robot.held_lines]
         self.K1 = np.array([robot.held_lines[n].K1 for n in self.names])
         self.rows = np.array([full.joints[full.getJointId(n)].idx_v for n in self.names], dtype=int)
-        self.model, self.q_ref = full.copy(), robot.full_q.copy()
-        self.data = self.model.createData()
-        frame = self.model.frames[frame_id(self.model, robot.payload_frame)]
-        self.unit = self.model.copy()  # massless but for a 1 kg point at the payload frame
-        for k in range(len(self.unit.inertias)):
-            self.unit.inertias[k] = pin.Inertia.Zero()
-        self.unit.inertias[frame.parentJoint] = pin.Inertia(1.0, frame.placement.translation, np.zeros((3, 3)))
+        self.model, self.q_ref = full, robot.full_q.copy()
+        fid = frame_id(full, robot.payload_frame)
+        self.unit = unit_payload_model(full, fid)  # a 1 kg point at the payload frame, nothing else
         self.unit_data = self.unit.createData()
+        frame = full.frames[fid]
         self.payload_joint, self.point = frame.parentJoint, frame.placement.translation.copy()
-        self.bare_inertia = self.model.inertias[frame.parentJoint].copy()
-        self.loaded, self.mass = self.model.copy(), None  # the full model with the payload (_carry)
+        self.bare_inertia = full.inertias[frame.parentJoint].copy()
+        self.loaded, self.mass = full.copy(), None  # the full model with the payload (_carry)
         self.loaded_data = self.loaded.createData()
         # the planned model's coordinates in the full model's (the same joints, by name)
         reduced = robot.model
@@ -64,8 +62,10 @@ class HeldLoads:
     def torques(self, Q, V, A, m: float) -> np.ndarray:
         """The held joints' torques (N, h) along the planned model's motion ``Q, V, A`` (N, nq / nv)
         with a payload of ``m`` kg."""
-        bare, load = self._parts(Q, V, A)
-        return bare + m * load
+        self._carry(m)
+        Qf, Vf, Af = self._full(Q, V, A)
+        tau = np.array([pin.rnea(self.loaded, self.loaded_data, q, v, a) for q, v, a in zip(Qf, Vf, Af)])
+        return tau.reshape(len(Q), -1)[:, self.rows]
 
     def static(self, q) -> tuple[np.ndarray, np.ndarray]:
         """The held joints' torques to hold the planned model's configuration ``q`` at rest, ``g0 + m_L gL``:
@@ -118,8 +118,7 @@ class HeldLoads:
     def _carry(self, m: float) -> None:
         """The full model carrying ``m`` kg at the payload frame (its copy ``loaded``)."""
         if m != self.mass:
-            self.loaded.inertias[self.payload_joint] = self.bare_inertia + pin.Inertia(
-                float(m), self.point, np.zeros((3, 3)))
+            self.loaded.inertias[self.payload_joint] = carrying(self.bare_inertia, m, self.point)
             self.mass = m
 
     def _full(self, Q, V, A):
@@ -134,7 +133,7 @@ class HeldLoads:
     def _parts(self, Q, V, A):
         """The bare robot's and a unit payload's shares of the held joints' torques, (N, h) each."""
         N = len(Q)
+        bare = self.torques(Q, V, A, 0.0)
         Qf, Vf, Af = self._full(Q, V, A)
-        bare = np.array([pin.rnea(self.model, self.data, q, v, a)[self.rows] for q, v, a in zip(Qf, Vf, Af)])
         load = np.array([pin.rnea(self.unit, self.unit_data, q, v, a)[self.rows] for q, v, a in zip(Qf, Vf, Af)])
-        return bare.reshape(N, -1), load.reshape(N, -1)
+        return bare, load.reshape(N, -1)
