@@ -443,23 +443,17 @@ def contact_velocities(robot, Q, V) -> dict:
     """
     import pinocchio as pin
 
-    from .urdf import build_model
+    from .robot import full_coordinates
 
-    drive, model = robot.drive, robot.model
-    full = build_model(robot.urdf, robot.model_path)
+    drive, model, full = robot.drive, robot.model, robot.full_model
     data = full.createData()
-    spins = drive.wheel_speeds(Q, V)
     wheel_ids = [full.getJointId(w) for w in drive.wheels]
+    q_from, q_to, v_from, v_to = full_coordinates(model, full)
+    Qf, Vf = np.tile(robot.full_q, (len(Q), 1)), np.zeros((len(Q), full.nv))
+    Qf[:, q_to], Vf[:, v_to] = np.asarray(Q)[:, q_from], np.asarray(V)[:, v_from]
+    Vf[:, [full.joints[jid].idx_v for jid in wheel_ids]] = drive.wheel_speeds(Q, V)
     slip, rolling = np.zeros((len(Q), 2)), np.zeros((len(Q), 2))
-    for k in range(len(Q)):
-        q, v = pin.neutral(full), np.zeros(full.nv)
-        for j in range(1, model.njoints):
-            jr = model.joints[j]
-            jf = full.joints[full.getJointId(model.names[j])]
-            q[jf.idx_q: jf.idx_q + jf.nq] = Q[k, jr.idx_q: jr.idx_q + jr.nq]
-            v[jf.idx_v: jf.idx_v + jf.nv] = V[k, jr.idx_v: jr.idx_v + jr.nv]
-        for w, jid in enumerate(wheel_ids):
-            v[full.joints[jid].idx_v] = spins[k, w]
+    for k, (q, v) in enumerate(zip(Qf, Vf)):
         pin.forwardKinematics(full, data, q, v)
         yaw = Q[k, model.joints[model.getJointId(VIRTUAL[2])].idx_q]
         heading, across = np.array([np.cos(yaw), np.sin(yaw), 0.0]), np.array([-np.sin(yaw), np.cos(yaw), 0.0])

@@ -18,7 +18,7 @@ import numpy as np
 import pinocchio as pin
 
 from .dynamics import carrying, unit_payload_model
-from .robot import Robot, moving_joints
+from .robot import Robot, full_coordinates, moving_joints
 from .urdf import frame_id
 
 
@@ -44,19 +44,10 @@ class HeldLoads:
         self.bare_inertia = full.inertias[frame.parentJoint].copy()
         self.loaded, self.mass = full.copy(), None  # the full model with the payload (_carry)
         self.loaded_data = self.loaded.createData()
-        # the planned model's coordinates in the full model's (the same joints, by name)
-        reduced = robot.model
-        self.nv = reduced.nv
-        q_to, q_from, v_to, v_from = [], [], [], []
-        for name in moving_joints(reduced):
-            r, f = reduced.joints[reduced.getJointId(name)], full.joints[full.getJointId(name)]
-            q_from += range(r.idx_q, r.idx_q + r.nq)
-            q_to += range(f.idx_q, f.idx_q + f.nq)
-            v_from += range(r.idx_v, r.idx_v + r.nv)
-            v_to += range(f.idx_v, f.idx_v + f.nv)
-        self.q_to, self.q_from = np.array(q_to, dtype=int), np.array(q_from, dtype=int)
-        self.v_to, self.v_from = np.array(v_to, dtype=int), np.array(v_from, dtype=int)
-        full_v = dict(zip(v_from, v_to))
+        # the planned model's coordinates in the full model's
+        self.nv = robot.model.nv
+        self.q_from, self.q_to, self.v_from, self.v_to = full_coordinates(robot.model, full)
+        full_v = dict(zip(self.v_from, self.v_to))
         self.planned_cols = np.array([full_v[i] for i in robot.vp], dtype=int)  # the planned joints' columns
 
     def torques(self, Q, V, A, m: float) -> np.ndarray:

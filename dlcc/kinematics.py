@@ -7,7 +7,7 @@ import numpy as np
 import pinocchio as pin
 
 from .errors import InputError
-from .robot import Robot, degrees_refusal, set_value
+from .robot import Robot, beyond_a_turn, degrees_refusal, set_value
 from .task import AXES, Endpoint, Orientation
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -389,11 +389,8 @@ def solve_endpoint(robot: Robot, end: Endpoint, prescribed: dict[str, float], wh
 def check_angle(robot: Robot, name: str, value: float, where: str) -> None:
     """Refuse an end value of an angle joint beyond a full turn that its limits do not admit either
     (a continuous joint, base_yaw, a prescribed joint): almost surely degrees."""
-    kind = robot.model.joints[robot.joint_id(name)].shortname()
-    lo, hi = robot.limits.get(name, (np.inf, -np.inf))  # none: no value within them
-    if not kind.startswith("JointModelR") or abs(value) <= 2 * np.pi or lo <= value <= hi:
-        return
-    raise degrees_refusal(where, name, value)
+    if beyond_a_turn(robot.model, name, value, *robot.limits.get(name, (np.inf, -np.inf))):
+        raise degrees_refusal(where, name, value)
 
 
 def _point(position: dict | None) -> str:

@@ -236,6 +236,19 @@ def task_actuator(name: str, constants: tuple, velocity: float) -> Actuator:
     return Actuator(K1, K2)
 
 
+def full_coordinates(reduced: pin.Model, full: pin.Model):
+    """Where a reduced model's coordinates sit in the full model it was reduced from (the same joints, by
+    name): index arrays (q_from, q_to, v_from, v_to), ``q_full[..., q_to] = q[..., q_from]``."""
+    q_from, q_to, v_from, v_to = [], [], [], []
+    for name in moving_joints(reduced):
+        r, f = reduced.joints[reduced.getJointId(name)], full.joints[full.getJointId(name)]
+        q_from += range(r.idx_q, r.idx_q + r.nq)
+        q_to += range(f.idx_q, f.idx_q + f.nq)
+        v_from += range(r.idx_v, r.idx_v + r.nv)
+        v_to += range(f.idx_v, f.idx_v + f.nv)
+    return tuple(np.array(i, dtype=int) for i in (q_from, q_to, v_from, v_to))
+
+
 def moving_joints(model: pin.Model) -> list[str]:
     """Names of the joints with at least one degree of freedom, in model order."""
     return [model.names[i] for i in range(1, model.njoints) if model.joints[i].nv > 0]
@@ -424,14 +437,19 @@ def check_limit_angles(model: pin.Model, name: str, bounds, virtual: bool = Fals
     reach (a continuous joint and a moving base's yaw have none): almost surely degrees, as an end's
     value would be. A prismatic joint's limits are lengths, left alone."""
     j = model.joints[model.getJointId(name)]
-    if not j.shortname().startswith("JointModelR"):
-        return
     lo, hi = np.inf, -np.inf  # none: no value beyond a full turn within them
     if j.shortname() in SCALAR_JOINTS and not virtual:
         lo, hi = float(model.lowerPositionLimit[j.idx_q]), float(model.upperPositionLimit[j.idx_q])
     for k, value in enumerate(bounds):
-        if abs(value) > 2 * np.pi and not lo <= value <= hi:
+        if beyond_a_turn(model, name, value, lo, hi):
             raise degrees_refusal(f"limits.{name}[{k}]", name, value)
+
+
+def beyond_a_turn(model: pin.Model, name: str, value: float, lo: float = np.inf, hi: float = -np.inf) -> bool:
+    """Whether ``value`` of joint ``name`` is an angle beyond a full turn that its finite limits [lo, hi]
+    (none by default) do not admit: almost surely degrees (:func:`degrees_refusal`)."""
+    revolute = model.joints[model.getJointId(name)].shortname().startswith("JointModelR")
+    return revolute and abs(value) > 2 * np.pi and not (np.isfinite(lo) and np.isfinite(hi) and lo <= value <= hi)
 
 
 def degrees_refusal(where: str, name: str, value: float, angle: str | None = None) -> InputError:
@@ -457,8 +475,7 @@ def held_value(model: pin.Model, name: str, task) -> float:
     if name not in task.locked:
         return float(np.clip(0.0, lo, hi))
     value = float(task.locked[name])
-    if model.joints[model.getJointId(name)].shortname().startswith("JointModelR") and abs(value) > 2 * np.pi \
-            and not (np.isfinite(lo) and np.isfinite(hi) and lo <= value <= hi):  # beyond a full turn, unbounded
+    if beyond_a_turn(model, name, value, lo, hi):
         raise degrees_refusal(f"joints.locked.{name}", name, value)
     if not lo - 1e-9 <= value <= hi + 1e-9:
         raise InputError(f'joints.locked.{name}: {value:g} is outside the joint\'s limits [{lo:g}, {hi:g}]; '

@@ -322,8 +322,9 @@ def _open_loop_growth(result: Result, problem: Problem) -> float:
     """Largest real eigenvalue [1/s] of the linearized dynamics along the returned motion."""
     robot, tr = problem.robot, result.trajectory
     K = len(problem.t) - 1
-    Q = np.array([_Motion(problem).configuration(x[:robot.n], qr)
-                  for x, qr in zip(_planned_state(result, problem), problem.profile_q)])
+    motion = _Motion(problem)
+    Q = np.array([motion.configuration(x[:robot.n], qr) for x, qr in zip(_planned_state(result, problem),
+                                                                       problem.profile_q)])
     V = np.zeros((K + 1, robot.model.nv))
     V[:, robot.vp] = np.column_stack([tr[f"qd_{n}"] for n in robot.planned])
     V[:, robot.vr] = problem.profile_v
