@@ -428,7 +428,13 @@ class Method(ABC):
         rows = wheel_rows(self.layout, traj, self.robot) if self.robot.drive is not None else ((), ())
         inside = self.transcription.inside_velocities(traj) if self.lines_between_knots and not self.relax \
             else None
-        return StepBounds(lined=self.robot.lined, rows=rows, inside=inside, K1=self.K1, K2=self.K2,
+        drive, scale = self.robot.drive, self.trust_scale()
+        spin = None
+        if inside is not None and drive is not None:  # |d spin| <= (|dxd| + |dyd| + |y_w| |dyawd|) / r
+            sv = scale[self.n: 2 * self.n]
+            spin = (sv[0] + sv[1] + np.abs(drive.lateral) * sv[2]) / drive.radius
+        return StepBounds(lined=self.robot.lined, rows=rows, inside=inside, spin_scale=spin,
+                          K1=self.K1, K2=self.K2,
                           speed_limited=self.speed_limited, top_speed=self.top_speed,
                           limited=self.limited, lower=self.lower, upper=self.upper, position=q,
                           velocity=traj.V[:, self.robot.vp],
@@ -436,7 +442,7 @@ class Method(ABC):
                           start_fixed=self.ends.fixed_start() if free else None,
                           holding=self.ends.holding_rows(traj) if free and not self.relax else (),
                           capacity=0.0 if self.relax else self.capacity,
-                          scale=self.trust_scale(), end_weight=self.end_weight,
+                          scale=scale, end_weight=self.end_weight,
                           defect_weight=self.defect_weight if self.row_weight is None else
                           self.defect_weight * np.tile(self.row_weight, self.m),
                           relax_weight=RELAX_WEIGHT / self.K1 if self.relax else None,

@@ -30,7 +30,7 @@ import scipy.sparse as sp
 
 from ..dynamics import Dynamics
 from ..kinematics import set_joint
-from .between import MARGIN, InsideVelocities, between_knot_rows, between_speed_rows
+from .between import MARGIN, WHEEL_SLOTS, InsideVelocities, between_knot_rows, between_speed_rows
 from .lp import LP, LazyRows, RowBlocks
 from .prescribed import PrescribedLinearization, prescribed_rows
 from .tipover import TipOverLinearization, tipover_rows
@@ -482,6 +482,7 @@ class StepBounds:
     rows: tuple = ((), ())    # further (eq, ineq) row blocks (rows, cols, vals, rhs), e.g. optimize.wheels
     tipover: TipOverLinearization | None = None  # the ZMP's rows in the support polygon
     inside: InsideVelocities | None = None  # the velocities inside the intervals: their lines as rows too
+    spin_scale: np.ndarray | None = None  # a differential drive's wheels: the most a spin moves per scale
     speed_limited: np.ndarray | None = None  # indices (into planned) of joints whose speed is bounded too
     top_speed: np.ndarray | None = None      # their velocity limits [rad/s or m/s]
 
@@ -556,7 +557,10 @@ def build_lp(layout: Layout, traj: Trajectory, lin, bounds: StepBounds, radius: 
     lazy = None
     if bounds.inside is not None:  # the same lines between the knots, where a step may reach them
         sv = bounds.scale[n: nx]
-        reach = MARGIN + radius * (1.0 + bounds.K2 * sv / bounds.K1)
+        moved = sv.copy()
+        if bounds.spin_scale is not None:  # a wheel's spin moves with the base's rates, over its radius
+            moved[WHEEL_SLOTS] = bounds.spin_scale
+        reach = MARGIN + radius * (1.0 + bounds.K2 * moved / bounds.K1)
         blocks = between_knot_rows(layout, traj.tau, bounds.inside, bounds.K1, bounds.K2, lined, reach)
         if bounds.speed_limited is not None:
             fast = bounds.speed_limited
