@@ -223,6 +223,12 @@ class Robot:
         return name
 
 
+def urdf_actuator(effort: float, velocity: float) -> Actuator:
+    """A joint's line from its URDF: the effort as stall torque K1, the velocity as no-load speed K1 / K2
+    (no speed bound, K2 = 0, where the URDF gives none)."""
+    return Actuator(effort, effort / velocity if np.isfinite(velocity) and velocity > 0 else 0.0)
+
+
 def task_actuator(name: str, constants: tuple, velocity: float) -> Actuator:
     """A joint's line from the task's K1 and K2; without K2, K1 over the URDF's velocity limit (the
     no-load speed the URDF's own constants have), refused where the URDF gives none."""
@@ -324,7 +330,7 @@ def load_robot(model_path, task) -> Robot:
             if w in task.actuators:
                 actuators[w] = task_actuator(w, task.actuators[w], speed)
             elif np.isfinite(effort) and effort > 0:
-                actuators[w] = Actuator(effort, effort / speed if np.isfinite(speed) and speed > 0 else 0.0)
+                actuators[w] = urdf_actuator(effort, speed)
             else:
                 raise InputError(f'wheel joint "{w}" has no actuator constants: give K1 and K2 under actuators '
                                  "in the task, or an effort limit in the URDF.")
@@ -346,9 +352,7 @@ def load_robot(model_path, task) -> Robot:
         if n in task.actuators:
             actuators[n] = task_actuator(n, task.actuators[n], speed)
         elif np.isfinite(effort) and effort > 0:
-            # No constants given: the URDF's effort as stall torque, its velocity as no-load speed.
-            K2 = effort / speed if np.isfinite(speed) and speed > 0 else 0.0
-            actuators[n] = Actuator(effort, K2)
+            actuators[n] = urdf_actuator(effort, speed)
         elif n in planned and n in VIRTUAL:  # the planar base's own joints: no URDF to take them from
             raise InputError(f'the planar base\'s joint "{n}" has no actuator constants: give K1 and K2 for '
                              f'each of {", ".join(VIRTUAL)} under actuators in the task (K1 the largest force in N, '
