@@ -151,6 +151,24 @@ def test_a_payload_settled_near_the_dynamics_is_read_over_two_windows():
     assert not _settled_near(climbing, 1e-3)
 
 
+def test_newton_steps_that_keep_the_capacity_to_within_eps3_settle_it():
+    """A UR5 on its track reaches its goal's static capacity in three steps, far off the dynamics; the Newton
+    steps onto them from a later iterate keep it to within eps3 (1e-4 kg below): that ends the run, on the
+    dynamics, never above the capacity; and every iterate the steps leave on the dynamics counts toward
+    the best one (before, only exactly the capacity ended the run, 6 iterations later)."""
+    task = load_task(ROOT / "tasks" / "study" / "ur5_10.yaml")
+    r = solve(str(ROOT / "models" / "ur5_track.urdf.xacro"), task, log=None, check=False)
+    capacity = min(r.static_capacity_kg.values())
+    tol = task.tolerances
+    assert r.converged and "static capacity" in r.message
+    assert capacity - tol.eps3 <= r.payload_kg <= capacity + 1e-9
+    assert r.iterations[-1]["max_defect"] <= tol.defect
+    on_dynamics = [it["payload_kg"] for it in r.iterations
+                   if it["max_defect"] <= tol.defect and it["end_error"] <= tol.eps1]
+    assert r.payload_kg >= max(on_dynamics) - 1e-12
+    assert len(r.iterations) < 23
+
+
 def test_unknown_method_is_refused():
     """A method name that does not exist is an input error naming the ones that do."""
 

@@ -120,6 +120,7 @@ def test_after_newton_steps_fail_at_the_capacity_they_wait_until_the_iterate_is_
 
     def failing(self, traj, lin, radius, record, at_capacity=True):
         misses.append(max(np.abs(lin[0]).max(), float(np.abs(self.end_error(traj)).max())))
+        return None, False
 
     monkeypatch.setattr(methods.Method, "settled", failing)
     solve(str(PUMA), TASKS / "puma_shoulder_origin.yaml", log=None, check=False)

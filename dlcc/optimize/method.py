@@ -717,14 +717,15 @@ class Method(ABC):
                         nearly + [self._nearness(traj, lin[0])], tol.eps3)):
                     missed = max(np.abs(lin[0]).max(), float(np.abs(self.end_error(traj)).max()))
                     if missed <= SETTLE_AGAIN * unsettled:  # after a failure, only ten times nearer
-                        settled = self.settled(traj, lin, radius, record, at_capacity=capacity)
-                        if settled is not None and coarse(settled):
+                        restored, settled = self.settled(traj, lin, radius, record, at_capacity=capacity)
+                        if restored is not None and (best is None or restored.mass >= best.mass):
+                            best = restored  # on the dynamics, settled or not
+                        if settled and coarse(restored):
                             continue
-                        if settled is not None:
-                            traj = settled
-                            if best is None or traj.mass >= best.mass:
-                                best = traj
-                            out.converged, out.reason = True, AT_CAPACITY if capacity else SETTLED
+                        if settled:
+                            traj = restored
+                            out.converged, out.reason = True, _at_capacity_reason(restored.mass, self.capacity) \
+                                if capacity else SETTLED
                             break
                         unsettled = missed
             elif predicted <= 1e-3 * tol.eps3 and self.feasible(traj, lin[0]):
@@ -849,21 +850,25 @@ class Method(ABC):
         """An iterate's payload and its largest defect in defect tolerances (:func:`_settled_near`)."""
         return traj.mass, float(np.abs(defects).max()) / self.task.tolerances.defect
 
-    def settled(self, traj: Trajectory, lin, radius: float, record, at_capacity: bool = True) -> Trajectory | None:
+    def settled(self, traj: Trajectory, lin, radius: float, record,
+                at_capacity: bool = True) -> tuple[Trajectory | None, bool]:
         """``traj`` at the static capacity (or, not ``at_capacity``, at a payload that has settled near the
-        dynamics) moved onto the dynamics, or None. There the payload is settled and only the dynamics
-        are left to meet: Newton steps on the defects at that payload (:meth:`restored`) meet them in a
-        step or two, where full steps would go on trading the torques' smoothness for new defects. Each
-        step is recorded, as rejected if they do not."""
+        dynamics) moved onto the dynamics (None if the Newton steps do not get there), and whether that
+        settles the payload. There only the dynamics are left to meet: Newton steps on the defects at that
+        payload (:meth:`restored`) meet them in a step or two, where full steps would go on trading the
+        torques' smoothness for new defects. At the capacity they settle it if they keep it to within eps3
+        (eq 49's tolerance: no iteration could gain more). Each step is recorded, as rejected if they do
+        not settle it."""
         steps = []
         restored = self.restored(traj, lin, radius, lambda step, r: steps.append((step, r)))
-        settled = restored is not None and (not at_capacity or self.at_capacity(restored))
+        settled = restored is not None and (not at_capacity or self.at_capacity(restored,
+                                                                                self.task.tolerances.eps3))
         for step, r in steps:
             end = float(np.abs(self.end_error(step.candidate)).max())
             record(IterationRecord(0, step.candidate.mass, end, float(np.abs(step.defects).max()),
                                    self.change(step.x), 0.0, r, float("nan"), settled, step.solution.status,
                                    step.solution.solve_time, 0.0, 0.0))
-        return restored if settled else None
+        return restored, settled
 
     def restored(self, traj: Trajectory, lin, radius: float, on_step=None) -> Trajectory | None:
         """``traj`` (linearized as ``lin``) moved onto the dynamics at no more payload, or None: Newton
@@ -896,9 +901,9 @@ class Method(ABC):
             traj, lin = step.candidate, self.transcription.linearize(step.candidate)
         return None
 
-    def at_capacity(self, traj: Trajectory) -> bool:
-        """Whether ``traj`` carries the static capacity (the final constraint of section 4)."""
-        return traj.mass >= self.capacity - 1e-9
+    def at_capacity(self, traj: Trajectory, within: float = 1e-9) -> bool:
+        """Whether ``traj`` carries the static capacity (the final constraint of section 4), to ``within`` kg."""
+        return traj.mass >= self.capacity - within
 
     def converged(self, traj: Trajectory, feasible: bool, change: float, dm: float, at_boundary: bool) -> str:
         """Why an accepted iterate ends the iteration, or '' to go on."""
@@ -908,6 +913,14 @@ class Method(ABC):
         if feasible and not self.relax and self.at_capacity(traj):
             return AT_CAPACITY
         return ""
+
+
+def _at_capacity_reason(payload: float, capacity: float) -> str:
+    """Why a run that settled at the static capacity (to within eps3) ends."""
+    if payload >= capacity - 1e-9:
+        return AT_CAPACITY
+    return (f"the payload settled {capacity - payload:.2g} kg below the static capacity of the end points (the "
+            "final constraint of section 4, within eps3: no iteration could gain more) and the dynamics are met")
 
 
 def _payload_stalled(carried: list[float], eps3: float, length: int = PAYLOAD_WINDOW) -> bool:
