@@ -169,6 +169,40 @@ def test_newton_steps_that_keep_the_capacity_to_within_eps3_settle_it():
     assert len(r.iterations) < 23
 
 
+def test_a_diagnosis_ends_where_its_widening_falls_by_less_than_a_share_of_itself():
+    """The search for the least widening of the lines stops once, over STALL_WINDOW iterations all on the
+    dynamics, its merit falls by less than WIDENING_STALL of the widening's cost; not while it falls
+    faster, nor over a window with an iterate off the dynamics (nan), nor before the window is full."""
+    from dlcc.optimize.method import STALL_WINDOW, WIDENING_STALL, _widening_stalled
+
+    cost = 3.4
+    slow = [cost + 0.5 * WIDENING_STALL * cost * (1 - k / STALL_WINDOW) for k in range(STALL_WINDOW + 1)]
+    on = [0.0] * (STALL_WINDOW + 1)
+    assert _widening_stalled(slow, on, cost)
+    fast = [cost + 2 * WIDENING_STALL * cost * (1 - k / STALL_WINDOW) for k in range(STALL_WINDOW + 1)]
+    assert not _widening_stalled(fast, on, cost)
+    assert not _widening_stalled(slow, on[:-1] + [np.nan], cost)
+    assert not _widening_stalled(slow[1:], on[1:], cost)
+
+
+def test_a_diagnosis_that_meets_no_motion_for_long_gives_up(monkeypatch):
+    """A search for the least widening whose iterates have met the dynamics and the goal at none of its
+    first DIAGNOSIS_PATIENCE iterations ends there, unconverged (no answer, where it ran to the cap)."""
+    from dlcc.optimize import method as methods
+    from dlcc.optimize.qp import RegularizedQP
+
+    monkeypatch.setattr(methods, "DIAGNOSIS_PATIENCE", 2)
+    task = load_task(TASKS / "puma_dynamics.yaml")
+    problem = resolve(load_robot(str(PUMA), task), task)
+    guess = replace(quintic_guess(problem).trajectory, mass=0.0)
+    repair = RegularizedQP(problem, relax=True)
+    guess = replace(guess, tau=guess.tau * 0.0)  # far off the dynamics
+    out = repair.run(guess, log=None)
+    assert all(r.max_defect > task.tolerances.defect for r in out.iterations)
+    assert not out.converged and len(out.iterations) == 2
+    assert "no iterate has met the dynamics and the goal in 2 iterations" in out.reason
+
+
 def test_unknown_method_is_refused():
     """A method name that does not exist is an input error naming the ones that do."""
 

@@ -70,6 +70,11 @@ SETTLE_AGAIN = 0.1  # at the capacity, Newton steps again after a failure once t
 RESTORATION_STEPS = 5      # Newton steps onto the dynamics for a last iterate that misses them
 RESTORATION_RADIUS = 1e-2  # the largest trust radius of a restoration step
 RELAX_WEIGHT = 1.0  # merit per K1 of torque-bound widening when diagnosing: cheap beside defects
+# A diagnosis stops once its widening falls by less than this share of itself over STALL_WINDOW iterations
+# (TIAGo driving 3 m in 2 s: 176 iterations from its iterate, 0.3% of the widening every 10 from the 41st on),
+# or when none of its iterates has met the dynamics and the goal in DIAGNOSIS_PATIENCE (from that task's quintic
+# guess: the 300 of the cap, never within 1e3 of the dynamics' tolerance; the study's first come by the 40th).
+WIDENING_STALL, DIAGNOSIS_PATIENCE = 1e-2, 50
 BETWEEN_PRICE = 10.0  # merit per K1 of torque-speed excess inside an interval, per kg of capacity
 # Iterations without an iterate that meets the dynamics and the goal before the run asks whether a motion
 # with no payload can (the lines relaxed, .diagnosis.least_widening): on the 22 study tasks and the shipped
@@ -613,6 +618,10 @@ class Method(ABC):
             if interrupt.requested():
                 out.reason, out.interrupted = "interrupted", True
                 break
+            if it == DIAGNOSIS_PATIENCE + 1 and best is None and self.relax:
+                out.reason = (f"no iterate has met the dynamics and the goal in {DIAGNOSIS_PATIENCE} iterations of "
+                              "the search for the least widening of the lines")
+                break
             if it == FEASIBILITY_PATIENCE + 1 and best is None and not self.relax:
                 # an iterate just off the dynamics answers it in a few Newton steps, a diagnosis in dozens
                 best = self.restored(traj, lin, radius)
@@ -741,8 +750,9 @@ class Method(ABC):
             penalty = phi + traj.mass - self.regularization(traj.tau)  # what the end error and defects cost
             merit_stalled = (len(history) > STALL_WINDOW
                              and history[-STALL_WINDOW - 1] - phi < tol.eps3 + 1e-3 * penalty)
-            # a diagnosis minds the lines, not the payload
-            stalled = merit_stalled or (not self.relax and _payload_stalled(carried, tol.eps3))
+            # a diagnosis minds the lines, not the payload, and the widening to a share of itself
+            stalled = merit_stalled or (_widening_stalled(history, carried, RELAX_WEIGHT * self.widened(traj))
+                                        if self.relax else _payload_stalled(carried, tol.eps3))
             if stalled and not self.feasible(traj, lin[0]) and self.defect_weight < DEFECT_WEIGHT_MAX:
                 # An exact penalty needs a weight above the defects' multipliers: raise it and go on.
                 self.defect_weight *= 10.0
@@ -929,6 +939,15 @@ def _payload_stalled(carried: list[float], eps3: float, length: int = PAYLOAD_WI
     nothing but the torques' smoothness (free ends sliding along their redundancy)."""
     window = np.asarray(carried[-length - 1:])
     return len(window) > length and bool(np.all(np.isfinite(window))) and window[1:].max() - window[0] < eps3
+
+
+def _widening_stalled(history: list[float], carried: list[float], cost: float) -> bool:
+    """A diagnosis's eq 49: over the last STALL_WINDOW iterations, every one on the dynamics, the merit fell by
+    less than WIDENING_STALL of the widening's own ``cost`` in it. The diagnosis names the widening to a few
+    digits; its search (local, like every one) would take a hundred iterations more for each such share."""
+    window = np.asarray(carried[-STALL_WINDOW - 1:])
+    return (len(window) > STALL_WINDOW and bool(np.all(np.isfinite(window)))
+            and history[-STALL_WINDOW - 1] - history[-1] < WIDENING_STALL * cost)
 
 
 def _settled_near(nearly: list[tuple[float, float]], eps3: float) -> bool:
