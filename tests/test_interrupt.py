@@ -296,6 +296,32 @@ def test_a_stopped_mintime_keeps_the_shortest_verified_time(tmp_path, monkeypatc
     assert f"dlcc: interrupted: wrote {out}/ (the shortest time found so far, {hi:.4f} s, verified)" in text
 
 
+def test_a_stopped_mintime_counts_a_verified_motion_its_stopped_solve_kept(tmp_path, monkeypatch, capsys):
+    """The stop comes during the solve at T = 1.76 s, whose refinement keeps a verified motion of 3 kg (status
+    interrupted): 1.76 s carries the load, and it is the time kept, not 2.2 s."""
+    from dlcc.cli import main
+
+    times = []
+
+    def solve(model, task, log=None, knots=None, seed=None):
+        times.append(task.time)
+        r = verified_result(3.0)
+        r.static_capacity_kg, r.problem = {"start": 18.0, "goal": 18.0}, {"time_s": task.time}
+        if len(times) == 2:
+            r.status = "interrupted"
+        return r
+
+    monkeypatch.setattr(importlib.import_module("dlcc.solve"), "solve", solve)
+    monkeypatch.setattr(interrupt, "requested", lambda: len(times) >= 2)
+    out = tmp_path / "mt"
+    code = main(["mintime", str(ROOT / "models" / "puma_track.urdf.xacro"), str(TASKS / "puma_dynamics.yaml"),
+                 "--payload", "2", "--out", str(out), "--quiet"])
+    assert code == EXIT_INTERRUPTED and times == pytest.approx([2.2, 1.76])
+    answer = json.loads((out / "mintime.json").read_text())
+    assert answer["time_s"] == pytest.approx(1.76) and answer["solves"][1]["carries"] is True
+    assert json.loads((out / RESULT_FILE).read_text())["problem"]["time_s"] == pytest.approx(1.76)
+
+
 def test_a_stopped_mintime_without_a_carrying_time_writes_nothing(tmp_path, monkeypatch, capsys):
     """Neither 2.2 nor 2.75 s carries the load when the stop comes: exit 130, nothing written, and said."""
     from dlcc.cli import main

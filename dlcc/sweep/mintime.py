@@ -83,8 +83,10 @@ def min_time(model, task, kg: float, tolerance: float = 0.005, knots: int | None
         t0 = time.perf_counter()
         result = solve(model, parse_task(apply(raw, "time", T), f"{task} at T = {T:g} s"), log=None, knots=knots,
                        seed=seed)
-        stopped = result.status == "interrupted"  # tells nothing: its iteration did not end
-        ok = bool(result.converged and result.verified and result.payload_kg >= kg)
+        ok = bool(result.verified and result.payload_kg >= kg
+                  and (result.converged or result.status == "interrupted"))
+        # a stopped solve tells nothing unless it kept a verified motion that carries the load (a refinement)
+        stopped = result.status == "interrupted" and not ok
         if not stopped:
             results[T] = result
         answer.solves.append({"time_s": T, "payload_kg": result.payload_kg, "status": result.status,
