@@ -25,7 +25,7 @@ from . import interrupt
 from .errors import DlccError
 from .optimize import LP_SOLVERS, METHODS, TRANSCRIPTIONS, check_knots  # not dlcc.task: --help stays light
 
-EXIT_OK, EXIT_INFEASIBLE, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+EXIT_OK, EXIT_INFEASIBLE, EXIT_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -304,7 +304,28 @@ def main(argv=None) -> int:
     except BrokenPipeError:  # the reader went away (``| head``): stop quietly
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return EXIT_INFEASIBLE
+    except Exception as exc:  # a defect of dlcc's, not of the input: one paragraph, the traceback in a file
+        print(f"dlcc: internal error: {_internal_error(exc, argv)}", file=sys.stderr)
+        return EXIT_INTERNAL
     return EXIT_INPUT
+
+
+def _internal_error(exc: Exception, argv) -> str:
+    """The paragraph for an exception dlcc did not expect, its traceback written to a file it names."""
+    import tempfile
+    import traceback
+
+    what = f"{type(exc).__name__}: {exc}".strip()
+    command = " ".join(sys.argv[:1] + list(sys.argv[1:] if argv is None else argv))
+    try:
+        fd, path = tempfile.mkstemp(prefix="dlcc-traceback-", suffix=".txt")
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(f"{command}\n\n" + "".join(traceback.format_exception(exc)))
+        where = f"the traceback is in {path}"
+    except OSError:
+        where = "its traceback could not be written to a file"
+    return (f"{what}. This is a defect in dlcc, not in your model or task; {where}. Please report it with that "
+            "file, the model and the task.")
 
 
 if __name__ == "__main__":

@@ -247,3 +247,28 @@ def test_options_that_do_not_go_together_are_refused_before_any_work(tmp_path, c
     code = main(["solve", str(PUMA), str(TASKS / "puma_shoulder_origin.yaml"), "--out", str(out), *options])
     io = capsys.readouterr()
     assert code == 2 and needle in io.err and io.out == "" and not out.exists(), (io.out, io.err)
+
+
+def test_an_unexpected_exception_is_one_line_naming_its_traceback_file(tmp_path, capsys, monkeypatch):
+    """An exception dlcc did not expect (a defect, here planted in the robot's loading) is one line on stderr,
+    exit 3, no traceback on the terminal; the file it names holds the command and the traceback."""
+    import importlib
+    import re
+    import tempfile
+
+    pipeline = importlib.import_module("dlcc.solve")  # the module (dlcc.solve is the function)
+
+    def broken(*args, **kwargs):
+        raise ZeroDivisionError("float division by zero")
+
+    monkeypatch.setattr(pipeline, "load_robot", broken)
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    code = main(["solve", str(PUMA), str(TASKS / "puma_shoulder_origin.yaml"), "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert code == 3 and "Traceback" not in err and err.count("\n") == 1
+    assert err.startswith("dlcc: internal error: ZeroDivisionError: float division by zero. This is a defect in dlcc")
+    path = re.search(r"the traceback is in (\S+)\. ", err).group(1)
+    assert path.startswith(str(tmp_path))
+    text = open(path).read()
+    assert "puma_shoulder_origin.yaml" in text and "Traceback" in text and "in broken" in text
+    assert not (tmp_path / "o").exists()
