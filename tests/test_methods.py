@@ -151,17 +151,19 @@ def test_a_payload_settled_near_the_dynamics_is_read_over_two_windows():
     assert not _settled_near(climbing, 1e-3)
 
 
-def test_newton_steps_that_keep_the_capacity_to_within_eps3_settle_it():
+def test_newton_steps_that_give_up_less_than_eps3_of_the_capacity_are_lifted_back_onto_it():
     """A UR5 on its track reaches its goal's static capacity in three steps, far off the dynamics; the Newton
-    steps onto them from a later iterate keep it to within eps3 (1e-4 kg below): that ends the run, on the
-    dynamics, never above the capacity; and every iterate the steps leave on the dynamics counts toward
-    the best one (before, only exactly the capacity ended the run, 6 iterations later)."""
+    steps onto them from a later iterate give up 1e-4 kg of it. Lifted back to the capacity, the payload
+    pinned, one more Newton step meets the dynamics there: the run ends at the capacity itself, on the
+    dynamics (before, 5 iterations later); and every iterate the steps leave on the dynamics counts toward
+    the best one."""
     task = load_task(ROOT / "tasks" / "study" / "ur5_10.yaml")
     r = solve(str(ROOT / "models" / "ur5_track.urdf.xacro"), task, log=None, check=False)
     capacity = min(r.static_capacity_kg.values())
     tol = task.tolerances
-    assert r.converged and "static capacity" in r.message
-    assert capacity - tol.eps3 <= r.payload_kg <= capacity + 1e-9
+    assert r.converged and "reached the static capacity" in r.message
+    assert r.payload_kg == pytest.approx(capacity, rel=1e-9)
+    assert capacity - tol.eps3 < r.iterations[-2]["payload_kg"] < capacity - 1e-6  # the Newton steps' payload
     assert r.iterations[-1]["max_defect"] <= tol.defect
     on_dynamics = [it["payload_kg"] for it in r.iterations
                    if it["max_defect"] <= tol.defect and it["end_error"] <= tol.eps1]

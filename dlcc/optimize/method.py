@@ -733,8 +733,7 @@ class Method(ABC):
                             continue
                         if settled:
                             traj = restored
-                            out.converged, out.reason = True, _at_capacity_reason(restored.mass, self.capacity) \
-                                if capacity else SETTLED
+                            out.converged, out.reason = True, AT_CAPACITY if capacity else SETTLED
                             break
                         unsettled = missed
             elif predicted <= 1e-3 * tol.eps3 and self.feasible(traj, lin[0]):
@@ -864,15 +863,20 @@ class Method(ABC):
                 at_capacity: bool = True) -> tuple[Trajectory | None, bool]:
         """``traj`` at the static capacity (or, not ``at_capacity``, at a payload that has settled near the
         dynamics) moved onto the dynamics (None if the Newton steps do not get there), and whether that
-        settles the payload. There only the dynamics are left to meet: Newton steps on the defects at that
-        payload (:meth:`restored`) meet them in a step or two, where full steps would go on trading the
-        torques' smoothness for new defects. At the capacity they settle it if they keep it to within eps3
-        (eq 49's tolerance: no iteration could gain more). Each step is recorded, as rejected if they do
-        not settle it."""
+        settles the payload (at the capacity, if they keep it). There only the dynamics are left to meet:
+        Newton steps on the defects at that payload (:meth:`restored`) meet them in a step or two, where full
+        steps would go on trading the torques' smoothness for new defects. Each step is recorded, as rejected
+        if they do not settle it."""
         steps = []
-        restored = self.restored(traj, lin, radius, lambda step, r: steps.append((step, r)))
-        settled = restored is not None and (not at_capacity or self.at_capacity(restored,
-                                                                                self.task.tolerances.eps3))
+        on_step = lambda step, r: steps.append((step, r))  # noqa: E731
+        restored = self.restored(traj, lin, radius, on_step)
+        if (at_capacity and restored is not None and not self.at_capacity(restored)
+                and self.at_capacity(restored, self.task.tolerances.eps3)):
+            # the least steps gave up a little payload; lifted back to the capacity, its defects are tiny
+            lifted = replace(restored, mass=self.capacity)
+            restored = self.restored(lifted, self.transcription.linearize(lifted), radius, on_step,
+                                     pinned=True) or restored
+        settled = restored is not None and (not at_capacity or self.at_capacity(restored))
         for step, r in steps:
             end = float(np.abs(self.end_error(step.candidate)).max())
             record(IterationRecord(0, step.candidate.mass, end, float(np.abs(step.defects).max()),
@@ -880,11 +884,11 @@ class Method(ABC):
                                    step.solution.solve_time, 0.0, 0.0))
         return restored, settled
 
-    def restored(self, traj: Trajectory, lin, radius: float, on_step=None) -> Trajectory | None:
+    def restored(self, traj: Trajectory, lin, radius: float, on_step=None, pinned: bool = False) -> Trajectory | None:
         """``traj`` (linearized as ``lin``) moved onto the dynamics at no more payload, or None: Newton
         steps while the largest defect falls, each the least step (in the trust-region scales) that
-        meets the linearized dynamics with the payload's step at or below zero: the subproblem
-        anchored at the iterate (:meth:`_anchored`), solved without its virtual controls first.
+        meets the linearized dynamics with the payload's step at or below zero (``pinned``: zero): the
+        subproblem anchored at the iterate (:meth:`_anchored`), solved without its virtual controls first.
         ``on_step(step, radius)`` is called with each step taken."""
         radius = max(radius, RADIUS_MIN)
         for _ in range(RESTORATION_STEPS):
@@ -893,14 +897,14 @@ class Method(ABC):
             program, expand = self.subproblem(traj, lin, self.bounds(traj), radius)
             if program.defect_rows is None:  # a condensed program: its own repair
                 return None
-            program = self._anchored(_payload_held(program, self.layout.mass), np.zeros(len(program.c)),
+            program = self._anchored(_payload_held(program, self.layout.mass, pinned), np.zeros(len(program.c)),
                                      RESTORATION_RADIUS)
             # the linearized dynamics met exactly where they can be
             sol = expand(self.solve(program, self.qp_solver, strict=True))
             if not sol.ok:
                 return None
             # held to the bit, not to the solver's tolerance
-            sol.x[self.layout.mass] = min(sol.x[self.layout.mass], 0.0)
+            sol.x[self.layout.mass] = 0.0 if pinned else min(sol.x[self.layout.mass], 0.0)
             step = self.trial(traj, sol)
             if not np.abs(step.defects).max() < np.abs(lin[0]).max():
                 return None
@@ -923,14 +927,6 @@ class Method(ABC):
         if feasible and not self.relax and self.at_capacity(traj):
             return AT_CAPACITY
         return ""
-
-
-def _at_capacity_reason(payload: float, capacity: float) -> str:
-    """Why a run that settled at the static capacity (to within eps3) ends."""
-    if payload >= capacity - 1e-9:
-        return AT_CAPACITY
-    return (f"the payload settled {capacity - payload:.2g} kg below the static capacity of the end points (the "
-            "final constraint of section 4, within eps3: no iteration could gain more) and the dynamics are met")
 
 
 def _payload_stalled(carried: list[float], eps3: float, length: int = PAYLOAD_WINDOW) -> bool:
@@ -958,11 +954,13 @@ def _settled_near(nearly: list[tuple[float, float]], eps3: float) -> bool:
                for length, within in ((PAYLOAD_WINDOW, NEAR_DEFECT), (STALL_WINDOW, HOVER_DEFECT)))
 
 
-def _payload_held(program, mass_column: int):
-    """``program`` with the row ``dm_L <= 0``."""
-    row = sp.csc_matrix(([1.0], ([0], [mass_column])), shape=(1, program.A.shape[1]))
-    return replace(program, A=sp.vstack([program.A, row], format="csc"), b=np.r_[program.b, 0.0],
-                   n_ineq=program.n_ineq + 1)
+def _payload_held(program, mass_column: int, pinned: bool = False):
+    """``program`` with the row ``dm_L <= 0`` (``pinned``: and ``-dm_L <= 0``)."""
+    signs = [1.0, -1.0] if pinned else [1.0]
+    rows = sp.csc_matrix((signs, (range(len(signs)), [mass_column] * len(signs))),
+                         shape=(len(signs), program.A.shape[1]))
+    return replace(program, A=sp.vstack([program.A, rows], format="csc"), b=np.r_[program.b, np.zeros(len(signs))],
+                   n_ineq=program.n_ineq + len(signs))
 
 
 def _ratio(actual: float, predicted: float, phi: float) -> float:
