@@ -304,7 +304,7 @@ def main(argv=None) -> int:
     except BrokenPipeError:  # the reader went away (``| head``): stop quietly
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return EXIT_INFEASIBLE
-    except Exception as exc:  # a defect of dlcc's, not of the input: one paragraph, the traceback in a file
+    except Exception as exc:  # noqa: BLE001 -- a defect of dlcc's, not of the input: one line, the traceback in a file
         print(f"dlcc: internal error: {_internal_error(exc, argv)}", file=sys.stderr)
         return EXIT_INTERNAL
     return EXIT_INPUT

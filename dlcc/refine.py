@@ -20,6 +20,7 @@ import pinocchio as pin
 from . import interrupt
 from .optimize.transcription import RK4_SUBSTEPS, rk4_substeps
 from .problem import Problem
+from .task import Tolerances
 from .trajectory import Trajectory
 from .verify import excess
 
@@ -34,6 +35,22 @@ def max_knots_for(task, formulation: str = "sparse", override: int | None = None
     if cap is None:
         cap = task.knots if formulation == "condensed" else DEFAULT_MAX_KNOTS
     return max(int(cap), task.knots)
+
+
+# A grid-sequenced solve's first, coarser run is solved to these multiples of the task's tolerances: eq 48-49's
+# eps2 and eps3, and the defects'. Its answer is only the finer run's start, and moving it onto the finer grid
+# costs more than that: on the study's first four PUMA and four UR5 tasks at m = 200, their payloads on 50 and
+# 200 knots differ by about 0.3% (0.02 kg on 6 kg, 30 times eps3) and the first finer iterate's defects are
+# about 1e-4 (100 times the tolerance). Solved to the task's own tolerances, the coarse runs took 149 of the 241
+# iterations, and a median of 25.5 came within 1e-4 of the answer (at most 39); so, 101 of 185 and 19.5 (at most
+# 26), every answer within 4e-5 of its tight reference.
+COARSE_TOLERANCE, COARSE_DEFECT = 30.0, 300.0
+
+
+def coarse_tolerances(tol: Tolerances) -> Tolerances:
+    """The tolerances of a grid-sequenced solve's first, coarser run (COARSE_TOLERANCE, COARSE_DEFECT)."""
+    return replace(tol, eps2=COARSE_TOLERANCE * tol.eps2, eps3=COARSE_TOLERANCE * tol.eps3,
+                   defect=COARSE_DEFECT * tol.defect)
 
 
 def at_knots(problem: Problem, m: int) -> Problem:
@@ -149,11 +166,12 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
     verified = None  # the verified result that carries the most so far, and its problem
     if start is not None:
         target, problem = (problem, initial), at_knots(problem, start)
+        problem.task.tolerances = coarse_tolerances(problem.task.tolerances)
         seed = interpolate(initial, target[0], problem)
         if problem.task.transcription == "rk4":  # longer intervals: as many RK4 steps per second of motion
             problem.substeps = max(problem.substeps, rk4_substeps(problem, seed)[0])
-        say(f"grid sequencing: solving first on m = {start} knots, then on m = {target[0].m} "
-            "from that answer")
+        say(f"grid sequencing: solving first on m = {start} knots (eps2 and eps3 {COARSE_TOLERANCE:g} times the "
+            f"task's, the defects {COARSE_DEFECT:g} times), then on m = {target[0].m} from that answer")
     while True:
         t0 = time.perf_counter()
         result, traj = run(problem, seed, rows)

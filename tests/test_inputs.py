@@ -1,5 +1,7 @@
 """Bad input: one clear paragraph on stderr, exit code 2, no traceback, no output written."""
 
+from pathlib import Path
+
 import pytest
 import yaml
 
@@ -269,6 +271,6 @@ def test_an_unexpected_exception_is_one_line_naming_its_traceback_file(tmp_path,
     assert err.startswith("dlcc: internal error: ZeroDivisionError: float division by zero. This is a defect in dlcc")
     path = re.search(r"the traceback is in (\S+)\. ", err).group(1)
     assert path.startswith(str(tmp_path))
-    text = open(path).read()
+    text = Path(path).read_text()
     assert "puma_shoulder_origin.yaml" in text and "Traceback" in text and "in broken" in text
     assert not (tmp_path / "o").exists()

@@ -309,6 +309,24 @@ def test_grid_sequencing_reaches_the_direct_answer_in_fewer_fine_steps():
     assert sequenced.payload_kg == pytest.approx(direct.trajectory.mass, rel=1e-4)
 
 
+def test_a_sequenced_solves_coarse_run_stops_at_looser_tolerances_and_the_answer_stays(monkeypatch):
+    """The coarse run of a grid-sequenced solve is solved to COARSE_TOLERANCE times eps2 and eps3 and
+    COARSE_DEFECT times the defects' tolerance: on puma_02 at 200 knots it takes fewer iterations than to the
+    task's own, and the answer on 200 knots is the same to 1e-4."""
+    from dlcc import refine
+
+    task = load_task(ROOT / "tasks" / "study" / "puma_02.yaml")
+    loose = solve(str(PUMA), task, knots=200, log=None, check=False)
+    monkeypatch.setattr(refine, "COARSE_TOLERANCE", 1.0)
+    monkeypatch.setattr(refine, "COARSE_DEFECT", 1.0)
+    tight = solve(str(PUMA), task, knots=200, log=None, check=False)
+    coarse = [[i for i in r.iterations if i["knots"] == 50] for r in (loose, tight)]
+    assert loose.converged and tight.converged
+    assert len(coarse[0]) < len(coarse[1])
+    assert max(i["max_defect"] for i in coarse[0][-1:]) <= refine.COARSE_DEFECT * task.tolerances.defect
+    assert loose.payload_kg == pytest.approx(tight.payload_kg, rel=1e-4)
+
+
 def test_near_the_dynamics_the_step_is_solved_without_its_virtual_controls():
     """Once an iterate meets the dynamics, the subproblem drops its virtual controls and the bounds
     they leave empty (2 m * 2n columns and rows fewer). Where the elastic program's penalty is exact

@@ -868,7 +868,10 @@ class Method(ABC):
         steps would go on trading the torques' smoothness for new defects. Each step is recorded, as rejected
         if they do not settle it."""
         steps = []
-        on_step = lambda step, r: steps.append((step, r))  # noqa: E731
+
+        def on_step(step, r):
+            steps.append((step, r))
+
         restored = self.restored(traj, lin, radius, on_step)
         if (at_capacity and restored is not None and not self.at_capacity(restored)
                 and self.at_capacity(restored, self.task.tolerances.eps3)):
