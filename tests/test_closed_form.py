@@ -273,7 +273,8 @@ def _speed_limited_grid_optimum(force, d, T, top, knots, M, points=16):
 
 def test_a_speed_limited_task_infeasible_on_the_coarse_grid_is_solved_on_its_own_knots(tmp_path):
     """1 m in T = 1.27 s at most 0.8 m/s by 500 N on 100 knots: on the 50 knots that grid sequencing
-    solves first, the speed ramps over intervals of 25 ms and cannot make it, while 100 knots can. The
+    solves first, the speed ramps over intervals of 25 ms and cannot make it, while 100 knots can (the
+    coarse run, to its looser tolerances, ends infeasible or on a motion that does not verify). The
     answer is the task's knots': converged, verified, below the trapezoid's F / a - M with
     a = v_max / (T - d / v_max) (2.5 kg), which no discretized motion can beat, and within 0.1% of the
     best motion on those knots (an LP of its own, its speed bounded at 16 points an interval), where
@@ -282,7 +283,9 @@ def test_a_speed_limited_task_infeasible_on_the_coarse_grid_is_solved_on_its_own
     model = tmp_path / "cart.urdf"
     model.write_text((MODELS / "cart.urdf").read_text().replace('velocity="10"', f'velocity="{top}"'))
     result = solve(model, write_task(tmp_path, {**cart_task(force, d, T, 100), "velocity_limits": True}), log=None)
-    assert [(h["knots"], h["status"]) for h in result.refinement[:2]] == [(50, "infeasible"), (100, "converged")]
+    coarse, fine = result.refinement[:2]
+    assert coarse["knots"] == 50 and coarse["status"] in ("infeasible", "not_verified") and not coarse["verified"]
+    assert (fine["knots"], fine["status"]) == (100, "converged")
     assert result.converged and result.verified, result.message
     assert result.payload_kg <= force / (top / (T - d / top)) - M
     assert result.payload_kg == pytest.approx(_speed_limited_grid_optimum(force, d, T, top, 100, M), rel=1e-3)
