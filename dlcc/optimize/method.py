@@ -70,11 +70,13 @@ SETTLE_AGAIN = 0.1  # at the capacity, Newton steps again after a failure once t
 RESTORATION_STEPS = 5      # Newton steps onto the dynamics for a last iterate that misses them
 RESTORATION_RADIUS = 1e-2  # the largest trust radius of a restoration step
 RELAX_WEIGHT = 1.0  # merit per K1 of torque-bound widening when diagnosing: cheap beside defects
-# A diagnosis stops once its widening falls by less than this share of itself over STALL_WINDOW iterations
-# (TIAGo driving 3 m in 2 s: 176 iterations from its iterate, 0.3% of the widening every 10 from the 41st on),
-# or when none of its iterates has met the dynamics and the goal in DIAGNOSIS_PATIENCE (from that task's quintic
-# guess: the 300 of the cap, never within 1e3 of the dynamics' tolerance; the study's first come by the 40th).
-WIDENING_STALL, DIAGNOSIS_PATIENCE = 1e-2, 50
+# A diagnosis stops once its widening falls by less than this share of itself over STALL_WINDOW iterations, or
+# when none of its iterates has met the dynamics and the goal in DIAGNOSIS_PATIENCE. TIAGo driving 3 m in 2 s:
+# from its iterate the search took 176 iterations, falling 0.3% every 10 from the 41st on, and from its quintic
+# guess the 300 of the cap, never within 1e3 of the dynamics' tolerance (the study's first come by the 40th);
+# stopped at 0.1%, its right wheel's widening is the same 11.06 N*m, at 1% 11.34 (the whole solve 95 s and 54 s,
+# against 151 s).
+WIDENING_STALL, DIAGNOSIS_PATIENCE = 1e-3, 50
 BETWEEN_PRICE = 10.0  # merit per K1 of torque-speed excess inside an interval, per kg of capacity
 # Iterations without an iterate that meets the dynamics and the goal before the run asks whether a motion
 # with no payload can (the lines relaxed, .diagnosis.least_widening): on the 22 study tasks and the shipped
@@ -943,7 +945,7 @@ def _payload_stalled(carried: list[float], eps3: float, length: int = PAYLOAD_WI
 def _widening_stalled(history: list[float], carried: list[float], cost: float) -> bool:
     """A diagnosis's eq 49: over the last STALL_WINDOW iterations, every one on the dynamics, the merit fell by
     less than WIDENING_STALL of the widening's own ``cost`` in it. The diagnosis names the widening to a few
-    digits; its search (local, like every one) would take a hundred iterations more for each such share."""
+    digits; its search (local, like every one) would take a thousand iterations more for each percent."""
     window = np.asarray(carried[-STALL_WINDOW - 1:])
     return (len(window) > STALL_WINDOW and bool(np.all(np.isfinite(window)))
             and history[-STALL_WINDOW - 1] - history[-1] < WIDENING_STALL * cost)
