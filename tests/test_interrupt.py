@@ -257,15 +257,18 @@ def test_sigint_during_a_refinement_writes_nothing_unverified(tmp_path):
     assert not out.exists()
 
 
-def fake_mintime_solves(monkeypatch, carries_from: float, stop_after: int):
+def fake_mintime_solves(monkeypatch, carries_from: float, stop_after: int, stopped: bool = False):
     """dlcc.solve.solve replaced by a verified answer of 3 kg from T = ``carries_from`` on and 1 kg below,
-    and a stop requested once ``stop_after`` solves have finished; returns the times solved."""
+    and a stop requested once ``stop_after`` solves have finished (``stopped``: during the last of them,
+    which keeps its verified answer with status interrupted); returns the times solved."""
     times = []
 
     def solve(model, task, log=None, knots=None, seed=None):
         times.append(task.time)
         r = verified_result(3.0 if task.time >= carries_from else 1.0)
         r.static_capacity_kg, r.problem = {"start": 18.0, "goal": 18.0}, {"time_s": task.time}
+        if stopped and len(times) == stop_after:
+            r.status = "interrupted"
         return r
 
     monkeypatch.setattr(importlib.import_module("dlcc.solve"), "solve", solve)  # the module, not dlcc's function
@@ -301,18 +304,7 @@ def test_a_stopped_mintime_counts_a_verified_motion_its_stopped_solve_kept(tmp_p
     interrupted): 1.76 s carries the load, and it is the time kept, not 2.2 s."""
     from dlcc.cli import main
 
-    times = []
-
-    def solve(model, task, log=None, knots=None, seed=None):
-        times.append(task.time)
-        r = verified_result(3.0)
-        r.static_capacity_kg, r.problem = {"start": 18.0, "goal": 18.0}, {"time_s": task.time}
-        if len(times) == 2:
-            r.status = "interrupted"
-        return r
-
-    monkeypatch.setattr(importlib.import_module("dlcc.solve"), "solve", solve)
-    monkeypatch.setattr(interrupt, "requested", lambda: len(times) >= 2)
+    times = fake_mintime_solves(monkeypatch, carries_from=0.0, stop_after=2, stopped=True)
     out = tmp_path / "mt"
     code = main(["mintime", str(ROOT / "models" / "puma_track.urdf.xacro"), str(TASKS / "puma_dynamics.yaml"),
                  "--payload", "2", "--out", str(out), "--quiet"])

@@ -934,20 +934,26 @@ class Method(ABC):
         return ""
 
 
+def _on_dynamics(carried: list[float], length: int) -> np.ndarray | None:
+    """The last ``length`` + 1 entries of ``carried`` (the payload of each iterate on the dynamics, nan where
+    one is off them) if there are as many and every one is on the dynamics, else None."""
+    window = np.asarray(carried[-length - 1:])
+    return window if len(window) > length and bool(np.all(np.isfinite(window))) else None
+
+
 def _payload_stalled(carried: list[float], eps3: float, length: int = PAYLOAD_WINDOW) -> bool:
     """Eq 49 on the payload itself: every iterate of the last ``length`` met the dynamics, and none
     carries eps3 more than the one before them. The merit alone goes on falling while a step trades
     nothing but the torques' smoothness (free ends sliding along their redundancy)."""
-    window = np.asarray(carried[-length - 1:])
-    return len(window) > length and bool(np.all(np.isfinite(window))) and window[1:].max() - window[0] < eps3
+    window = _on_dynamics(carried, length)
+    return window is not None and window[1:].max() - window[0] < eps3
 
 
 def _widening_stalled(history: list[float], carried: list[float], cost: float) -> bool:
     """A diagnosis's eq 49: over the last STALL_WINDOW iterations, every one on the dynamics, the merit fell by
     less than WIDENING_STALL of the widening's own ``cost`` in it. The diagnosis names the widening to a few
     digits; its search (local, like every one) would take a thousand iterations more for each percent."""
-    window = np.asarray(carried[-STALL_WINDOW - 1:])
-    return (len(window) > STALL_WINDOW and bool(np.all(np.isfinite(window)))
+    return (_on_dynamics(carried, STALL_WINDOW) is not None
             and history[-STALL_WINDOW - 1] - history[-1] < WIDENING_STALL * cost)
 
 
