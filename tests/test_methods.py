@@ -497,7 +497,7 @@ def test_a_qp_that_needed_equilibration_makes_the_next_ones_start_equilibrated(m
                      "AlmostSolved", "Solved",      # equilibrated first fails, plain solves
                      "Solved"])                     # plain first again
 
-    def fake(program, tol, refine, solver=None):
+    def fake(program, tol, refine, solver=None, max_iter=lps.MAX_ITERATIONS):
         calls.append(program.equilibrate)
         return lps.LPSolution(np.zeros(2), 0.0, next(outcomes), 1e-3), object()
 
@@ -509,3 +509,41 @@ def test_a_qp_that_needed_equilibration_makes_the_next_ones_start_equilibrated(m
     assert statuses == ["Solved"] * 4
     assert calls == [False, True, True, True, False, False]
     assert not solver.equilibrated
+
+
+def test_the_equilibrated_retry_of_a_qp_is_capped_and_then_refined(monkeypatch):
+    """A QP whose plain solve falls short is solved again equilibrated in at most EQUILIBRATED_ITERATIONS
+    interior-point iterations; where that does not solve it, plain with the refinement, in the full count."""
+    from dlcc.optimize import lp as lps
+
+    calls = []
+    outcomes = iter(["AlmostSolved", "MaxIterations", "Solved"])
+
+    def fake(program, tol, refine, solver=None, max_iter=lps.MAX_ITERATIONS):
+        calls.append((program.equilibrate, refine, max_iter))
+        return lps.LPSolution(np.zeros(2), 0.0, next(outcomes), 1e-3), object()
+
+    monkeypatch.setattr(lps, "_clarabel", fake)
+    qp = LP(c=np.zeros(2), A=sp.csc_matrix(np.eye(2)), b=np.ones(2), n_eq=0, n_ineq=2,
+            P=sp.csc_matrix(np.eye(2)))
+    solver = lps.Clarabel()
+    sol = solver.solve(qp)
+    assert sol.status == "Solved" and sol.solve_time == pytest.approx(3e-3)
+    assert calls == [(False, False, lps.MAX_ITERATIONS), (True, False, lps.EQUILIBRATED_ITERATIONS),
+                     (False, True, lps.MAX_ITERATIONS)]
+    assert lps.EQUILIBRATED_ITERATIONS < lps.MAX_ITERATIONS
+    assert not solver.equilibrated
+
+
+def test_clarabel_stops_a_subproblem_at_its_iteration_cap():
+    """``solve_lp``'s ``max_iter`` reaches Clarabel: a QP that needs more interior-point iterations than
+    allowed ends MaxIterations, and solves with the default count."""
+    from dlcc.optimize.lp import solve_lp
+
+    n = 30
+    qp = LP(c=-np.ones(n), A=sp.csc_matrix(np.vstack([np.eye(n), -np.eye(n)])), b=np.r_[np.ones(n), np.zeros(n)],
+            n_eq=0, n_ineq=2 * n, P=sp.csc_matrix(1e-3 * np.eye(n)))
+    assert solve_lp(qp, max_iter=1).status == "MaxIterations"
+    sol = solve_lp(qp)
+    assert sol.status == "Solved"
+    np.testing.assert_allclose(sol.x, np.ones(n), atol=1e-7)   # min -sum x + 1e-3/2 |x|^2 on [0, 1]^n

@@ -16,6 +16,11 @@ import scipy.sparse as sp
 
 from ..errors import InputError, SolverError
 
+MAX_ITERATIONS = 400  # Clarabel's interior-point iterations on a subproblem
+# ... on a QP solved again equilibrated after its plain solve fell short: TIAGo's are solved so in 23-24, and
+# the m = 200 UR5 study task ur5_02's ran the whole 400 (0.43 s each) to end AlmostSolved as the plain one had.
+EQUILIBRATED_ITERATIONS = 50
+
 
 class RowBlocks:
     """Accumulates COO triplets and right-hand sides for one cone (equality or inequality)."""
@@ -199,17 +204,18 @@ class LPSolution:
         return self.status in ("Solved", "AlmostSolved")
 
 
-def solve_lp(lp: LP, tol: float = 1e-9, refine: bool = True) -> LPSolution:
-    """Solve ``lp`` (an LP or a QP) with Clarabel; solver failures are raised as :class:`SolverError`.
+def solve_lp(lp: LP, tol: float = 1e-9, refine: bool = True, max_iter: int = MAX_ITERATIONS) -> LPSolution:
+    """Solve ``lp`` (an LP or a QP) with Clarabel, in at most ``max_iter`` interior-point iterations;
+    solver failures are raised as :class:`SolverError`.
 
     ``refine``: Clarabel's iterative refinement of each KKT solve (its default). Off, the
     interior-point iteration corrects the regularized solves' error itself; on the subproblems of
     ``tasks/puma_dynamics.yaml`` it takes as many iterations, to objectives within 1e-9, in half the time.
     """
-    return _clarabel(lp, tol, refine)[0]
+    return _clarabel(lp, tol, refine, max_iter=max_iter)[0]
 
 
-def _clarabel(lp: LP, tol: float, refine: bool, solver=None):
+def _clarabel(lp: LP, tol: float, refine: bool, solver=None, max_iter: int = MAX_ITERATIONS):
     """:func:`solve_lp`, and the Clarabel solver it used. With ``solver``, one set up for a program
     with the same ``P``, ``A`` and cones, only ``c`` and ``b`` are updated: no new symbolic analysis
     of the KKT system."""
@@ -219,7 +225,7 @@ def _clarabel(lp: LP, tol: float, refine: bool, solver=None):
             settings = clarabel.DefaultSettings()
             settings.verbose = False
             settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = tol
-            settings.max_iter = 400
+            settings.max_iter = max_iter
             settings.iterative_refinement_enable = refine
             settings.presolve_enable = False  # no row has an infinite bound; data updates need it off
             if lp.P is not None:
@@ -271,7 +277,8 @@ class Clarabel:
         tolerance nor proves the program infeasible (a certificate is checked to the same tolerance
         either way), a QP is solved again equilibrated (a moving base's rows, priced by impulse, span
         the whole robot's mass down to a wrist's inertia: TIAGo's QPs that end AlmostSolved after
-        124-144 interior-point iterations are solved so in 23-24), and then with the refinement.
+        124-144 interior-point iterations are solved so in 23-24; in at most 50 here), and then
+        with the refinement.
 
         Once an equilibrated QP has solved where the plain one did not, the next ones are solved
         equilibrated first (the plain solves of TIAGo's QPs that do end Solved take 88-313 iterations),
@@ -296,7 +303,7 @@ class Clarabel:
                 sol.solve_time = spent
                 return sol
         elif lp.P is not None and not lp.equilibrate:
-            sol = solve_lp(replace(lp, equilibrate=True), refine=False)
+            sol = solve_lp(replace(lp, equilibrate=True), refine=False, max_iter=EQUILIBRATED_ITERATIONS)
             spent += sol.solve_time
             if sol.status == "Solved":
                 self.equilibrated = True
