@@ -128,6 +128,16 @@ class PoseTarget:
         return len(self.axes) + (3 if self.rotation is not None else 2 if self.axis is not None else 0) \
             + len(self.held)
 
+    def distance(self, robot: Robot, q: np.ndarray) -> tuple[float, float]:
+        """How far the payload frame at ``q`` is from the pose: in position [m], and in orientation [rad],
+        the angle of the rotation left, or between the kept axis and its direction (0 without either)."""
+        r = self.residual_and_jacobian(robot, q)[0]
+        npos = len(self.axes)
+        turn = np.linalg.norm(r[npos: npos + self.turns])
+        if self.axis is not None:  # |R e - along| = 2 sin(angle / 2)
+            turn = 2.0 * np.arcsin(min(turn / 2.0, 1.0))
+        return float(np.linalg.norm(r[:npos])), float(turn)
+
     def residual_and_jacobian(self, robot: Robot, q: np.ndarray):
         """The residual (rows,) at ``q`` and its Jacobian (rows, nv) over all velocity coordinates."""
         model, data = robot.model, robot.model.createData()
@@ -218,10 +228,11 @@ def slide_on_pose(robot: Robot, q: np.ndarray, target: PoseTarget, reference: np
     return q
 
 
-def closest_miss(robot: Robot, starts, target: PoseTarget, iterations: int = 300) -> float:
+def closest_miss(robot: Robot, starts, target: PoseTarget, iterations: int = 300) -> tuple[float, np.ndarray]:
     """The smallest residual norm of ``target`` that the planned joints it does not hold reach within
     their limits, descending from each configuration of ``starts`` (projected Levenberg-Marquardt:
-    a joint at a limit that the descent pushes outwards is left out of the step).
+    a joint at a limit that the descent pushes outwards is left out of the step), and the configuration
+    that reaches it.
 
     The IK's last iterate is no measure of an unreachable end: chasing the axis it cannot reach,
     its steps are scaled down to almost nothing along the others, and a free base may have drifted
@@ -267,9 +278,9 @@ def closest_miss(robot: Robot, starts, target: PoseTarget, iterations: int = 300
                     break
             else:
                 damping *= 5
-        return float(np.sqrt(cost))
+        return float(np.sqrt(cost)), q
 
-    return min(descend(q) for q in starts)
+    return min((descend(q) for q in starts), key=lambda found: found[0])
 
 
 IK_RESTARTS = 30  # random starts of a free end's IK when the guess does not reach the pose
@@ -304,12 +315,13 @@ def _solve_free_endpoint(robot: Robot, q: np.ndarray, end: Endpoint, where: str)
                                        < np.linalg.norm(pin.difference(robot.model, guess, q))):
                 q, miss = other, other_miss
     if miss > 1e-8:
-        miss = min(miss, closest_miss(robot, misses, target))
-        unit = "(m and rad)" if end.orientation else "m"
+        closest, nearest = closest_miss(robot, misses, target)
+        position, angle = target.distance(robot, nearest if closest < miss else q)
+        away = f"{position:.3g} m" + (f" and {angle:.3g} rad of orientation" if end.orientation else "")
         raise InputError(
             f"the {where} pose (position {_point(end.position)} m{', with its orientation' if end.orientation else ''}) "
             f"is not reachable within the joint limits{held_note(end)}: the closest the payload frame came is "
-            f"{miss:.3g} {unit} away. Move the point, {'change the orientation, ' if end.orientation else ''}"
+            f"{away} away. Move the point, {'change the orientation, ' if end.orientation else ''}"
             f"{'change the held joints, ' if end.joints else ''}or give a 'guess' near the intended configuration.")
     _, G = target.residual_and_jacobian(robot, q)
     s = np.linalg.svd(G[:, robot.vp], compute_uv=False)
@@ -369,7 +381,7 @@ def solve_endpoint(robot: Robot, end: Endpoint, prescribed: dict[str, float], wh
     target = np.array([end.position[a] for a in axes])
     q, miss = newton_ik(robot, q, axes, target, held=end.joints)
     if miss > 1e-9:
-        miss = min(miss, closest_miss(robot, [q], PoseTarget(end.position, None, end.joints)))
+        miss = min(miss, closest_miss(robot, [q], PoseTarget(end.position, None, end.joints))[0])
         at = ", ".join(f"{n} at {v:.4g}" for n, v in prescribed.items())
         raise InputError(
             f"the {where} position ({_point(end.position)} m) is not reachable"

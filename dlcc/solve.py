@@ -12,7 +12,7 @@ from .optimize import check_method, make_method
 from .optimize.diagnosis import (describe_shortfall, least_widening_from, position_unit, shortfall,
                                  line_speed_infeasibility, speed_infeasibility, static_infeasibility,
                                  torque_unit)
-from .optimize.method import record_dict
+from .optimize.method import CAP_REACHED, record_dict
 from .optimize.transcription import GUESS_MARGIN, fastest_mode, rk4_substeps
 from .problem import Problem, choose_ends, initial_guess, resolve, short_way_note
 from .refine import max_knots_for, refine, start_knots
@@ -110,7 +110,11 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
             say(f"initial guess: it breaks a velocity limit: the {fast[i]} joint runs at {abs(V[k, i]):.3g} {unit} "
                 f"at t = {problem.t[k]:.3f} s, over its limit of {top[fast[i]]:.3g} {unit}; the iteration "
                 "repairs it")
-    say(f"static capacity: {capacity['start']:.4f} kg at the start, {capacity['goal']:.4f} kg at the goal")
+    free = [w for w in ("start", "goal") if problem.targets.get(w) is not None]
+    say(f"static capacity: {capacity['start']:.4f} kg at the start, {capacity['goal']:.4f} kg at the goal"
+        + (f" (at the inverse kinematics' configurations: the iteration chooses the {' and '.join(free)} "
+           f"configuration{'s' * (len(free) > 1)} on {'their poses' if len(free) > 1 else 'its pose'}, and the "
+           "result holds the capacity there)" if free else ""))
     rate = None
     if task.transcription == "rk4" or robot.base_kind != "fixed":
         rate = fastest_mode(problem, guess.trajectory)
@@ -197,6 +201,20 @@ def check_interval(problem: Problem, rate: float) -> None:
             f"Use knots: {need} or more.")
 
 
+def _outrun(problem: Problem, traj: Trajectory) -> str:
+    """Where the fastest mode of the dynamics along a motion that does not verify outruns the knot interval
+    (MODE_INTERVAL, as :func:`check_interval` asks of the initial guess), what the steps cannot follow and the
+    knots that would: a payload can make a light joint's mode far faster than along the guess."""
+    h, limit = problem.h, mode_interval(problem.robot)
+    rate = fastest_mode(problem, traj)
+    if not h * rate > limit:
+        return ""
+    need = int(np.ceil(1.2 * problem.task.time * rate / limit))
+    return (f"along this motion the fastest mode of the dynamics is {rate:.3g} 1/s (h*rate = {h * rate:.2f} > "
+            f"{limit:g} on {problem.m} knots): between the knots the motion can swing where the steps, linearized "
+            f"over each interval, do not see it, and they follow it only on knots: {need} or more")
+
+
 def _result(problem, optimizer, outcome, guess, capacity, described, initial, start, check, say,
             seed, log=None) -> Result:
     """The result of one run of the iteration from ``seed``, verified if ``check`` and its motion is real;
@@ -215,22 +233,26 @@ def _result(problem, optimizer, outcome, guess, capacity, described, initial, st
     wall = time.perf_counter() - start
     diagnosis = None
     count = len(outcome.iterations)
+    its = f"{count} iteration{'s' * (count != 1)}"
     if outcome.interrupted:  # no diagnosis and no verification: the user asked to stop
         status = "interrupted"
-        message = (f"interrupted after {count} iterations; the best motion found that meets the dynamics and "
+        message = (f"interrupted after {its}; the best motion found that meets the dynamics and "
                    f"the goal carries {traj.mass:.4f} kg (not verified)" if outcome.feasible else
-                   f"interrupted after {count} iterations, before any iterate met the dynamics and the goal: "
+                   f"interrupted after {its}, before any iterate met the dynamics and the goal: "
                    "no payload and no trajectory")
     elif outcome.converged:
         status = "converged"
-        message = (f"payload {traj.mass:.4f} kg after {count} iterations ({outcome.reason}); initial guess "
+        message = (f"payload {traj.mass:.4f} kg after {its} ({outcome.reason}); initial guess "
                    f"{guess.payload:.4f} kg, static capacity {min(capacity.values()):.4f} kg")
     elif outcome.feasible:  # never less than found: the best iterate that meets the dynamics
         status = "not_converged"
         diagnosis = shortfall(problem, optimizer, outcome.last)
-        message = (f"not converged after {count} iterations ({outcome.reason}); the best motion found that "
+        more = ("it carries the static capacity of the end points, which no motion exceeds"
+                if optimizer.at_capacity(traj) else "more iterations (max_iterations) may carry more"
+                if outcome.reason == CAP_REACHED else "")
+        message = (f"not converged after {its} ({outcome.reason}); the best motion found that "
                    f"meets the dynamics and the goal carries {traj.mass:.4f} kg (static capacity "
-                   f"{min(capacity.values()):.4f} kg). More iterations (max_iterations) may carry more.")
+                   f"{min(capacity.values()):.4f} kg)" + (f": {more}" if more else ""))
     else:
         diagnosis = shortfall(problem, optimizer, traj)
         status = "not_converged"
@@ -243,8 +265,8 @@ def _result(problem, optimizer, outcome, guess, capacity, described, initial, st
         if found is not None and found.needed:
             diagnosis["torque_needed"], diagnosis["torque_needed_at_s"] = found.needed, found.most
             status = "infeasible"
-        message = (f"infeasible after {count} iterations ({outcome.reason}). " if status == "infeasible" else
-                   f"did not converge after {count} iterations: {outcome.reason}. ") + \
+        message = (f"infeasible after {its} ({outcome.reason}). " if status == "infeasible" else
+                   f"did not converge after {its}: {outcome.reason}. ") + \
             describe_shortfall(robot, diagnosis, problem.task.tolerances.eps1)
     say(message)
     result = Result(
@@ -258,13 +280,16 @@ def _result(problem, optimizer, outcome, guess, capacity, described, initial, st
     if check and outcome.feasible and not outcome.interrupted:
         record_verification(result, verify(result, problem))
         say(summary(result.verification))
+        outrun = "" if result.verified else _outrun(problem, traj)
+        if outrun:
+            say(outrun)
         if result.converged and not result.verified:
             result.status = "not_verified"
             result.message += (". It does not verify, so it is not called solved: "
-                               + "; ".join(result.failed_checks))
+                               + "; ".join(result.failed_checks) + (f". {outrun}" if outrun else ""))
         elif not result.verified:  # the discretized dynamics met, the robot's perhaps not
             result.message += (". It does not verify, so that payload is not one the robot is known to carry: "
-                               + "; ".join(result.failed_checks))
+                               + "; ".join(result.failed_checks) + (f". {outrun}" if outrun else ""))
     result.wall_time_s = time.perf_counter() - start
     return result
 

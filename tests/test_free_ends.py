@@ -184,7 +184,33 @@ def test_closest_miss_is_the_distance_beyond_reach():
         if truth < 0.05:
             continue
         starts = rng.uniform([0.0, -3.0, -3.0], [1.5, 3.0, 3.0], (8, 3))
-        assert closest_miss(robot, starts, PoseTarget({"x": x, "z": z}, None)) == pytest.approx(truth, abs=1e-7)
+        miss, nearest = closest_miss(robot, starts, PoseTarget({"x": x, "z": z}, None))
+        assert miss == pytest.approx(truth, abs=1e-7)
+        assert PoseTarget({"x": x, "z": z}, None).distance(robot, nearest) == pytest.approx((miss, 0.0), abs=1e-12)
+
+
+@pytest.mark.parametrize("orientation", ["rotation", "axis"])
+def test_a_pose_distance_is_metres_and_an_angle(orientation):
+    """The distance of a pose from the tool's: the offset's length in metres, and the angle in radians of
+    the rotation left (0.7 rad about y), or between the kept z axis and a direction 0.5 rad off it."""
+    robot = load_robot(RAIL_ARM, parse_task(rail_arm_task()))
+    q = pin.neutral(robot.model)
+    for n, v in {"rail": 0.4, "shoulder": 0.9, "elbow": -0.6}.items():
+        set_joint(robot, q, n, v)
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, q)
+    pose = data.oMf[robot.payload_frame_id]
+    p = pose.translation + [0.3, 0.0, -0.4]
+    if orientation == "rotation":
+        turned, angle = pose.rotation @ pin.utils.rotate("y", 0.7), 0.7
+        target = Orientation(rpy=tuple(pin.rpy.matrixToRpy(turned)))
+    else:
+        u = pose.rotation[:, 2]
+        side = np.cross(u, [0.0, 1.0, 0.0] if abs(u[1]) < 0.9 else [1.0, 0.0, 0.0])
+        along, angle = pin.exp3(0.5 * side / np.linalg.norm(side)) @ u, 0.5
+        target = Orientation(axis="z", along=tuple(along))
+    pose_target = PoseTarget(dict(zip("xyz", p)), target)
+    assert pose_target.distance(robot, q) == pytest.approx((0.5, angle), abs=1e-9)
 
 
 @pytest.mark.parametrize("goal, truth", [

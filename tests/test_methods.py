@@ -105,8 +105,30 @@ def test_a_capped_run_reports_its_best_feasible_payload(method, cap):
     assert not any(c.startswith("dynamics:") for c in r.failed_checks)  # the flow meets its knots
     assert r.verification["torque_violation"]["percent_of_K1"] <= 1.0
     assert "not converged" in r.message and f"{r.payload_kg:.4f} kg" in r.message
+    assert "more iterations (max_iterations) may carry more" in r.message  # below the capacity, stopped by the cap
     again = verify(r)  # the saved trajectory carries that payload
     assert again["torque_violation"]["percent_of_K1"] <= 1.0
+
+
+def test_a_capped_run_whose_best_motion_carries_the_static_capacity_has_converged(monkeypatch):
+    """The static capacity bounds every motion's payload (the final constraint of section 4): a run stopped by
+    the cap whose best motion on the dynamics carries it has its answer (the Newton steps that settle a run at
+    the capacity made to fail, so only the cap ends it), exit 0, verified; stopped before it has not."""
+    from dlcc.optimize import method as methods
+
+    monkeypatch.setattr(methods.Method, "settled", lambda self, *a, **k: (None, False))
+    capacity = None
+    for cap, converged in ((1, False), (5, True)):
+        task = load_task(TASKS / "puma_shoulder_origin.yaml")
+        task.max_iterations = cap
+        r = solve(str(PUMA), task, log=None)
+        capacity = min(r.static_capacity_kg.values())
+        assert r.converged is converged and r.exit_code == (0 if converged else 1), r.message
+        assert r.verified
+        if converged:
+            assert r.payload_kg == pytest.approx(capacity, abs=1e-9) and methods.AT_CAPACITY in r.message
+        else:
+            assert r.payload_kg < capacity - 0.5 and "1 iteration (" in r.message
 
 
 def test_a_converged_run_reports_no_less_than_its_best_iterate(dynamics_limited):

@@ -173,3 +173,26 @@ def test_the_lines_between_the_knots_taken_where_a_solution_breaks_them_give_the
     assert taken.x[mass] == pytest.approx(every.x[mass], abs=1e-6)
     assert np.abs(taken.x - every.x).max() < 1e-4 * np.abs(every.x).max()
     assert len(taken.duals) == program.A.shape[0]
+
+
+def test_a_motion_whose_fastest_mode_outruns_the_knots_names_the_knots_that_follow_it(tmp_path):
+    """What a result that does not verify is told about its motion's fastest mode (``solve._outrun``): the
+    light pendulum's upright one (closed form above, about 30 1/s) on 4 knots in 1 s is h*rate = 7.5 beyond
+    the fixed base's 5, and the knots named are 1.2 T rate / 5; on 10 knots it is followed, and nothing is
+    said."""
+    from dlcc.solve import MODE_INTERVAL, _outrun
+
+    model = light_pendulum(tmp_path)
+    for knots in (4, 10):
+        task = parse_task({**TASK, "knots": knots})
+        problem = resolve(load_robot(model, task), task)
+        guess = initial_guess(problem)
+        _, rate = rk4_substeps(problem, guess.trajectory)
+        load = MASS + guess.payload
+        assert rate == pytest.approx(np.sqrt(9.81 * load * LEVER / (IYY + load * LEVER**2)), rel=0.02)
+        said = _outrun(problem, guess.trajectory)
+        if knots == 4:
+            need = int(np.ceil(1.2 * 1.0 * rate / MODE_INTERVAL["fixed"]))
+            assert f"{rate:.3g} 1/s" in said and f"knots: {need} or more" in said and need > 4
+        else:
+            assert said == ""

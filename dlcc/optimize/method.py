@@ -92,6 +92,7 @@ KEPT_DEFECT = 0.5    # steering: a step keeps the defects when its virtual contr
 REACHABLE = 0.1      # ... while a step that minds only the dynamics would leave at most this share of that
 
 
+CAP_REACHED = "iteration cap reached"
 AT_CAPACITY = ("the payload reached the static capacity of the end points (the final constraint of "
                "section 4) and the dynamics are met")
 SETTLED = (f"eq 49: the payload settled over {PAYLOAD_WINDOW} iterations near the dynamics, and Newton steps at "
@@ -590,7 +591,7 @@ class Method(ABC):
         history = []  # merit after each iteration
         carried = []  # the payload after each iteration where it meets the dynamics, else nan
         nearly = []   # (payload, largest defect in tolerances) after each iteration (_settled_near)
-        out = Outcome(traj, False, "iteration cap reached")
+        out = Outcome(traj, False, CAP_REACHED)
         best = traj if self.feasible(traj, lin[0]) else None
         unsettled = np.inf  # how far the last iterate that failed to settle at the capacity missed
         flow_checked = -FLOW_CHECK_EVERY  # the iteration of the last check of the flow's accuracy
@@ -791,6 +792,10 @@ class Method(ABC):
                 if log:
                     print(f"      the last iterate, its defects removed at {restored.mass:.5f} kg, meets the "
                           "dynamics", file=log, flush=True)
+        if (not (out.converged or out.interrupted) and best is not None and not self.relax
+                and not self.lines_between_knots and self.at_capacity(best)):
+            # the best motion on the dynamics carries the static capacity, which no motion exceeds: the answer
+            out.converged, out.reason, traj = True, AT_CAPACITY, best
         # never less than found: the best iterate that meets the dynamics, also where the converged one
         # carries less (the regularization trades its last 1e-5 for smoothness); a diagnosis minds the lines
         if best is None or (out.converged and (self.relax or not self.carries_more(best, traj))):
