@@ -114,6 +114,11 @@ def interpolate(traj: Trajectory, problem: Problem, finer: Problem) -> Trajector
 
 PROGRESS = 0.8  # a refinement must take the failed checks' excess below this share of the last one
 SEQUENCE_KNOTS = 50  # a task on at least twice this many knots is solved first on about this many
+# A verified result with the lines between the knots as rows that carries less than this share of the motion
+# on the same knots without them is told that its grid is coarse for the motion: an xArm7 on a rail, 30 knots
+# in 1.3 s, carried 4.7467 kg on the knots (its joint3 breaking its line between them by 1540% of K1) and
+# 1.1166 kg verified with the lines between them; on 60 knots 2.8188 kg verifies.
+COARSE_GRID_SHARE = 0.8
 
 
 def start_knots(m: int, least: int = 0) -> int | None:
@@ -289,7 +294,27 @@ def refine(problem: Problem, initial: Trajectory, run, max_knots: int, say=lambd
         result.message += (f". Refining to m = {problem.m} did not bring it closer to verifying, so the "
                            "refinement stopped there")
         say(f"not verified at m = {problem.m}: {'; '.join(result.failed_checks)}")
+    coarse = _coarse_grid(runs, result, problem)
+    if coarse:
+        result.message += f". {coarse[0].upper()}{coarse[1:]}"
+        say(coarse)
     return result
+
+
+def _coarse_grid(runs: list, result, problem: Problem) -> str:
+    """What a verified result with the lines between the knots is told where it carries less than
+    COARSE_GRID_SHARE of the motion found on the same knots without them: between the knots, that motion
+    swings where the knots do not see it, and the lines there hold the torques back on this grid."""
+    if not (result.verified and runs and runs[-1]["lines_between_knots"]):
+        return ""
+    alone = [h for h in runs if h["knots"] == problem.m and not h["lines_between_knots"]
+             and h["status"] in ("converged", "not_verified")]
+    if not alone or not result.payload_kg < COARSE_GRID_SHARE * alone[-1]["payload_kg"]:
+        return ""
+    kg = alone[-1]["payload_kg"]
+    return (f"with the lines between the knots as rows it carries {1 - result.payload_kg / kg:.0%} less than the "
+            f"motion on the knots alone ({kg:.4f} kg), which breaks them between the knots: m = {problem.m} is "
+            f"coarse for this motion, and more knots (knots: {2 * problem.m}) may carry more")
 
 
 def _stopped(history: list, verified, result, problem: Problem, say):

@@ -413,3 +413,36 @@ def test_an_infeasible_finer_solve_is_the_answer_over_a_result_that_does_not_ver
     assert len(seen) == 2 and seen[1] > 1
     assert result.status == "infeasible" and result.exit_code == 1 and result.payload_kg == 0.0
     assert [h["status"] for h in result.refinement] == ["not_verified", "infeasible"]
+
+
+@pytest.mark.parametrize("between_kg, told", [(1.1166, True), (4.2, False)])
+def test_a_verified_result_far_below_the_motion_on_the_knots_alone_is_told_its_grid_is_coarse(between_kg, told):
+    """A motion on the knots that breaks a line between them (4.7467 kg, as an xArm7 on a rail did on 30
+    knots in 1.3 s) solved again with the lines between the knots as rows: verified at 1.1166 kg, 76% less,
+    the result says its grid is coarse for the motion and names twice the knots (on 60 that xArm carries 2.8188
+    kg, verified); at 4.2 kg, within COARSE_GRID_SHARE of it, nothing is said."""
+    from dlcc.refine import COARSE_GRID_SHARE, refine
+    from dlcc.result import Result
+    from dlcc.verify import record_verification
+
+    problem = pendulum(10)
+    lines = []
+
+    def run(p, seed, between=False):
+        r = Result(between_kg if between else 4.7467, 0.0, None, {}, True, "converged", "done", [], 0.0, {})
+        record_verification(r, {"torque_violation": {"percent_of_K1": 0.1 if between else 1540.0, "joint": "pivot",
+                                                     "time_s": 0.1},
+                                "joint_limit_violation": {"max": 0.0, "joint": "pivot", "time_s": 0.0},
+                                "interval_position_drift": 0.0, "interval_velocity_drift": 0.0})
+        if not r.verified:
+            r.status = "not_verified"
+        return r, swing_on(p)
+
+    result = refine(problem, swing_on(problem), run, 400, lines.append, between=True)
+    assert [(h["knots"], h["lines_between_knots"]) for h in result.refinement] == [(10, False), (10, True)]
+    assert result.verified and result.payload_kg == between_kg
+    said = "m = 10 is coarse for this motion, and more knots (knots: 20) may carry more"
+    assert (said in result.message) is told and any(said in line for line in lines) is told
+    assert (between_kg < COARSE_GRID_SHARE * 4.7467) is told
+    if told:
+        assert "it carries 76% less than the motion on the knots alone (4.7467 kg)" in result.message
