@@ -29,7 +29,10 @@ EXIT_OK, EXIT_INFEASIBLE, EXIT_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2,
 
 
 def _parser() -> argparse.ArgumentParser:
+    from . import __version__
+
     p = argparse.ArgumentParser(prog="dlcc", description="Dynamic load carrying capacity of mobile manipulators.")
+    p.add_argument("--version", action="version", version=f"dlcc {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     s = sub.add_parser("solve", help="largest payload and its trajectory for a task")
     s.add_argument("model", help="robot model: .urdf or .xacro with a mobile base joint")
@@ -99,9 +102,22 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+def _check_show(args) -> None:
+    """``dlcc show``'s options that only go together, and a page's path that names a file."""
+    if args.html is None and args.at is not None:
+        raise _usage("--at shows one pose on a written page: give it with --html PAGE.html.")
+    if args.html is not None and args.open:
+        raise _usage("--open opens a browser on the served page, and --html writes a page instead: give one.")
+    if args.html is not None and Path(args.html).is_dir():
+        raise _usage(f'--html "{args.html}" is a folder; pass the page\'s file name (such as '
+                     f'{Path(args.html) / "scene.html"}).')
+
+
 def _solve(args) -> int:
     from .solve import solve
 
+    if args.open and not args.show:
+        raise _usage("--open opens a browser on the page --show serves: give it with --show.")
     if args.knots is not None:
         check_knots(args.knots, "--knots")
     if args.max_knots is not None:
@@ -142,21 +158,22 @@ def _figures(out: Path, args) -> None:
 
         write_plots(out)
     if not args.no_html:
+        from .result import PAGE_FILE
         from .viz.meshcat_view import write_html
 
-        write_html(out, out / "scene.html")
+        write_html(out, out / PAGE_FILE)
 
 
 def _mintime(args) -> int:
     import json
 
-    from .result import write_atomic
+    from .result import MINTIME_FILE, remove_result, write_atomic
     from .sweep.mintime import min_time
 
     if args.knots is not None:
         check_knots(args.knots, "--knots")
     out = Path(args.out)
-    # a first Ctrl-C or SIGTERM ends the search after the solve under way, keeping the shortest time found
+    # a first Ctrl-C or SIGTERM stops the solve under way and ends the search, keeping the shortest time found
     with interrupt.stop_on_signal(), _output_folder(out):
         answer = min_time(args.model, args.task, args.payload, tolerance=args.tolerance, knots=args.knots,
                           warm=args.warm_start, log=None if args.quiet else sys.stdout)
@@ -167,7 +184,9 @@ def _mintime(args) -> int:
             return answer.exit_code
         if answer.result is not None:
             answer.result.save(out)
-        write_atomic(out / "mintime.json", json.dumps(answer.summary(), indent=2) + "\n")
+        else:  # no time carries the load: no result, and none an earlier run left either
+            remove_result(out)
+        write_atomic(out / MINTIME_FILE, json.dumps(answer.summary(), indent=2) + "\n")
     if answer.interrupted:  # no figures, no page: the user asked to stop
         print(f"dlcc: interrupted: wrote {out}/ (the shortest time found so far, {answer.time_s:.4f} s, verified)")
         return answer.exit_code
@@ -189,26 +208,30 @@ def _sweep(args) -> int:
         outcome = run(sweep, workers=args.workers, scheduler=args.scheduler, warm=args.warm_start)
     table = Path(args.out) / TABLE_FILE
     if outcome.interrupted:
-        print(f"dlcc: sweep interrupted; {table} holds every point finished so far. Run the same command again "
-              "to solve the rest.", file=sys.stderr)
+        held = (f"{table} holds every point finished so far" if table.is_file() else
+                "no point had finished, so the table is not written yet")
+        print(f"dlcc: sweep interrupted; {held}. Run the same command again to solve the rest.", file=sys.stderr)
         return 130
     if not args.no_plots:
         from .viz.sweep_plots import write_sweep_plots
 
         for path in write_sweep_plots(Path(args.out)):
             print(f"wrote {path}")
-    print(f"{outcome.solved} points solved, {outcome.skipped} already in the table, {outcome.failed} "
-          f"infeasible or failed, in {outcome.wall_time_s:.1f} s; wrote {table}")
+    print(f"{outcome.solved} points solved ({outcome.failed} of them infeasible or failed) in "
+          f"{outcome.wall_time_s:.1f} s, {outcome.skipped} already in the table; wrote {table}")
     return EXIT_OK
 
 
 def _plot(out: Path) -> int:
     """The figures of a result folder, or of a sweep folder (one with a sweep.json)."""
-    from .sweep.runner import SPEC_FILE
+    from .sweep.runner import SPEC_FILE, TABLE_FILE
 
     if (out / SPEC_FILE).is_file():
         from .viz.sweep_plots import sweep_data, write_sweep_plots
 
+        if not (out / TABLE_FILE).is_file():
+            raise _usage(f'"{out}" holds a sweep none of whose points has finished ({TABLE_FILE} is not written '
+                         "yet); run the sweep to solve them.")
         paths = write_sweep_plots(out)
         if not paths:
             print(f"dlcc: a sweep over {len(sweep_data(out).names)} fields has no figure (one field: a curve, "
@@ -252,6 +275,8 @@ def _writable_folder(out: Path) -> Path | None:
 
 
 def _verify(out: Path) -> int:
+    """Check a result folder again and say so; the folder is left as it is (its result.json holds the
+    solve's own verification, and a sweep's table its points')."""
     from .result import load_result
     from .verify import record_verification, summary, verify
 
@@ -259,7 +284,6 @@ def _verify(out: Path) -> int:
     if not result.trajectory:
         raise _usage(f'"{out}" holds a result without a trajectory ({result.status}); nothing to verify.')
     record_verification(result, verify(result))
-    result.save(out)
     print(summary(result.verification))
     return EXIT_OK if result.verified else EXIT_INFEASIBLE
 
@@ -289,6 +313,7 @@ def main(argv=None) -> int:
         if args.command == "show":
             from .viz.meshcat_view import serve, write_html
 
+            _check_show(args)
             if args.html:
                 path = write_html(Path(args.dir), Path(args.html), at_time=args.at)
                 print(f"wrote {path}")

@@ -13,6 +13,22 @@ class SolverError(DlccError):
     """The LP solver failed in a way the iteration cannot recover from."""
 
 
+def require_file(path, kind: str, expected: str) -> None:
+    """An :class:`InputError` unless ``path`` is a file: it does not exist, or it is a folder.
+
+    Args:
+        kind: What it is, for the message ("task", "model").
+        expected: What to pass instead ("a task YAML file").
+    """
+    from pathlib import Path
+
+    path = Path(path)
+    if path.is_file():
+        return
+    why = "is a folder, not a file" if path.is_dir() else "does not exist"
+    raise InputError(f'{kind} file "{path}" {why}; pass the path of {expected}.')
+
+
 def read_user_text(path, kind: str, form: str) -> str:
     """The UTF-8 text of a file the user named, or an :class:`InputError` saying why it cannot be read.
 

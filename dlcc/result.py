@@ -16,6 +16,9 @@ from . import interrupt
 from .errors import InputError
 
 RESULT_FILE, TRAJECTORY_FILE, INITIAL_FILE = "result.json", "trajectory.csv", "initial_trajectory.csv"
+MINTIME_FILE, PAGE_FILE = "mintime.json", "scene.html"
+# What a result's figures and page are made of (dlcc.viz.plots, dlcc.viz.meshcat_view), by name or pattern
+FIGURE_FILES = ("payload_iterations.png", "joints.png", "paths.png", "zmp_margin.png", "torque_*.png")
 EXIT_INTERRUPTED = 130  # as a shell reports a command stopped by SIGINT
 
 
@@ -83,7 +86,9 @@ class Result:
         keys = ("payload_kg", "initial_payload_kg", "initial_violation", "static_capacity_kg",
                 "converged", "status", "message", "diagnosis", "iterations", "wall_time_s", "lp",
                 "problem", "verification", "verified", "failed_checks", "refinement")
-        return {k: getattr(self, k) for k in keys}
+        out = {k: getattr(self, k) for k in keys}
+        out["verified"] = bool(self.verified)  # true only for a result every check passed; false where none ran
+        return out
 
     def save(self, out_dir) -> Path:
         """Write result.json and the trajectory CSVs into ``out_dir``: a folder holding result.json is
@@ -104,6 +109,7 @@ class Result:
                 for name, text in texts.items():
                     temps[name] = _write_temporary(out / name, text)
                 (out / RESULT_FILE).unlink(missing_ok=True)
+                remove_derived(out)
                 for name in files:
                     if name in temps:
                         os.replace(temps.pop(name), out / name)
@@ -114,6 +120,24 @@ class Result:
                 for tmp in temps.values():
                     Path(tmp).unlink(missing_ok=True)
         return out
+
+
+def remove_derived(out: Path) -> None:
+    """Remove what an earlier result left in ``out`` beside its result.json: its figures, its page and a
+    minimum-time search's summary, which would not describe the result written now."""
+    for pattern in FIGURE_FILES + (PAGE_FILE, MINTIME_FILE):
+        for path in out.glob(pattern):
+            if path.is_file():
+                path.unlink()
+
+
+def remove_result(out: Path) -> None:
+    """Remove a result from ``out``: its result.json first (a folder holding one is complete), its
+    trajectory CSVs, and what was derived from it (:func:`remove_derived`)."""
+    with interrupt.held():
+        for name in (RESULT_FILE, TRAJECTORY_FILE, INITIAL_FILE):
+            (out / name).unlink(missing_ok=True)
+        remove_derived(out)
 
 
 def write_atomic(path: Path, text: str) -> None:
@@ -178,8 +202,12 @@ def _table(path: Path, rows: int | None) -> dict:
 
 
 def load_result(out_dir) -> Result:
-    """Read a folder written by :meth:`Result.save`."""
+    """Read a folder written by :meth:`Result.save` (or its result.json)."""
     out = Path(out_dir)
+    if out.is_file() and out.name == RESULT_FILE:
+        out = out.parent
+    elif out.is_file():
+        raise InputError(f'"{out}" is a file; pass the folder that "dlcc solve --out" wrote.')
     path = out / RESULT_FILE
     if not path.is_file():
         raise InputError(f'"{out}" holds no {RESULT_FILE}; pass a folder written by "dlcc solve --out".')

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .errors import InputError, read_user_text
+from .errors import InputError, read_user_text, require_file
 from .urdf import build_model, declare_world, frame_id, reduced_model
 
 if TYPE_CHECKING:
@@ -39,8 +39,7 @@ def render_urdf(path: str | os.PathLike, xacro_args: dict | None = None) -> str:
         xacro_args: ``name: value`` mappings for xacro ``<xacro:arg>`` (ignored for plain URDF).
     """
     path = model_file(path)
-    if not path.is_file():
-        raise InputError(f'model file "{path}" does not exist; pass the path of a .urdf or .xacro file.')
+    require_file(path, "model", "a .urdf or .xacro file")
     args = tuple(sorted((str(k), str(v)) for k, v in (xacro_args or {}).items()))
     return _rendered(str(path.resolve()), path.stat().st_mtime_ns, args)
 

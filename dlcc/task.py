@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from .errors import InputError, read_user_text
+from .errors import InputError, read_user_text, require_file
 from .optimize import MAX_KNOTS, TRANSCRIPTIONS, check_knots  # noqa: F401  (the command line's, re-exported)
 
 if TYPE_CHECKING:
@@ -373,8 +373,7 @@ def load_task_mapping(path) -> dict:
     import yaml  # here, not at the top: the command line imports this module to parse arguments
 
     path = Path(path)
-    if not path.is_file():
-        raise InputError(f'task file "{path}" does not exist; pass the path of a task YAML file.')
+    require_file(path, "task", "a task YAML file")
     text = read_user_text(path, "task", "YAML")
     try:
         return _safe_load(text)

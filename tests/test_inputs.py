@@ -274,3 +274,65 @@ def test_an_unexpected_exception_is_one_line_naming_its_traceback_file(tmp_path,
     text = Path(path).read_text()
     assert "puma_shoulder_origin.yaml" in text and "Traceback" in text and "in broken" in text
     assert not (tmp_path / "o").exists()
+
+
+def test_a_result_written_into_an_old_folder_leaves_nothing_of_the_old_one(tmp_path, capsys):
+    """Solved into a folder that holds another result's figures, page and a minimum-time summary (and a file
+    of the user's), with the figures and the page left out: the old ones are gone, the user's file stays, and
+    result.json says verified true or false, never null (an infeasible task: false)."""
+    import json
+
+    out = tmp_path / "out"
+    out.mkdir()
+    stale = ["torque_joint1.png", "joints.png", "scene.html", "mintime.json", "zmp_margin.png"]
+    for name in stale + ["notes.txt"]:
+        (out / name).write_text("old")
+    assert main(["solve", str(PUMA), str(TASKS / "puma_shoulder_origin.yaml"), "--out", str(out), "--quiet",
+                 "--no-plots", "--no-html"]) == 0
+    assert not any((out / name).exists() for name in stale) and (out / "notes.txt").read_text() == "old"
+    assert json.loads((out / "result.json").read_text())["verified"] is True
+    assert main(["solve", str(PUMA), str(TASKS / "puma_paper.yaml"), "--out", str(out), "--quiet"]) == 1
+    saved = json.loads((out / "result.json").read_text())
+    assert saved["status"] == "infeasible" and saved["verified"] is False
+    assert not (out / "trajectory.csv").exists() and not list(out.glob("*.png")) and not (out / "scene.html").exists()
+
+
+def test_paths_of_the_wrong_kind_and_options_that_do_not_go_together_are_named(tmp_path, capsys):
+    """A folder passed for the task or the model, a result.json passed for its folder (read), another file
+    passed for a result folder, --html naming a folder, --at without --html, --open without --show: exit 2,
+    one line each, nothing written."""
+    out = tmp_path / "out"
+    assert main(["solve", str(PUMA), str(TASKS / "puma_shoulder_origin.yaml"), "--out", str(out), "--quiet",
+                 "--no-plots", "--no-html"]) == 0
+    capsys.readouterr()
+    assert main(["verify", str(out / "result.json")]) == 0
+    capsys.readouterr()
+    for argv, needle in (
+            (["solve", str(PUMA), str(TASKS), "--out", str(tmp_path / "a")], f'task file "{TASKS}" is a folder'),
+            (["solve", str(MODELS), str(TASKS / "puma_shoulder_origin.yaml"), "--out", str(tmp_path / "b")],
+             f'model file "{MODELS}" is a folder'),
+            (["verify", str(out / "trajectory.csv")], "is a file; pass the folder"),
+            (["show", str(out), "--html", str(out)], "is a folder; pass the page's file name"),
+            (["show", str(out), "--at", "1.0"], "--at shows one pose on a written page"),
+            (["solve", str(PUMA), str(TASKS / "puma_shoulder_origin.yaml"), "--out", str(tmp_path / "c"), "--open"],
+             "--open opens a browser on the page --show serves")):
+        assert main(argv) == 2, argv
+        err = capsys.readouterr().err
+        assert needle in err and err.strip().count("\n") == 0 and "Traceback" not in err, err
+    assert not any((tmp_path / name).exists() for name in "abc")
+    assert not (out / "scene.html").exists()
+
+
+def test_a_mintime_that_finds_no_time_removes_the_result_an_earlier_solve_left(tmp_path, capsys):
+    """dlcc mintime into a folder holding a solve's result: where no motion time carries the load, the folder
+    holds its mintime.json alone, not the other task's result beside it."""
+    import json
+
+    out = tmp_path / "out"
+    assert main(["solve", str(PUMA), str(TASKS / "puma_shoulder_origin.yaml"), "--out", str(out), "--quiet",
+                 "--no-html"]) == 0
+    assert (out / "result.json").exists() and list(out.glob("*.png"))
+    assert main(["mintime", str(PUMA), str(TASKS / "puma_paper.yaml"), "--payload", "1", "--out", str(out),
+                 "--quiet"]) == 1
+    assert sorted(p.name for p in out.iterdir()) == ["mintime.json"]
+    assert json.loads((out / "mintime.json").read_text())["time_s"] is None

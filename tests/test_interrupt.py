@@ -66,7 +66,7 @@ def assert_complete_or_nothing(out):
         return None
     data = json.loads((out / RESULT_FILE).read_text())
     assert data["status"] == "interrupted" and "interrupted" in data["message"]
-    assert data["verified"] is None and "not verified" in data["message"] or data["payload_kg"] == 0.0
+    assert data["verified"] is False and "not verified" in data["message"] or data["payload_kg"] == 0.0
     if data["payload_kg"] > 0:
         table = read_table(out / TRAJECTORY_FILE)
         assert all(len(v) == data["problem"]["knots"] + 1 for v in table.values())
@@ -93,7 +93,7 @@ def test_sigterm_during_the_iteration_writes_the_best_feasible_result(tmp_path):
     data = assert_complete_or_nothing(out)
     assert data is not None and data["payload_kg"] > 0
     assert data["payload_kg"] >= max(printed) - 1e-5  # printed to 5 decimals
-    assert not data["converged"] and data["verified"] is None and len(data["refinement"]) == 1
+    assert not data["converged"] and data["verified"] is False and len(data["refinement"]) == 1
     table = read_table(out / TRAJECTORY_FILE)
     assert len(table["time"]) == data["problem"]["knots"] + 1 == 51
     assert sorted(p.name for p in out.iterdir()) == ["initial_trajectory.csv", RESULT_FILE, TRAJECTORY_FILE]

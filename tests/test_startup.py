@@ -7,6 +7,7 @@ before, to the bit.
 """
 
 import json
+from pathlib import Path
 import subprocess
 import sys
 import uuid
@@ -47,7 +48,7 @@ def test_import_dlcc_is_light():
     assert loaded_after("import dlcc") == []
 
 
-@pytest.mark.parametrize("argv", [["--help"], ["solve", "--help"], ["verify", "--help"]])
+@pytest.mark.parametrize("argv", [["--help"], ["--version"], ["solve", "--help"], ["verify", "--help"]])
 def test_command_line_help_is_light(argv):
     code = f"import contextlib, io, dlcc.cli\nwith contextlib.redirect_stdout(io.StringIO()):\n" \
            f"    try:\n        dlcc.cli.main({argv!r})\n    except SystemExit:\n        pass"
@@ -187,3 +188,17 @@ def test_task_yaml_parsed_by_libyaml_equals_pyyaml():
         with pytest.raises(yaml.YAMLError) as ours:
             _safe_load(bad)
         assert str(ours.value) == str(theirs.value)
+
+
+def test_version_is_the_package_s(capsys):
+    """``dlcc --version`` prints the version pyproject.toml gives the package, and exits 0."""
+    import re
+
+    from dlcc.cli import main
+
+    with pytest.raises(SystemExit) as exit_:
+        main(["--version"])
+    assert exit_.value.code == 0
+    declared = re.search(r'^version = "([^"]+)"', (Path(__file__).parent.parent / "pyproject.toml").read_text(),
+                         re.MULTILINE).group(1)
+    assert capsys.readouterr().out.strip() == f"dlcc {declared}"

@@ -188,7 +188,7 @@ def test_a_killed_sweep_resumes_with_the_missing_points_only(tmp_path):
     assert 3 <= len(first) < 8 and len({r["point"] for r in first}) == len(first)
     rerun = subprocess.run(_sweep_command(out), cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert rerun.returncode == 0, rerun.stderr
-    assert f"{8 - len(first)} points solved, {len(first)} already in the table" in rerun.stdout
+    assert f"{8 - len(first)} points solved (" in rerun.stdout and f"{len(first)} already in the table" in rerun.stdout
     rows = _rows(out)
     assert [int(r["point"]) for r in rows] == list(range(8))
     assert [r for r in rows if int(r["point"]) < len(first)] != []
@@ -210,3 +210,73 @@ def test_bad_sweep_input_is_exit_2_and_writes_nothing(tmp_path, argv, says):
     assert run.returncode == 2 and says in run.stderr and "Traceback" not in run.stderr
     assert run.stderr.count("\n") == 1
     assert not out.exists()
+
+
+def test_mintime_on_ends_that_cannot_hold_the_bare_robot_says_which_joint():
+    """The paper's literal ends (the shoulder needs 40.58 N*m at rest with no payload, against its K1 of 30):
+    no motion time carries any load, and the answer names the joint and its shortfall as a solve does."""
+    from conftest import PUMA, TASKS
+
+    answer = min_time(str(PUMA), str(TASKS / "puma_paper.yaml"), 1.0, log=None)
+    assert answer.exit_code == 1 and answer.time_s is None
+    assert "shoulder joint needs 40.58 N*m to hold the robot at rest with no payload" in answer.message
+    assert "-1.0000" not in answer.message
+
+
+def test_a_sweep_refuses_a_missing_model_and_bad_workers_before_writing(tmp_path):
+    """Bad input found before any point: a missing model file, --workers 0 or a scheduler that is no address
+    exit 2 and leave no folder; an error row is solved again when the sweep is run again."""
+    from dlcc.cli import main
+
+    for argv in (["sweep", "/nonexistent.urdf", str(TASK), "--vary", "time=2,3"],
+                 ["sweep", str(MODEL), str(TASK), "--vary", "time=2.2", "--workers", "0"],
+                 ["sweep", str(MODEL), str(TASK), "--vary", "time=2.2", "--scheduler", "foo"]):
+        out = tmp_path / f"out{len(list(tmp_path.iterdir()))}"
+        assert main([*argv, "--out", str(out), "--no-plots"]) == 2
+        assert not out.exists()
+
+
+def test_a_sweep_solves_its_error_rows_again_and_refuses_a_changed_task(tmp_path):
+    """A point recorded as an error is solved again on the next run (its last row is its answer); a task file
+    edited since the sweep was solved makes the folder another sweep's, exit 2."""
+    from dlcc.cli import main
+
+    task = tmp_path / "task.yaml"
+    task.write_text(Path(TASK).read_text())
+    out = tmp_path / "sweep"
+    argv = ["sweep", str(MODEL), str(task), "--vary", "time=2.6", "--knots", str(KNOTS), "--workers", "1",
+            "--out", str(out), "--no-plots"]
+    assert main(argv) == 0
+    rows = _table(out / runner.TABLE_FILE)
+    assert [r["status"] for r in rows] == ["converged"]
+    error = {**rows[0], "status": "error", "exit_code": "2", "payload_kg": ""}
+    with open(out / runner.TABLE_FILE, "w", newline="") as f:  # as if the point had failed
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]), lineterminator="\n")
+        writer.writeheader()
+        writer.writerow(error)
+    assert main(argv) == 0
+    rows = _table(out / runner.TABLE_FILE)
+    assert [r["status"] for r in rows] == ["error", "converged"]  # solved again, its new row last
+    task.write_text(task.read_text().replace("time:", "# edited\ntime:", 1))
+    assert main(argv) == 2
+
+
+def _table(path) -> list[dict]:
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_the_table_is_put_in_the_points_order_keeping_each_points_rows_in_theirs(tmp_path):
+    """Rows appended as points finish (3, 0, 2, an error of 1 then its answer) are sorted by point once the
+    sweep ends, a point's rows in the order they were written, and its last row is its answer."""
+    from dlcc.sweep.table import SweepTable
+
+    table = SweepTable(tmp_path / "sweep.csv", ["time"])
+    for k, status in ((3, "converged"), (1, "error"), (0, "converged"), (2, "infeasible"), (1, "converged")):
+        table.append({"point": k, "time": 2.0 + k, "status": status, "message": f"point {k}, with a comma"})
+    table.sort()
+    rows = _table(tmp_path / "sweep.csv")
+    assert [(r["point"], r["status"]) for r in rows] == [("0", "converged"), ("1", "error"), ("1", "converged"),
+                                                         ("2", "infeasible"), ("3", "converged")]
+    assert {k: r["status"] for k, r in table.done().items()} == {0: "converged", 1: "converged", 2: "infeasible",
+                                                                 3: "converged"}

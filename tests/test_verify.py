@@ -93,7 +93,9 @@ def test_dlcc_verify_exits_one_on_an_overstated_payload(cart, tmp_path):
     wrong = copy.deepcopy(cart)
     wrong.payload_kg = 15.0
     wrong.save(tmp_path)
+    saved = (tmp_path / "result.json").read_bytes()
     assert main(["verify", str(tmp_path)]) == 1
+    assert (tmp_path / "result.json").read_bytes() == saved  # reported, the result left as it was
 
 
 def test_a_continuous_joint_turning_past_pi_verifies(tmp_path):

@@ -8,8 +8,8 @@ mean is solved until the bracket is narrower than ``tolerance`` (relative). A T 
 when its solve converges, verifies and reports at least ``kg``. Each solve may start from the
 solution at the nearest T solved so far (:mod:`dlcc.warmstart`).
 
-A stop request (:mod:`dlcc.interrupt`) ends the search after the solve under way (stopped itself, it
-tells nothing): the answer is the shortest time found so far that carries the load, its bracket not
+A stop request (:mod:`dlcc.interrupt`) stops the solve under way and ends the search (that solve counts
+only where it kept a verified motion carrying the load): the answer is the shortest time found so far that carries the load, its bracket not
 closed, or none.
 """
 
@@ -144,6 +144,10 @@ def _search(answer: MinTime, carries, results: dict, T0: float, kg: float, toler
     else:
         first = results[T0]
         capacity = min(first.static_capacity_kg.values()) if first.static_capacity_kg else None
+        if capacity is not None and capacity < 0.0:  # the ends do not hold even the bare robot: the solve says why
+            answer.message = f"no motion time carries {kg:g} kg, however slow the motion: {first.message}"
+            say(answer.message)
+            return answer
         if capacity is not None and capacity < kg:
             answer.message = (f"no motion time carries {kg:g} kg: the ends hold at most {capacity:.4f} kg at rest "
                               "(their static capacity), however slow the motion.")

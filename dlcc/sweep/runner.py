@@ -28,6 +28,7 @@ from .spec import Vary, grid, with_fields
 from .table import SweepTable
 
 TABLE_FILE, SPEC_FILE, POINTS_DIR = "sweep.csv", "sweep.json", "points"
+AGAIN = ("error", "failed")  # a point recorded so is solved again when the sweep is run again
 
 
 @dataclass
@@ -41,6 +42,7 @@ class Sweep:
     out: Path
     knots: int | None = None
     points: list[dict] = field(default_factory=list)
+    fingerprint: dict = field(default_factory=dict)  # the model's and the task's SHA-256, as solved
 
     @property
     def names(self) -> list[str]:
@@ -62,17 +64,21 @@ class Sweep:
 def plan(model, task, varies: list[Vary], out, knots: int | None = None) -> Sweep:
     """Check every point's task before solving any (a bad field fails at once, exit 2), and that
     ``out`` holds no other sweep."""
+    from ..robot import load_robot, model_file
     from ..task import load_task_mapping, parse_task
 
     if not varies:
         raise InputError("a sweep needs at least one --vary NAME=START:STOP:COUNT or a --sweep file.")
     raw = load_task_mapping(task)
     sweep = Sweep(str(model), str(task), raw, list(varies), Path(out), knots, grid(varies))
+    tasks = []
     for k, point in enumerate(sweep.points):
         try:
-            parse_task(with_fields(raw, point), f"{task} at point {k} ({_label(point)})")
+            tasks.append(parse_task(with_fields(raw, point), f"{task} at point {k} ({_label(point)})"))
         except InputError as exc:
             raise InputError(f"{exc} (the sweep sets {_label(point)})") from None
+    load_robot(model, tasks[0])  # the model itself, and the task's joints and frames on it
+    sweep.fingerprint = {"model_sha256": _digest(model_file(model)), "task_sha256": _digest(Path(task))}
     spec_path = sweep.out / SPEC_FILE
     if spec_path.exists():
         try:
@@ -82,7 +88,21 @@ def plan(model, task, varies: list[Vary], out, knots: int | None = None) -> Swee
         if not isinstance(known, dict) or known.get("spec") != sweep.spec():
             raise InputError(f'"{sweep.out}" holds another sweep (its {SPEC_FILE} differs); choose another --out '
                              "folder, or repeat that sweep's model, task, --vary and --knots to resume it.")
+        changed = [f"the {what} file" for what in ("model", "task")
+                   if known.get(f"{what}_sha256", sweep.fingerprint[f"{what}_sha256"])
+                   != sweep.fingerprint[f"{what}_sha256"]]
+        if changed:
+            raise InputError(f'"{sweep.out}" holds this sweep solved with other contents of {" and ".join(changed)}: '
+                             "its points would not answer the files as they are now. Choose another --out folder, "
+                             "or restore the files to resume it.")
     return sweep
+
+
+def _digest(path: Path) -> str:
+    """The SHA-256 of a file's bytes (a sweep's record of what it solved)."""
+    import hashlib
+
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
 def _label(point: dict) -> str:
@@ -173,7 +193,7 @@ class _Dask:
                              "(pip install 'dlcc[dask]').") from None
         try:
             self.client = Client(address, timeout="20s")
-        except (OSError, TimeoutError) as exc:
+        except (OSError, TimeoutError, ValueError) as exc:  # ValueError: not an address
             raise InputError(f'cannot reach the Dask scheduler at "{address}" ({exc}); pass the address '
                              "a running scheduler prints, e.g. tcp://127.0.0.1:8786.") from None
         self.workers = max(1, sum(w.get("nthreads", 1) for w in
@@ -226,11 +246,16 @@ def run(sweep: Sweep, workers: int | None = None, scheduler: str | None = None, 
     """
     from ..result import load_result
 
-    sweep.out.mkdir(parents=True, exist_ok=True)
-    (sweep.out / POINTS_DIR).mkdir(exist_ok=True)
-    _write_spec(sweep)
-    table = SweepTable(sweep.out / TABLE_FILE, sweep.names)
-    done = table.done()
+    pool = _pool(workers, scheduler)  # before anything is written: bad --workers or --scheduler leave nothing
+    try:
+        sweep.out.mkdir(parents=True, exist_ok=True)
+        (sweep.out / POINTS_DIR).mkdir(exist_ok=True)
+        _write_spec(sweep)
+        table = SweepTable(sweep.out / TABLE_FILE, sweep.names)
+        done = {k: row for k, row in table.done().items() if row.get("status") not in AGAIN}
+    except BaseException:
+        pool.stop()
+        raise
     coords = sweep.coordinates()
     pending = [k for k in range(len(sweep.points)) if k not in done]
     skipped = len(done)
@@ -260,7 +285,6 @@ def run(sweep: Sweep, workers: int | None = None, scheduler: str | None = None, 
     start = time.perf_counter()
     solved = failed = 0
     interrupted = False
-    pool = _pool(workers, scheduler)
     flight: dict = {}
     previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
 
@@ -295,6 +319,8 @@ def run(sweep: Sweep, workers: int | None = None, scheduler: str | None = None, 
             signal.signal(s, handler)
         pool.stop()
         progress.close()
+    if not interrupted:
+        table.sort()
     return SweepRun(len(sweep.points), solved, skipped, failed, time.perf_counter() - start, interrupted)
 
 
@@ -308,7 +334,8 @@ def _write_spec(sweep: Sweep) -> None:
     path = sweep.out / SPEC_FILE
     sweep.out.mkdir(parents=True, exist_ok=True)
     if not path.exists():
-        write_atomic(path, json.dumps({"spec": sweep.spec(), "points": sweep.points}, indent=2) + "\n")
+        write_atomic(path, json.dumps({"spec": sweep.spec(), **sweep.fingerprint, "points": sweep.points},
+                                      indent=2) + "\n")
 
 
 class Progress:

@@ -74,11 +74,10 @@ def load_sweep(path) -> list[Vary]:
     """The ``vary:`` mapping of a sweep YAML: ``NAME: {start, stop, count}`` or ``NAME: [values]``."""
     import yaml
 
-    from ..errors import read_user_text
+    from ..errors import read_user_text, require_file
 
     path = Path(path)
-    if not path.is_file():
-        raise InputError(f'sweep file "{path}" does not exist; pass the path of a sweep YAML file.')
+    require_file(path, "sweep", "a sweep YAML file")
     try:
         raw = yaml.safe_load(read_user_text(path, "sweep", "YAML"))
     except yaml.YAMLError as exc:

@@ -2,7 +2,8 @@
 
 Each row is written in one ``write`` and flushed to the disk before the next point is recorded,
 so a crash, Ctrl-C or SIGTERM leaves only whole rows (at worst one torn last line, which
-:meth:`SweepTable.done` drops). Re-running the sweep reads the table and skips the points in it.
+:meth:`SweepTable.done` drops). Re-running the sweep reads the table and skips the points in it, but for
+those recorded as errors (a point's last row is its answer).
 """
 
 from __future__ import annotations
@@ -39,10 +40,21 @@ class SweepTable:
 
             raise InputError(f'"{self.path}" holds a table with other columns ({", ".join(rows[0])}); '
                              "choose another --out folder for this sweep.")
-        out = {}
-        for row in rows:
-            out.setdefault(int(row["point"]), row)
-        return out
+        return {int(row["point"]): row for row in rows}  # a point solved again (after an error): its last row
+
+    def sort(self) -> None:
+        """Put the rows in the order of their points (they are appended as they finish), each point's in the
+        order they were written; the table is replaced at once."""
+        if not self.path.exists():
+            return
+        from ..result import write_atomic
+
+        text = self.path.read_text(encoding="utf-8")
+        lines = text.splitlines(keepends=True)
+        rows = list(csv.reader(lines[1:]))
+        order = sorted(range(len(rows)), key=lambda i: int(rows[i][0]))  # stable: a point's rows keep theirs
+        if order != list(range(len(rows))):
+            write_atomic(self.path, lines[0] + "".join(lines[1 + i] for i in order))
 
     def append(self, row: dict) -> None:
         """Add one finished point: a whole line, flushed to the disk."""

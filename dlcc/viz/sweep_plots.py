@@ -75,7 +75,7 @@ def sweep_data(out) -> SweepData:
 
 
 def _table_rows(path: Path, count: int) -> dict[int, dict]:
-    """The table's rows by point (the first row of a point wins, as on resuming)."""
+    """The table's rows by point (a point's last row wins, as on resuming)."""
     if not path.exists():
         return {}
     rows: dict[int, dict] = {}
@@ -86,7 +86,7 @@ def _table_rows(path: Path, count: int) -> dict[int, dict]:
             except (KeyError, TypeError, ValueError):
                 continue  # a row torn by a kill
             if 0 <= k < count and row.get("status"):
-                rows.setdefault(k, row)
+                rows[k] = row
     return rows
 
 
