@@ -27,7 +27,8 @@ from .problem import Problem, resolve, static_lines, task_from_description
 from .result import Result
 from .robot import load_robot, value_writer
 
-SAMPLES = 8          # evaluation points per interval for the torque check
+SAMPLES = 16  # evaluation points per interval for the torque check (at 8, an xArm7 on a rail showed 0.0% of K1
+#                on its joint6 where 20 show 0.094%, and an SO-100 0.028% on its elbow against 0.064%)
 RTOL = ATOL = 1e-10  # re-simulation tolerances
 TORQUE_TOLERANCE = 0.5     # % of K1 a torque may leave its torque-speed line along the motion
 LIMIT_TOLERANCE = 1e-4     # m or rad past a joint limit (0.1 mm, 0.006 degrees)
