@@ -31,6 +31,7 @@ import pinocchio as pin
 from .errors import InputError
 
 CONTACT_BAND = 5e-3  # m: contacts within this of the lowest one touch the floor
+LEVEL = 1e-6  # [m] a cylinder whose lower end sits less than this below its middle lies level
 
 
 @dataclass
@@ -87,7 +88,9 @@ def _lowest_point(geometry: ET.Element, placement: pin.SE3):
         radial = down - (down @ axis) * axis
         norm = np.linalg.norm(radial)
         along = down @ axis
-        p = c + (0.5 * length * np.sign(along) * axis if abs(along) > 1e-9 else 0.0)
+        # a tilted cylinder touches at its lower end's rim; one lying within rounding of level (rpy 1.5707963 or
+        # 1.5708, its end under a micrometre lower) along its whole length, so at the middle of it
+        p = c + (0.5 * length * np.sign(along) * axis if 0.5 * length * abs(along) > LEVEL else 0.0)
         return p + (r * radial / norm if norm > 1e-9 else 0.0)
     return None
 

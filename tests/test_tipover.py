@@ -152,3 +152,34 @@ def test_tipover_inputs():
     problem = cart_problem(tipover={"margin": 0.0, "support": [[0.1, 0.1], [-0.1, 0.1], [-0.1, -0.1], [0.1, -0.1]]})
     assert len(problem.support.vertices) == 4
     assert problem.support.margins(np.zeros(2)) == pytest.approx(0.1)
+
+
+def test_a_wheel_level_to_within_rounding_touches_at_its_middle(tmp_path):
+    """Wheels turned level by a rounded rpy (-1.5707963 instead of -pi/2: their axes 2.7e-8 rad off level) touch
+    the floor under their middles, at y = +-0.2 as with the exact angle, not 1.5 cm sideways at the ends of their
+    3 cm cylinders (the lower end sits 4e-10 m below the middle)."""
+    text = CART.read_text()
+    assert text.count('rpy="-1.5707963267948966 0 0"') == 2
+    model = tmp_path / "cart.urdf"
+    model.write_text(text.replace('rpy="-1.5707963267948966 0 0"', 'rpy="-1.5707963 0 0"'))
+    task = parse_task(cart_task(tipover={"margin": 0.01}))
+    points = contact_points(load_robot(model, task))
+    wheels = points[np.abs(points[:, 1]) > 0.1]
+    np.testing.assert_allclose(sorted(wheels[:, 1]), (-0.2, 0.2), atol=1e-9)
+    np.testing.assert_allclose(wheels[:, 2], 0.0, atol=1e-9)
+
+
+@pytest.mark.parametrize("tilt", [0.3, 1e-3])
+def test_a_tilted_cylinder_touches_at_its_lower_rim(tilt):
+    """A cylinder (length 0.2, radius 0.1) whose axis is tilted ``tilt`` from level touches the floor at its
+    lower end's rim: L/2 sin(tilt) + r cos(tilt) below its centre and L/2 cos(tilt) - r sin(tilt) aside of it
+    (closed form); even 1e-3 rad (its end 1e-4 m lower than its middle) is a tilt."""
+    import xml.etree.ElementTree as ET
+
+    from dlcc.tipover import _lowest_point
+
+    geometry = ET.fromstring('<geometry><cylinder length="0.2" radius="0.1"/></geometry>')
+    R = pin.utils.rotate("x", np.pi / 2 - tilt)  # the cylinder's axis, z, turned to y and back up by tilt
+    p = _lowest_point(geometry, pin.SE3(R, np.array([0.0, 0.0, 1.0])))
+    assert p[2] == pytest.approx(1.0 - (0.1 * np.sin(tilt) + 0.1 * np.cos(tilt)), abs=1e-12)
+    assert abs(p[1]) == pytest.approx(0.1 * np.cos(tilt) - 0.1 * np.sin(tilt), abs=1e-12)
