@@ -15,9 +15,12 @@ from .task import Task
 from .trajectory import Trajectory, bound_violation, payload_interval
 
 
+TIPOVER = "tip-over"  # what decides a static capacity that the support polygon bounds, in place of a joint
+
+
 @dataclass
 class StaticCapacity:
-    """Largest payload held at rest at one pose, and the joint that decides it."""
+    """Largest payload held at rest at one pose, and the joint that decides it (TIPOVER: the ZMP's margin)."""
 
     kg: float
     joint: str
@@ -262,9 +265,13 @@ def resolve(robot: Robot, task: Task) -> Problem:
                         "goal": static_capacity(dyn, q_goal, problem.bounded)}
     problem.targets = targets
     if task.base is not None and task.base.tipover is not None:
-        from .tipover import support_polygon
+        from .tipover import rest_capacity, support_polygon
 
         problem.support = support_polygon(robot, task.base.tipover)
+        for where, q in (("start", q_start), ("goal", q_goal)):  # standing there, the payload must not tip it
+            held, (kg, inside) = problem.capacity[where], rest_capacity(dyn, q, problem.support)
+            if held.feasible and kg < held.kg:  # for TIPOVER: the bare centre of mass's margin and the one asked [m]
+                problem.capacity[where] = StaticCapacity(kg, TIPOVER, inside, problem.support.margin)
     return problem
 
 

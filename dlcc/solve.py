@@ -14,7 +14,7 @@ from .optimize.diagnosis import (describe_shortfall, least_widening_from, positi
                                  torque_unit)
 from .optimize.method import CAP_REACHED, record_dict
 from .optimize.transcription import GUESS_MARGIN, fastest_mode, rk4_substeps
-from .problem import Problem, choose_ends, initial_guess, resolve, short_way_note
+from .problem import TIPOVER, Problem, choose_ends, initial_guess, resolve, short_way_note
 from .refine import max_knots_for, refine, start_knots
 from .result import Result
 from .robot import load_robot
@@ -111,7 +111,10 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
                 f"at t = {problem.t[k]:.3f} s, over its limit of {top[fast[i]]:.3g} {unit}; the iteration "
                 "repairs it")
     free = [w for w in ("start", "goal") if problem.targets.get(w) is not None]
+    tipping = [w for w in ("start", "goal") if problem.capacity[w].joint == TIPOVER]
     say(f"static capacity: {capacity['start']:.4f} kg at the start, {capacity['goal']:.4f} kg at the goal"
+        + (f" (at the {' and '.join(tipping)} the ZMP's margin at rest decides: a heavier load tips the robot "
+           "standing there)" if tipping else "")
         + (f" (at the inverse kinematics' configurations: the iteration chooses the {' and '.join(free)} "
            f"configuration{'s' * (len(free) > 1)} on {'their poses' if len(free) > 1 else 'its pose'}, and the "
            "result holds the capacity there)" if free else ""))

@@ -146,6 +146,33 @@ class Support:
         return {"support_polygon": self.vertices.tolist(), "floor_z_m": self.z}
 
 
+def rest_capacity(dyn, q: np.ndarray, support: Support) -> tuple[float, float]:
+    """The largest payload [kg] with which the robot standing at rest at ``q`` keeps its ZMP, there its centre of
+    mass's projection, ``support.margin`` inside the support polygon (closed form: the centre of mass moves along
+    the line to the payload's point as the payload grows), inf where no payload tips it, -1 where even none keeps
+    the margin; and how far [m] inside the polygon the bare robot's centre of mass lies."""
+    com = []
+    for m in (0.0, 1.0):
+        dyn.set_payload(m)
+        com.append(pin.centerOfMass(dyn.model, dyn.data, q).copy())
+    bare = float(pin.computeTotalMass(dyn.model)) - 1.0  # with the unit payload set
+    point = com[1] * (bare + 1.0) - bare * com[0]  # the payload's point: (M c + 1 p) / (M + 1) = com[1]
+    model = dyn.model
+    ix, iy, iyaw = (model.joints[model.getJointId(n)].idx_q for n in ("base_x", "base_y", "base_yaw"))
+    yaw = np.arctan2(q[iyaw + 1], q[iyaw]) if model.joints[model.getJointId("base_yaw")].nq == 2 else q[iyaw]
+    c, s = np.cos(yaw), np.sin(yaw)
+    root = lambda p: np.array([c * (p[0] - q[ix]) + s * (p[1] - q[iy]), -s * (p[0] - q[ix]) + c * (p[1] - q[iy])])
+    # each edge: (b - margin) (M + m) - A (M c + m p) >= 0, i.e. bare_room + m * slope >= 0
+    room = support.b - support.margin
+    bare_room = bare * (room - support.A @ root(com[0]))
+    slope = room - support.A @ root(point)
+    inside = float(support.margins(root(com[0])))
+    if np.any(bare_room < 0.0):
+        return -1.0, inside
+    shrinking = slope < 0.0
+    return (float(np.min(bare_room[shrinking] / -slope[shrinking])) if shrinking.any() else np.inf), inside
+
+
 def inset_polygon(vertices, margin: float) -> np.ndarray:
     """The vertices (k, 2) of a convex polygon (counterclockwise vertices (k, 2)) with every edge
     moved ``margin`` [m] inwards: where the ZMP keeps the margin."""

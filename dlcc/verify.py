@@ -315,8 +315,15 @@ def _tipover_check(problem: Problem, mass: float, s, Q, V, A) -> dict:
     P = zmp(problem.dynamics, Q, V, A, mass, support.z)
     margin = support.margins(P)
     k = int(np.argmin(margin))
+    # once the motion has ended the robot stands at its goal with the payload (and stood so at its start): at rest
+    # the ZMP is the centre of mass's projection, whatever the last knot's acceleration
+    ends = Q[[0, -1]]
+    still = np.zeros((2, A.shape[1]))
+    rest = support.margins(zmp(problem.dynamics, ends, still, still, mass, support.z))
+    e = int(np.argmin(rest))
     return {"zmp_margin": {"min_m": float(margin[k]), "time_s": float(s[k]), "zmp_m": P[k].tolist(),
-                           "required_m": support.margin}}
+                           "required_m": support.margin},
+            "zmp_rest_margin": {"min_m": float(rest[e]), "where": ("start", "goal")[e], "required_m": support.margin}}
 
 
 def _open_loop_growth(result: Result, problem: Problem) -> float:
@@ -449,6 +456,12 @@ def failed_checks(v: dict) -> list[str]:
         failed.append(f"tip-over: the ZMP comes within {z['min_m'] * 1e3:.2f} mm of the support polygon's edge at "
                       f"t = {z['time_s']:.3f} s (margin {z['required_m'] * 1e3:g} mm, tolerance "
                       f"{ZMP_TOLERANCE * 1e3:g} mm)")
+    rest = v.get("zmp_rest_margin")
+    if rest and rest["min_m"] < rest["required_m"] - ZMP_TOLERANCE:
+        inside = "inside" if rest["min_m"] >= 0 else "outside"
+        failed.append(f"tip-over: at rest at the {rest['where']} with its payload the robot's centre of mass lies "
+                      f"{abs(rest['min_m']) * 1e3:.2f} mm {inside} the support polygon's edge (margin "
+                      f"{rest['required_m'] * 1e3:g} mm, tolerance {ZMP_TOLERANCE * 1e3:g} mm)")
     drift, rate = v["interval_position_drift"], v["interval_velocity_drift"]
     if drift > DRIFT_TOLERANCE or rate > DRIFT_RATE_TOLERANCE:
         failed.append(f"dynamics: the torques do not produce the returned knots; each interval's flow misses the "
@@ -468,8 +481,9 @@ def excess(v: dict) -> float:
               v["joint_limit_violation"]["max"] / LIMIT_TOLERANCE,
               v["interval_position_drift"] / DRIFT_TOLERANCE, v["interval_velocity_drift"] / DRIFT_RATE_TOLERANCE]
     ratios += [v[key]["max_m_s"] / SLIP_TOLERANCE for key in ("slip_velocity", "rolling_error") if key in v]
-    if "zmp_margin" in v:
-        ratios.append(max(v["zmp_margin"]["required_m"] - v["zmp_margin"]["min_m"], 0.0) / ZMP_TOLERANCE)
+    for key in ("zmp_margin", "zmp_rest_margin"):
+        if key in v:
+            ratios.append(max(v[key]["required_m"] - v[key]["min_m"], 0.0) / ZMP_TOLERANCE)
     return float(max(ratios))
 
 
@@ -515,7 +529,9 @@ def summary(v: dict) -> str:
                f"at most {v['rolling_error']['max_m_s']:.2e} m/s\n" if "slip_velocity" in v else "")
             + (f"verification: tip-over: the ZMP stays at least {v['zmp_margin']['min_m'] * 1e3:.2f} mm inside the "
                f"support polygon (t = {v['zmp_margin']['time_s']:.3f} s; margin required "
-               f"{v['zmp_margin']['required_m'] * 1e3:g} mm)\n" if "zmp_margin" in v else "")
+               f"{v['zmp_margin']['required_m'] * 1e3:g} mm)"
+               + (f", and at rest at the ends its centre of mass {v['zmp_rest_margin']['min_m'] * 1e3:.2f} mm"
+                  if "zmp_rest_margin" in v else "") + "\n" if "zmp_margin" in v else "")
             + (f"verification failed: {'; '.join(failed_checks(v))}" if failed_checks(v) else
                "verification passed: the torques drive the robot along the returned knots within its "
                "torque-speed lines and joint limits"))

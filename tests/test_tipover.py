@@ -125,6 +125,15 @@ def test_tipover_binds_on_a_tall_mast(tmp_path):
     assert z["required_m"] == 0.02 and z["min_m"] == pytest.approx(0.02, abs=1e-3)
     assert min(tipped.trajectory["zmp_margin"]) == pytest.approx(0.02, abs=1e-4)
     assert tipped.problem["base"]["tipover"] == {"margin": 0.02}
+    # at rest at the ends the ZMP is the centre of mass's projection (Pinocchio's, payload included)
+    task = parse_task(cart_task(time=2.0, knots=30, frame="mast_top", tipover={"margin": 0.02}))
+    problem = resolve(load_robot(MAST, task), task)
+    dyn = problem.dynamics
+    dyn.set_payload(tipped.payload_kg)
+    rest = [problem.support.margins(pin.centerOfMass(dyn.model, dyn.data, q)[:2] - q[:2])
+            for q in (problem.q_start, problem.q_goal)]
+    assert tipped.verification["zmp_rest_margin"]["min_m"] == pytest.approx(min(rest), abs=1e-9)
+    assert min(rest) >= 0.02
 
 
 def test_verification_fails_below_the_margin(tmp_path):
@@ -137,6 +146,9 @@ def test_verification_fails_below_the_margin(tmp_path):
     assert any(c.startswith("tip-over") for c in failed_checks(v))
     v["zmp_margin"]["min_m"] = 0.0195
     assert failed_checks(v) == []
+    v["zmp_rest_margin"] = {"min_m": -0.004, "required_m": 0.02, "where": "goal"}  # it tips once it has stopped
+    assert failed_checks(v) == ["tip-over: at rest at the goal with its payload the robot's centre of mass lies "
+                                "4.00 mm outside the support polygon's edge (margin 20 mm, tolerance 1 mm)"]
 
 
 def test_tipover_inputs():
@@ -183,3 +195,35 @@ def test_a_tilted_cylinder_touches_at_its_lower_rim(tilt):
     p = _lowest_point(geometry, pin.SE3(R, np.array([0.0, 0.0, 1.0])))
     assert p[2] == pytest.approx(1.0 - (0.1 * np.sin(tilt) + 0.1 * np.cos(tilt)), abs=1e-12)
     assert abs(p[1]) == pytest.approx(0.1 * np.cos(tilt) - 0.1 * np.sin(tilt), abs=1e-12)
+
+
+def test_standing_at_rest_bounds_the_static_capacity(tmp_path):
+    """A payload on a boom 0.3 m ahead of the mast cart's axle line: at rest its centre of mass, 20 kg at x =
+    -0.095 m and the payload at x = 0.3 m, keeps a 2 cm margin behind the axle up to 1.5 / 0.32 = 4.6875 kg (closed
+    form; a bisection on Pinocchio's centre of mass agrees), which becomes both ends' static capacity, decided
+    by tip-over; asked for 9.7 cm, more than the bare cart keeps (9.5 cm), the task is infeasible at once."""
+    from dlcc.problem import TIPOVER
+    from dlcc.solve import solve as run
+
+    text = MAST.read_text().replace("</robot>", '  <link name="boom"/>\n  <joint name="boom_joint" type="fixed">\n'
+                                    '    <parent link="chassis"/>\n    <child link="boom"/>\n'
+                                    '    <origin xyz="0.3 0 0"/>\n  </joint>\n</robot>')
+    model = tmp_path / "boom.urdf"
+    model.write_text(text)
+    task = parse_task(cart_task(frame="boom", tipover={"margin": 0.02}))
+    problem = resolve(load_robot(model, task), task)
+    dyn, support = problem.dynamics, problem.support
+
+    def keeps(m):
+        dyn.set_payload(m)
+        return support.margins(pin.centerOfMass(dyn.model, dyn.data, problem.q_start)[:2]) >= support.margin
+
+    lo, hi = 0.0, 100.0
+    for _ in range(60):
+        lo, hi = ((lo + hi) / 2, hi) if keeps((lo + hi) / 2) else (lo, (lo + hi) / 2)
+    for where in ("start", "goal"):
+        c = problem.capacity[where]
+        assert c.joint == TIPOVER and c.kg == pytest.approx(1.5 / 0.32, abs=1e-9) and c.kg == pytest.approx(lo, abs=1e-9)
+    r = run(str(model), write_task(tmp_path, cart_task(frame="boom", tipover={"margin": 0.097})), log=None)
+    assert r.status == "infeasible" and r.exit_code == 1 and r.iterations == []
+    assert "centre of mass lies 95.0 mm inside the support polygon's nearest edge, against the 97 mm margin" in r.message

@@ -15,7 +15,7 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from ..problem import Problem
+from ..problem import TIPOVER, Problem
 from ..trajectory import Trajectory
 
 PRISMATIC = ("JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned")
@@ -41,7 +41,10 @@ def static_infeasibility(problem: Problem):
     infeasible = [(k, c) for k, c in problem.capacity.items() if not c.feasible]
     if not infeasible:
         return None
-    where, c = max(infeasible, key=lambda kc: abs(kc[1].needed) - kc[1].K1)
+    joints = [(k, c) for k, c in infeasible if c.joint != TIPOVER]
+    if not joints:
+        return _tips_over(problem, infeasible[0])
+    where, c = max(joints, key=lambda kc: abs(kc[1].needed) - kc[1].K1)
     short = abs(c.needed) - c.K1
     unit = torque_unit(robot, c.joint)
     held = c.joint in robot.held_lines  # a locked or unlisted joint, held still by its motor
@@ -59,6 +62,20 @@ def static_infeasibility(problem: Problem):
                  "K1": c.K1, "short_by": short,
                  "endpoints": {k: {"joint": v.joint, "needed": abs(v.needed), "K1": v.K1,
                                    "feasible": v.feasible} for k, v in problem.capacity.items()}}
+    return message, diagnosis
+
+
+def _tips_over(problem: Problem, at) -> tuple[str, dict]:
+    """The static infeasibility of an end where the bare robot standing at rest keeps its centre of mass less than
+    the margin base.tipover asks inside the support polygon (:func:`dlcc.tipover.rest_capacity`)."""
+    where, c = at
+    inside, margin = c.needed, c.K1
+    lies = f"{abs(inside) * 1e3:.1f} mm {'inside' if inside >= 0 else 'outside'}"
+    message = (f"infeasible: at the {where} pose, standing at rest with no payload, the robot's centre of mass lies "
+               f"{lies} the support polygon's nearest edge, against the {margin * 1e3:g} mm margin base.tipover asks, "
+               "so it could not stand there with any payload. Move that end point (an arm's reach over the base), "
+               "or ask a smaller margin.")
+    diagnosis = {"kind": "tipover", "where": where, "com_margin_m": inside, "margin_m": margin}
     return message, diagnosis
 
 
