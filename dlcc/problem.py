@@ -14,7 +14,6 @@ from .robot import Robot
 from .task import Task
 from .trajectory import Trajectory, bound_violation, payload_interval
 
-
 TIPOVER = "tip-over"  # what decides a static capacity that the support polygon bounds, in place of a joint
 
 

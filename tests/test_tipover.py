@@ -147,8 +147,8 @@ def test_verification_fails_below_the_margin(tmp_path):
     v["zmp_margin"]["min_m"] = 0.0195
     assert failed_checks(v) == []
     v["zmp_rest_margin"] = {"min_m": -0.004, "required_m": 0.02, "where": "goal"}  # it tips once it has stopped
-    assert failed_checks(v) == ["tip-over: at rest at the goal with its payload the robot's centre of mass lies "
-                                "4.00 mm outside the support polygon's edge (margin 20 mm, tolerance 1 mm)"]
+    assert failed_checks(v) == [("tip-over: at rest at the goal with its payload the robot's centre of mass lies "
+                                 "4.00 mm outside the support polygon's edge (margin 20 mm, tolerance 1 mm)")]
 
 
 def test_tipover_inputs():
