@@ -149,8 +149,9 @@ class Support:
 def rest_capacity(dyn, q: np.ndarray, support: Support) -> tuple[float, float]:
     """The largest payload [kg] with which the robot standing at rest at ``q`` keeps its ZMP, there its centre of
     mass's projection, ``support.margin`` inside the support polygon (closed form: the centre of mass moves along
-    the line to the payload's point as the payload grows), inf where no payload tips it, -1 where even none keeps
-    the margin; and how far [m] inside the polygon the bare robot's centre of mass lies."""
+    the line to the payload's point as the payload grows), inf where no payload tips it, -1 where no payload keeps
+    the margin (a payload that sits on the other side may restore one the bare robot lacks); and how far [m]
+    inside the polygon the bare robot's centre of mass lies."""
     com = []
     for m in (0.0, 1.0):
         dyn.set_payload(m)
@@ -167,10 +168,14 @@ def rest_capacity(dyn, q: np.ndarray, support: Support) -> tuple[float, float]:
     bare_room = bare * (room - support.A @ root(com[0]))
     slope = room - support.A @ root(point)
     inside = float(support.margins(root(com[0])))
-    if np.any(bare_room < 0.0):
+    dyn.set_payload(0.0)
+    short = bare_room < 0.0  # edges the bare robot is too near: only a payload that moves it away keeps them
+    if np.any(short & (slope <= 0.0)):
         return -1.0, inside
+    least = float(np.max(-bare_room[short] / slope[short], initial=0.0))
     shrinking = slope < 0.0
-    return (float(np.min(bare_room[shrinking] / -slope[shrinking])) if shrinking.any() else np.inf), inside
+    most = float(np.min(bare_room[shrinking] / -slope[shrinking], initial=np.inf))
+    return (most if least <= most else -1.0), inside
 
 
 def inset_polygon(vertices, margin: float) -> np.ndarray:
