@@ -260,18 +260,29 @@ def resolve(robot: Robot, task: Task) -> Problem:
                                                           enough=held("start", q_start))
     pq, pv, pa = problem.prescribed_motion(t)
     problem.profile_q, problem.profile_v, problem.profile_a = pq, pv, pa
-    problem.capacity = {"start": static_capacity(dyn, q_start, problem.bounded),
-                        "goal": static_capacity(dyn, q_goal, problem.bounded)}
     problem.targets = targets
     if task.base is not None and task.base.tipover is not None:
-        from .tipover import rest_capacity, support_polygon
+        from .tipover import support_polygon
 
         problem.support = support_polygon(robot, task.base.tipover)
-        for where, q in (("start", q_start), ("goal", q_goal)):  # standing there, the payload must not tip it
-            held, (kg, inside) = problem.capacity[where], rest_capacity(dyn, q, problem.support)
-            if held.feasible and kg < held.kg:  # for TIPOVER: the bare centre of mass's margin and the one asked [m]
-                problem.capacity[where] = StaticCapacity(kg, TIPOVER, inside, problem.support.margin)
+    problem.capacity = end_capacities(problem)
     return problem
+
+
+def end_capacities(problem: Problem) -> dict[str, StaticCapacity]:
+    """The static capacity at the start and at the goal: what the bounded joints hold at rest there, and with
+    tip-over what keeps the robot standing there (:func:`dlcc.tipover.rest_capacity`; TIPOVER then decides it,
+    with the bare centre of mass's margin and the one asked [m] in place of a torque and K1)."""
+    out = {}
+    for where, q in (("start", problem.q_start), ("goal", problem.q_goal)):
+        out[where] = held = static_capacity(problem.dynamics, q, problem.bounded)
+        if problem.support is not None:
+            from .tipover import rest_capacity
+
+            kg, inside = rest_capacity(problem.dynamics, q, problem.support)
+            if held.feasible and kg < held.kg:
+                out[where] = StaticCapacity(kg, TIPOVER, inside, problem.support.margin)
+    return out
 
 
 def short_way_note(robot: Robot, task: Task) -> str:
@@ -293,9 +304,7 @@ def choose_ends(problem: Problem, q_start: np.ndarray, q_goal: np.ndarray) -> No
     """Make the configurations the optimizer chose at free ends the problem's endpoints, with the
     static capacities there."""
     problem.q_start, problem.q_goal = np.array(q_start), np.array(q_goal)
-    bounded = problem.bounded
-    problem.capacity = {"start": static_capacity(problem.dynamics, problem.q_start, bounded),
-                        "goal": static_capacity(problem.dynamics, problem.q_goal, bounded)}
+    problem.capacity = end_capacities(problem)
 
 
 @dataclass
