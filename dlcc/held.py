@@ -53,10 +53,7 @@ class HeldLoads:
     def torques(self, Q, V, A, m: float) -> np.ndarray:
         """The held joints' torques (N, h) along the planned model's motion ``Q, V, A`` (N, nq / nv)
         with a payload of ``m`` kg."""
-        self._carry(m)
-        Qf, Vf, Af = self._full(Q, V, A)
-        tau = np.array([pin.rnea(self.loaded, self.loaded_data, q, v, a) for q, v, a in zip(Qf, Vf, Af)])
-        return tau.reshape(len(Q), -1)[:, self.rows]
+        return self._loaded(*self._full(Q, V, A), m)
 
     def static(self, q) -> tuple[np.ndarray, np.ndarray]:
         """The held joints' torques to hold the planned model's configuration ``q`` at rest, ``g0 + m_L gL``:
@@ -100,11 +97,11 @@ class HeldLoads:
         their Jacobian on the planned positions and the share of a unit payload: (g (h,), dg_dq (h, n),
         gL (h,)) (a free end's holding rows, :mod:`dlcc.optimize.endpoints`)."""
         zero = np.zeros((1, self.nv))
-        bare, load = self._parts(np.asarray(q)[None], zero, zero)
-        self._carry(m)
-        qf = self._full(np.asarray(q)[None], zero, zero)[0][0]
-        dg = pin.computeGeneralizedGravityDerivatives(self.loaded, self.loaded_data, qf)
-        return bare[0] + m * load[0], dg[np.ix_(self.rows, self.planned_cols)], load[0]
+        full = self._full(np.asarray(q)[None], zero, zero)
+        load = self._unit(*full)[0]
+        g = self._loaded(*full, m)[0]  # the loaded model now carries m
+        dg = pin.computeGeneralizedGravityDerivatives(self.loaded, self.loaded_data, full[0][0])
+        return g, dg[np.ix_(self.rows, self.planned_cols)], load
 
     def _carry(self, m: float) -> None:
         """The full model carrying ``m`` kg at the payload frame (its copy ``loaded``)."""
@@ -123,8 +120,16 @@ class HeldLoads:
 
     def _parts(self, Q, V, A):
         """The bare robot's and a unit payload's shares of the held joints' torques, (N, h) each."""
-        N = len(Q)
-        bare = self.torques(Q, V, A, 0.0)
-        Qf, Vf, Af = self._full(Q, V, A)
-        load = np.array([pin.rnea(self.unit, self.unit_data, q, v, a)[self.rows] for q, v, a in zip(Qf, Vf, Af)])
-        return bare, load.reshape(N, -1)
+        full = self._full(Q, V, A)
+        return self._loaded(*full, 0.0), self._unit(*full)
+
+    def _loaded(self, Qf, Vf, Af, m: float) -> np.ndarray:
+        """The held joints' torques (N, h) along a motion in the full model's coordinates, carrying ``m`` kg."""
+        self._carry(m)
+        tau = np.array([pin.rnea(self.loaded, self.loaded_data, q, v, a) for q, v, a in zip(Qf, Vf, Af)])
+        return tau.reshape(len(Qf), -1)[:, self.rows]
+
+    def _unit(self, Qf, Vf, Af) -> np.ndarray:
+        """A unit payload's share of the held joints' torques (N, h) along a motion in full coordinates."""
+        load = np.array([pin.rnea(self.unit, self.unit_data, q, v, a) for q, v, a in zip(Qf, Vf, Af)])
+        return load.reshape(len(Qf), -1)[:, self.rows]

@@ -221,7 +221,7 @@ def resimulate(result: Result, problem: Problem) -> dict:
     if robot.drive is not None:
         flown.update(_rolling_check(problem, times, *sampled[:2]))
     if problem.support is not None:
-        flown.update(_tipover_check(problem, mass, times, *sampled))
+        flown.update(_tipover_check(problem, mass, times, *sampled, ends))
     return {
         "integrator": f"DOP853 rtol={RTOL:g} atol={ATOL:g}; open loop (until it leaves the returned motion "
                       f"by {OPEN_LOOP_DEPARTURE:g} m or rad at a knot), and every interval at once from its knot",
@@ -307,8 +307,9 @@ def _rolling_check(problem: Problem, s, Q, V) -> dict:
             "axle_lateral_velocity_max_m_s": float(np.abs(robot.drive.slip(Q, V)).max())}
 
 
-def _tipover_check(problem: Problem, mass: float, s, Q, V, A) -> dict:
-    """The ZMP's margin in the support polygon along a sampled motion (:mod:`dlcc.tipover`)."""
+def _tipover_check(problem: Problem, mass: float, s, Q, V, A, ends) -> dict:
+    """The ZMP's margin in the support polygon along a sampled motion (:mod:`dlcc.tipover`), and standing at rest
+    at the returned ``ends`` (their configurations)."""
     from .tipover import zmp
 
     support = problem.support
@@ -317,9 +318,8 @@ def _tipover_check(problem: Problem, mass: float, s, Q, V, A) -> dict:
     k = int(np.argmin(margin))
     # once the motion has ended the robot stands at its goal with the payload (and stood so at its start): at rest
     # the ZMP is the centre of mass's projection, whatever the last knot's acceleration
-    ends = Q[[0, -1]]
     still = np.zeros((2, A.shape[1]))
-    rest = support.margins(zmp(problem.dynamics, ends, still, still, mass, support.z))
+    rest = support.margins(zmp(problem.dynamics, np.array(ends), still, still, mass, support.z))
     e = int(np.argmin(rest))
     return {"zmp_margin": {"min_m": float(margin[k]), "time_s": float(s[k]), "zmp_m": P[k].tolist(),
                            "required_m": support.margin},
