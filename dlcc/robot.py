@@ -200,6 +200,31 @@ class Robot:
         tag = lambda n: " (default)" if n in self.defaulted else ""
         return "held joints: " + ", ".join(f"{n} {v:.4g}{tag(n)}" for n, v in held.items())
 
+    def losses(self) -> str:
+        """One line naming the moving joints (and a differential drive's wheels) whose URDF gives
+        ``<dynamics damping friction>``, which the rigid-body dynamics (eq 10) leave out; '' if none."""
+        full = self.full_model
+        if full is None:
+            return ""
+        named = []
+        for n in [*self.planned, *self.prescribed, *(self.drive.wheels if self.drive is not None else ())]:
+            if not full.existJointName(n):
+                continue
+            j = full.joints[full.getJointId(n)]
+            damping, friction = float(full.damping[j.idx_v]), float(full.friction[j.idx_v])
+            if damping > 0.0 or friction > 0.0:
+                wheel = self.drive is not None and n in self.drive.wheels
+                linear = j.shortname().startswith("JointModelP") and not wheel
+                parts = ([f"damping {damping:g} {'N*s/m' if linear else 'N*m*s/rad'}"] if damping > 0.0 else []) + \
+                    ([f"friction {friction:g} {'N' if linear else 'N*m'}"] if friction > 0.0 else [])
+                named.append(f"{n} ({', '.join(parts)})")
+        if not named:
+            return ""
+        shown = ", ".join(named[:4]) + (f" and {len(named) - 4} more" if len(named) > 4 else "")
+        return (f"joint losses: the URDF gives {shown}; the dynamics are the rigid bodies' (eq 10), so the torques "
+                "and lines leave these out. Where they are the drive's, fold them into its line: K2 plus the "
+                "damping and K1 less the friction (exact for the damping, safe for the friction)")
+
     def actuator(self, name: str) -> Actuator:
         """The torque-speed line of a torque slot: a joint's own, or on a differential drive the
         right and left wheels' for the slots of base_x and base_y (base_yaw's slot is unused)."""

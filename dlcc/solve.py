@@ -68,6 +68,8 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
         say(line)
     if note := short_way_note(robot, task):
         say(note)
+    if note := robot.losses():
+        say(note)
     capacity = {k: c.kg for k, c in problem.capacity.items()}
     described = {**problem.describe(), "formulation": formulation, "method": method, "lp_solver": lp_solver}
 
@@ -132,13 +134,18 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
     cap = max_knots_for(task, formulation, max_knots) if check else task.knots  # refined only if verified
     described["max_knots"] = cap
 
+    runs = []  # the runs so far: a later one from another's motion starts from that, not from the guess
+
     def run(problem: Problem, seed: Trajectory, between: bool = False):
         optimizer = make_method(problem, method, formulation, lp_solver)
         optimizer.lines_between_knots = between
         outcome = optimizer.run(seed, log=log)
+        started = (f"started from the last run's motion ({seed.mass:.4f} kg)" if runs and seed is not guess.trajectory
+                   else f"initial guess {guess.payload:.4f} kg")
+        runs.append(outcome)
         return _result(problem, optimizer, outcome, guess, capacity, {**described, "knots": problem.m,
                        **({"substeps": problem.substeps} if task.transcription == "rk4" else {})},
-                       initial, start, check, say, seed, log), outcome.trajectory
+                       initial, start, check, say, seed, log, started), outcome.trajectory
 
     sequenced = seed is None and method == "qp" and formulation == "sparse" and robot.base_kind == "fixed"
     # the first, coarser grid's intervals follow the fastest mode too
@@ -219,9 +226,10 @@ def _outrun(problem: Problem, traj: Trajectory) -> str:
 
 
 def _result(problem, optimizer, outcome, guess, capacity, described, initial, start, check, say,
-            seed, log=None) -> Result:
+            seed, log=None, started: str = "") -> Result:
     """The result of one run of the iteration from ``seed``, verified if ``check`` and its motion is real;
-    a diagnosis's iterations printed to ``log``."""
+    a diagnosis's iterations printed to ``log``; ``started``: what the run started from, for its message (the
+    initial guess's payload by default)."""
     robot, formulation = problem.robot, described["formulation"]
     traj = outcome.trajectory
     if optimizer.ends.free:  # the configurations chosen at the free ends become the endpoints
@@ -245,8 +253,9 @@ def _result(problem, optimizer, outcome, guess, capacity, described, initial, st
                    "no payload and no trajectory")
     elif outcome.converged:
         status = "converged"
-        message = (f"payload {traj.mass:.4f} kg after {its} ({outcome.reason}); initial guess "
-                   f"{guess.payload:.4f} kg, static capacity {min(capacity.values()):.4f} kg")
+        started = started or f"initial guess {guess.payload:.4f} kg"
+        message = (f"payload {traj.mass:.4f} kg after {its} ({outcome.reason}); {started}, static capacity "
+                   f"{min(capacity.values()):.4f} kg")
     elif outcome.feasible:  # never less than found: the best iterate that meets the dynamics
         status = "not_converged"
         diagnosis = shortfall(problem, optimizer, outcome.last)

@@ -95,33 +95,44 @@ def _lowest_point(geometry: ET.Element, placement: pin.SE3):
     return None
 
 
+def _origin(element: ET.Element) -> pin.SE3:
+    """The placement of a URDF element's ``origin`` (identity where it has none)."""
+    origin = element.find("origin")
+    xyz = [float(a) for a in (origin.get("xyz", "0 0 0") if origin is not None else "0 0 0").split()]
+    rpy = [float(a) for a in (origin.get("rpy", "0 0 0") if origin is not None else "0 0 0").split()]
+    return pin.SE3(pin.rpy.rpyToMatrix(*rpy), np.array(xyz))
+
+
 def contact_points(robot) -> np.ndarray:
     """Floor contacts (k, 3) in the root frame: the lowest point of each wheel or caster link's
-    collision sphere or cylinder, those within CONTACT_BAND of the lowest."""
+    collision sphere or cylinder, those within CONTACT_BAND of the lowest. A differential drive's wheel
+    without either (a mesh, as Hello Robot's Stretch has) touches the floor the drive's radius below its
+    axle (the wheel joint's origin)."""
     model = robot.model
     data = model.createData()
     q = pin.neutral(model)
     pin.framesForwardKinematics(model, data, q)
     rootM = data.oMi[model.getJointId("base_yaw")]
     tree = ET.fromstring(robot.urdf)
+    drive = robot.drive
+    driven = {j.find("child").get("link") for j in tree.findall("joint")
+              if drive is not None and j.get("name") in drive.wheels and j.find("child") is not None}
     points = []
     for link in tree.findall("link"):
         name = link.get("name", "")
-        if ("wheel" not in name.lower() and "caster" not in name.lower()) or not model.existFrame(name):
+        if ("wheel" not in name.lower() and "caster" not in name.lower() and name not in driven) \
+                or not model.existFrame(name):
             continue
         M = rootM.actInv(data.oMf[model.getFrameId(name)])
-        for col in link.findall("collision"):
-            origin = col.find("origin")
-            xyz = [float(a) for a in (origin.get("xyz", "0 0 0") if origin is not None else "0 0 0").split()]
-            rpy = [float(a) for a in (origin.get("rpy", "0 0 0") if origin is not None else "0 0 0").split()]
-            local = pin.SE3(pin.rpy.rpyToMatrix(*rpy), np.array(xyz))
-            p = _lowest_point(col.find("geometry"), M * local)
-            if p is not None:
-                points.append(p)
+        found = [p for p in (_lowest_point(col.find("geometry"), M * _origin(col)) for col in link.findall("collision"))
+                 if p is not None]
+        if not found and name in driven:
+            found = [M.translation - np.array([0.0, 0.0, drive.radius])]
+        points += found
     if len(points) < 3:
         raise InputError(f"base.tipover: found {len(points)} wheel or caster contact(s) (collision spheres or "
-                         "cylinders of links named like a wheel or caster); give the support polygon as "
-                         "base.tipover.support: [[x, y], ...] in the root frame.")
+                         "cylinders of links named like a wheel or caster, and the driven wheels); give the support "
+                         "polygon as base.tipover.support: [[x, y], ...] in the root frame.")
     points = np.array(points)
     return points[points[:, 2] <= points[:, 2].min() + CONTACT_BAND]
 

@@ -39,6 +39,16 @@ def test_support_polygon_from_the_urdf():
     assert s.margins(np.array([-0.1, 0.0])) == pytest.approx(0.1 / np.sqrt(2))
 
 
+def test_driven_wheels_without_cylinders_touch_the_radius_below_their_axles(tmp_path):
+    """Wheels drawn as boxes (or meshes, as Hello Robot's Stretch has) give no contact of their own: the drive's
+    wheels touch the floor the task's radius below their axles, the same points their 0.1 m cylinders give."""
+    model = tmp_path / "boxed.urdf"
+    model.write_text(CART.read_text().replace('<cylinder length="0.03" radius="0.1"/>', '<box size="0.2 0.03 0.2"/>'))
+    task = parse_task(cart_task(base={"kind": "diff_drive", "radius": 0.1, "tipover": {"margin": 0.01}}))
+    points = contact_points(load_robot(model, task))
+    assert sorted(map(tuple, np.round(points, 9).tolist())) == [(-0.2, 0.0, 0.0), (0.0, -0.2, 0.0), (0.0, 0.2, 0.0)]
+
+
 def test_zmp_at_rest_is_the_centre_of_mass():
     """At rest the ZMP is the horizontal projection of the centre of mass, payload included."""
     problem = cart_problem()

@@ -60,6 +60,19 @@ def test_wheels_without_cylinders_ask_for_the_radius_and_say_the_axles_height(tm
                       ).drive.radius == 0.1
 
 
+def test_the_urdfs_joint_losses_are_named_with_their_units(tmp_path):
+    """A wheel's ``<dynamics damping friction>`` is not in the rigid-body dynamics: the solve's note names it
+    with its units and how to fold it into the line; a URDF without losses gets no note."""
+    assert load_robot(CART, parse_task(cart_task((1, 0, 0)))).losses() == ""
+    urdf = CART.read_text().replace('<limit effort="5.0" velocity="100.0"/>',
+                                    '<limit effort="5.0" velocity="100.0"/><dynamics damping="0.5" friction="0.2"/>', 1)
+    path = tmp_path / "lossy.urdf"
+    path.write_text(urdf)
+    note = load_robot(path, parse_task(cart_task((1, 0, 0)))).losses()
+    assert note.startswith("joint losses: the URDF gives wheel_right_joint (damping 0.5 N*m*s/rad, friction 0.2 N*m);")
+    assert "K2 plus the damping and K1 less the friction" in note and "wheel_left_joint" not in note
+
+
 def test_task_limits_bound_a_differential_drives_base(tmp_path, capsys):
     """A task's limits on base_x, base_y and base_yaw hold on a differential drive as on a planar base:
     they bound the planned base, and a goal beyond them is refused (exit 2) instead of solved."""
