@@ -9,7 +9,7 @@ import pinocchio as pin
 
 from .kinematics import joint_values
 from .optimize import check_method, make_method
-from .optimize.diagnosis import (describe_shortfall, least_widening_from, position_unit, shortfall,
+from .optimize.diagnosis import (describe_shortfall, drive_speed_note, least_widening_from, position_unit, shortfall,
                                  line_speed_infeasibility, speed_infeasibility, static_infeasibility,
                                  torque_unit)
 from .optimize.method import CAP_REACHED, record_dict
@@ -69,6 +69,8 @@ def solve(model, task, log=sys.stdout, knots: int | None = None, transcription: 
     if note := short_way_note(robot, task):
         say(note)
     if note := robot.losses():
+        say(note)
+    if note := drive_speed_note(problem):
         say(note)
     capacity = {k: c.kg for k, c in problem.capacity.items()}
     described = {**problem.describe(), "formulation": formulation, "method": method, "lp_solver": lp_solver}

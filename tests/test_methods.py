@@ -329,6 +329,8 @@ def test_grid_sequencing_reaches_the_direct_answer_in_fewer_fine_steps():
     fine = [i for i in sequenced.iterations if i["knots"] == 100]
     assert len(fine) < len(direct.iterations)
     assert sequenced.payload_kg == pytest.approx(direct.trajectory.mass, rel=1e-4)
+    coarse = sequenced.refinement[0]["payload_kg"]  # the run on 100 knots says it started from that one's motion
+    assert f"; started from the last run's motion ({coarse:.4f} kg), static capacity" in sequenced.message
 
 
 def test_a_sequenced_solves_coarse_run_stops_at_looser_tolerances_and_the_answer_stays(monkeypatch):

@@ -60,6 +60,24 @@ def test_wheels_without_cylinders_ask_for_the_radius_and_say_the_axles_height(tm
                       ).drive.radius == 0.1
 
 
+def test_a_drive_asked_beyond_its_no_load_speed_is_told_at_the_start():
+    """The cart's wheels (r = 0.1 m, K1 = 5 N*m, K2 = 0.5 N*m*s/rad: 10 rad/s, 1 m/s at no load) carry it at most
+    r T (K1_R + K1_L) / (K2_R + K2_L) = 0.9 m in 0.9 s while it keeps its heading: a 1 m task gets the note with
+    those figures, a 0.8 m one none."""
+    from dlcc.optimize.diagnosis import drive_speed_note
+
+    lines = {w: {"K1": 5.0, "K2": 0.5} for w in ("wheel_right_joint", "wheel_left_joint")}
+
+    def note(goal):
+        task = parse_task(cart_task(goal, time=0.9, actuators=lines))
+        return drive_speed_note(resolve(load_robot(CART, task), task))
+
+    assert note((0.6, 0.8, 0.0)).startswith("base: it must cover 1 m in T = 0.9 s, and while it keeps its heading its "
+                                            "wheels' no-load speed lets it average at most 1 m/s (0.9 m;")
+    assert "A time longer than 1 s" in note((1.0, 0.0, 0.0))
+    assert note((0.8, 0.0, 0.0)) == ""
+
+
 def test_the_urdfs_joint_losses_are_named_with_their_units(tmp_path):
     """A wheel's ``<dynamics damping friction>`` is not in the rigid-body dynamics: the solve's note names it
     with its units and how to fold it into the line; a URDF without losses gets no note."""

@@ -173,6 +173,32 @@ def line_speed_infeasibility(problem: Problem):
     return message, diagnosis
 
 
+def drive_speed_note(problem: Problem) -> str:
+    """One line where a differential drive must carry its base farther between fixed ends than its wheels'
+    no-load speed covers in T while it keeps its heading; '' otherwise.
+
+    Heading fixed, the robot's momentum along it starts and ends at zero and only the wheels' traction forces
+    change it, and each wheel's spin starts and ends at rest, so the wheels' torque impulses sum to zero; summing
+    their lines ``tau + K2 spin <= K1`` over T then bounds the distance by ``r T (K1_R + K1_L) / (K2_R + K2_L)``
+    (eq 36-37 over the whole motion). A motion that turns on its way is not so bounded: a note, not a verdict."""
+    robot, drive, T = problem.robot, problem.robot.drive, problem.task.time
+    travel = fixed_travel(problem)
+    if drive is None or travel is None:
+        return ""
+    right, left = (robot.actuators[w] for w in drive.wheels)
+    if right.K2 + left.K2 <= 0.0:
+        return ""
+    top = drive.radius * (right.K1 + left.K1) / (right.K2 + left.K2)
+    distance = float(np.hypot(travel[0], travel[1]))
+    if distance < top * T:
+        return ""
+    return (f"base: it must cover {distance:.4g} m in T = {T:g} s, and while it keeps its heading its wheels' "
+            f"no-load speed lets it average at most {top:.4g} m/s ({top * T:.4g} m; from rest to rest the wheels' "
+            "torque impulses cancel, so their lines bound the distance): only a motion that turns on its way can "
+            f"get there, and the search may well end infeasible. A time longer than {distance / top:.4g} s (more, "
+            "for speeding up and slowing down) or wheels with a higher no-load speed lift that bound")
+
+
 def shortfall(problem: Problem, method, traj: Trajectory) -> dict:
     """Where a trajectory falls short: its end-state error, and its dynamics defects as the torque
     [N*m or N] that would close them (velocity defect times M / h)."""
