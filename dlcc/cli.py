@@ -109,8 +109,10 @@ def _check_show(args) -> None:
     if args.html is not None and args.open:
         raise _usage("--open opens a browser on the served page, and --html writes a page instead: give one.")
     if args.html is not None and Path(args.html).is_dir():
+        from .result import PAGE_FILE
+
         raise _usage(f'--html "{args.html}" is a folder; pass the page\'s file name (such as '
-                     f'{Path(args.html) / "scene.html"}).')
+                     f'{Path(args.html) / PAGE_FILE}).')
 
 
 def _solve(args) -> int:

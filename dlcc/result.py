@@ -17,8 +17,11 @@ from .errors import InputError
 
 RESULT_FILE, TRAJECTORY_FILE, INITIAL_FILE = "result.json", "trajectory.csv", "initial_trajectory.csv"
 MINTIME_FILE, PAGE_FILE = "mintime.json", "scene.html"
-# What a result's figures and page are made of (dlcc.viz.plots, dlcc.viz.meshcat_view), by name or pattern
-FIGURE_FILES = ("payload_iterations.png", "joints.png", "paths.png", "zmp_margin.png", "torque_*.png")
+# A result's figures (dlcc.viz.plots): by name, and one per actuated joint by pattern
+PAYLOAD_FIGURE, JOINTS_FIGURE, PATHS_FIGURE, ZMP_FIGURE = ("payload_iterations.png", "joints.png", "paths.png",
+                                                           "zmp_margin.png")
+TORQUE_FIGURE = "torque_{}.png"
+FIGURE_FILES = (PAYLOAD_FIGURE, JOINTS_FIGURE, PATHS_FIGURE, ZMP_FIGURE, TORQUE_FIGURE.format("*"))
 EXIT_INTERRUPTED = 130  # as a shell reports a command stopped by SIGINT
 
 

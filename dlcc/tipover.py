@@ -169,11 +169,7 @@ def rest_capacity(dyn, q: np.ndarray, support: Support) -> tuple[float, float]:
         com.append(pin.centerOfMass(dyn.model, dyn.data, q).copy())
     bare = float(pin.computeTotalMass(dyn.model)) - 1.0  # with the unit payload set
     point = com[1] * (bare + 1.0) - bare * com[0]  # the payload's point: (M c + 1 p) / (M + 1) = com[1]
-    model = dyn.model
-    ix, iy, iyaw = (model.joints[model.getJointId(n)].idx_q for n in ("base_x", "base_y", "base_yaw"))
-    yaw = np.arctan2(q[iyaw + 1], q[iyaw]) if model.joints[model.getJointId("base_yaw")].nq == 2 else q[iyaw]
-    c, s = np.cos(yaw), np.sin(yaw)
-    root = lambda p: np.array([c * (p[0] - q[ix]) + s * (p[1] - q[iy]), -s * (p[0] - q[ix]) + c * (p[1] - q[iy])])
+    root = lambda p: in_root_frame(dyn.model, q[None], p[None, :2])[0]
     # each edge: (b - margin) (M + m) - A (M c + m p) >= 0, i.e. bare_room + m * slope >= 0
     room = support.b - support.margin
     bare_room = bare * (room - support.A @ root(com[0]))
@@ -229,13 +225,18 @@ def zmp(dyn, Q, V, A, m, z: float) -> np.ndarray:
     joints of ``dyn.model``) with a payload of ``m`` kg, on the floor at height ``z`` of the root frame."""
     dyn.set_payload(m)
     model, data = dyn.model, dyn.data
-    ix, iy, iyaw = (model.joints[model.getJointId(n)].idx_q for n in ("base_x", "base_y", "base_yaw"))
     out = np.empty((len(Q), 2))
     for k in range(len(Q)):
         pin.rnea(model, data, Q[k], V[k], A[k])
         w = data.liMi[1].act(data.f[1])  # joint 1 hangs from the world: its frame is liMi[1]
         f, n = w.linear, w.angular
         out[k] = (z * f[0] - n[1]) / f[2], (n[0] + z * f[1]) / f[2]
+    return in_root_frame(model, Q, out)
+
+
+def in_root_frame(model, Q, P) -> np.ndarray:
+    """Floor points P (N, 2), world x and y, in the root frame of the base at configurations Q (N, nq)."""
+    ix, iy, iyaw = (model.joints[model.getJointId(n)].idx_q for n in ("base_x", "base_y", "base_yaw"))
     c, s = np.cos(Q[:, iyaw]), np.sin(Q[:, iyaw])
-    dx, dy = out[:, 0] - Q[:, ix], out[:, 1] - Q[:, iy]
+    dx, dy = P[:, 0] - Q[:, ix], P[:, 1] - Q[:, iy]
     return np.stack([c * dx + s * dy, -s * dx + c * dy], 1)

@@ -17,7 +17,15 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..errors import DlccError
-from ..result import Result, load_result
+from ..result import (
+    JOINTS_FIGURE,
+    PATHS_FIGURE,
+    PAYLOAD_FIGURE,
+    TORQUE_FIGURE,
+    ZMP_FIGURE,
+    Result,
+    load_result,
+)
 from .model import PRISMATIC, guess_joint_types, joint_types, require_trajectory, result_urdf
 
 DPI = 120
@@ -41,13 +49,13 @@ def write_plots(out_dir: Path) -> list[Path]:
     result = load_result(out)
     require_trajectory(result, out, "plot")
     kinds = joint_kinds(result, out)
-    figures = {"payload_iterations.png": payload_figure(result),
-               "joints.png": joints_figure(result, kinds),
-               "paths.png": paths_figure(result)}
+    figures = {PAYLOAD_FIGURE: payload_figure(result),
+               JOINTS_FIGURE: joints_figure(result, kinds),
+               PATHS_FIGURE: paths_figure(result)}
     if "zmp_margin" in result.trajectory:
-        figures["zmp_margin.png"] = zmp_margin_figure(result)
+        figures[ZMP_FIGURE] = zmp_margin_figure(result)
     for joint in actuated_joints(result):
-        figures[f"torque_{joint}.png"] = torque_figure(result, joint, kinds)
+        figures[TORQUE_FIGURE.format(joint)] = torque_figure(result, joint, kinds)
     paths = []
     for name, fig in figures.items():
         fig.savefig(out / name, dpi=DPI, pil_kwargs=PNG_OPTIONS)
